@@ -1,0 +1,1 @@
+"""Everything that talks to OpenGL: contexts, programs, textures, targets, timing, debug output."""

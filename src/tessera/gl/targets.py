@@ -1,0 +1,44 @@
+"""Offscreen render targets: a multisampled colour+depth framebuffer resolved into a texture.
+
+The window path renders into the same kind of target and blits it to the screen, so headless
+images and window screenshots go through one code path.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tessera.gl.debug import label
+
+
+class OffscreenTarget:
+    def __init__(self, ctx, size: tuple[int, int], samples: int = 4, name: str = "main"):
+        self.ctx = ctx
+        self.size = (max(1, int(size[0])), max(1, int(size[1])))
+        self.samples = min(int(samples), ctx.max_samples) if samples > 1 else 0
+        self.color_rb = ctx.renderbuffer(self.size, 4, samples=self.samples)
+        self.depth_rb = ctx.depth_renderbuffer(self.size, samples=self.samples)
+        self.fbo = ctx.framebuffer(color_attachments=[self.color_rb], depth_attachment=self.depth_rb)
+        # Single-sample resolve target that later passes (and readback) can sample.
+        self.resolved = ctx.texture(self.size, 4)
+        self.resolve_fbo = ctx.framebuffer(color_attachments=[self.resolved])
+        label(self.fbo, f"{name} target ({self.samples}x)")
+        label(self.resolved, f"{name} resolved")
+
+    def use(self) -> None:
+        self.fbo.use()
+        self.ctx.viewport = (0, 0, *self.size)
+
+    def resolve(self) -> None:
+        self.ctx.copy_framebuffer(self.resolve_fbo, self.fbo)
+
+    def read_rgb(self) -> np.ndarray:
+        """The resolved image, top row first, as an (H, W, 3) uint8 array."""
+        self.resolve()
+        data = self.resolve_fbo.read(components=3, alignment=1)
+        image = np.frombuffer(data, dtype=np.uint8).reshape(self.size[1], self.size[0], 3)
+        return np.ascontiguousarray(image[::-1])
+
+    def release(self) -> None:
+        for obj in (self.fbo, self.resolve_fbo, self.color_rb, self.depth_rb, self.resolved):
+            obj.release()

@@ -1,0 +1,1 @@
+"""Pure scene data (no GL): meshes, materials, lights, camera, and the scene-file loader."""

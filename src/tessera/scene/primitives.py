@@ -1,0 +1,106 @@
+"""Built-in meshes: plane, box, sphere, column. Small, exact, and UV-mapped for tiling."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tessera.scene.mesh import Mesh
+from tessera.scene.mesh_ops import generate_tangents
+
+
+def _mesh(name, positions, normals, uvs, indices) -> Mesh:
+    positions = np.asarray(positions, np.float32)
+    normals = np.asarray(normals, np.float32)
+    uvs = np.asarray(uvs, np.float32)
+    indices = np.asarray(indices, np.uint32).ravel()
+    return Mesh(name, positions, normals, uvs, generate_tangents(positions, normals, uvs, indices), indices)
+
+
+def plane(size: float = 1.0, divisions: int = 1, name: str = "plane") -> Mesh:
+    """A square in XZ facing +Y, `divisions` quads per side, UV 0..1 across it."""
+    n = max(1, int(divisions))
+    s = np.linspace(-0.5 * size, 0.5 * size, n + 1)
+    u = np.linspace(0.0, 1.0, n + 1)
+    xs, zs = np.meshgrid(s, s)  # row = z
+    us, vs = np.meshgrid(u, u)
+    positions = np.stack([xs.ravel(), np.zeros(xs.size), zs.ravel()], axis=1)
+    normals = np.tile([0.0, 1.0, 0.0], (xs.size, 1))
+    uvs = np.stack([us.ravel(), 1.0 - vs.ravel()], axis=1)  # v grows towards -z
+    i = np.arange(n)
+    a = (i[:, None] * (n + 1) + i[None, :]).ravel()  # (row, col) -> vertex
+    b, c, d = a + 1, a + n + 1, a + n + 2
+    indices = np.stack([a, c, b, b, c, d], axis=1)  # counter-clockwise seen from +Y
+    return _mesh(name, positions, normals, uvs, indices)
+
+
+def box(size: tuple[float, float, float] = (1.0, 1.0, 1.0), name: str = "box") -> Mesh:
+    """An axis-aligned box centred on the origin, one UV square per face."""
+    hx, hy, hz = (0.5 * s for s in size)
+    faces = [  # (normal, u axis, v axis)
+        ((1, 0, 0), (0, 0, -1), (0, 1, 0)), ((-1, 0, 0), (0, 0, 1), (0, 1, 0)),
+        ((0, 1, 0), (1, 0, 0), (0, 0, -1)), ((0, -1, 0), (1, 0, 0), (0, 0, 1)),
+        ((0, 0, 1), (1, 0, 0), (0, 1, 0)), ((0, 0, -1), (-1, 0, 0), (0, 1, 0)),
+    ]
+    half = np.array([hx, hy, hz])
+    positions, normals, uvs, indices = [], [], [], []
+    for n, u, v in faces:
+        n, u, v = (np.array(x, float) for x in (n, u, v))
+        base = len(positions)
+        for su, sv in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+            positions.append((n + su * u + sv * v) * half)
+            normals.append(n)
+            uvs.append(((su + 1) / 2, (sv + 1) / 2))
+        indices += [base, base + 1, base + 2, base, base + 2, base + 3]
+    return _mesh(name, positions, normals, uvs, indices)
+
+
+def sphere(radius: float = 0.5, segments: int = 32, rings: int = 16, name: str = "sphere") -> Mesh:
+    positions, normals, uvs = [], [], []
+    for r in range(rings + 1):
+        theta = math.pi * r / rings
+        for s in range(segments + 1):
+            phi = 2.0 * math.pi * s / segments
+            n = (math.sin(theta) * math.sin(phi), math.cos(theta), math.sin(theta) * math.cos(phi))
+            positions.append(tuple(radius * c for c in n))
+            normals.append(n)
+            uvs.append((s / segments, 1.0 - r / rings))
+    indices = []
+    for r in range(rings):
+        for s in range(segments):
+            a = r * (segments + 1) + s
+            b = a + segments + 1
+            indices += [a, b, a + 1, a + 1, b, b + 1]
+    return _mesh(name, positions, normals, uvs, indices)
+
+
+def column(radius: float = 0.3, height: float = 3.0, flutes: int = 12, segments: int = 48, rings: int = 8,
+           flute_depth: float = 0.04, name: str = "column") -> Mesh:
+    """A fluted column standing on y = 0: a cylinder whose radius dips `flutes` times around."""
+    positions, normals, uvs = [], [], []
+    for r in range(rings + 1):
+        y = height * r / rings
+        for s in range(segments + 1):
+            phi = 2.0 * math.pi * s / segments
+            dip = flute_depth * (0.5 - 0.5 * math.cos(flutes * phi))
+            rad = radius - dip
+            drad = -flute_depth * 0.5 * flutes * math.sin(flutes * phi)  # d rad / d phi
+            px, pz = rad * math.sin(phi), rad * math.cos(phi)
+            # Tangent around the column is d p / d phi; the outward normal is perpendicular to it.
+            tx = drad * math.sin(phi) + rad * math.cos(phi)
+            tz = drad * math.cos(phi) - rad * math.sin(phi)
+            length = math.hypot(tx, tz)
+            positions.append((px, y, pz))
+            normals.append((tz / length, 0.0, -tx / length))
+            uvs.append((s / segments, y / height))
+    indices = []
+    for r in range(rings):
+        for s in range(segments):
+            a = r * (segments + 1) + s
+            b = a + segments + 1
+            indices += [a, b, a + 1, a + 1, b, b + 1]
+    return _mesh(name, positions, normals, uvs, indices)
+
+
+PRIMITIVES = {"plane": plane, "box": box, "sphere": sphere, "column": column}
