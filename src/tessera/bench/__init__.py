@@ -1,0 +1,8 @@
+"""`tessera bench`: the configuration matrix, the measuring loop, statistics and the result format.
+
+matrix.py   which technique subsets to run, by name (data, not code)
+runner.py   warm-up + measured run per configuration, with a timer from tessera.gl.timing
+stats.py    pure functions from per-frame samples to the published figures
+schema.py   the versioned JSON document ("tessera.bench/1"), its validator, and CSV
+device.py   what machine and software produced the numbers
+"""

@@ -1,0 +1,87 @@
+"""Benchmark configurations: subsets of the four measured techniques, named by their members.
+
+A configuration's name is its techniques joined by "+" in the canonical order below, so
+"lighting+displacement" and "displacement+lighting" are the same configuration, and the empty
+set is called "base" (the scene with none of the techniques; text is always off while timing).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import combinations
+
+from tessera.errors import TesseraError
+
+# The techniques a benchmark toggles, in canonical order. The renderer's TECHNIQUES adds "text",
+# which is never on while timing (tests/gl/test_bench.py checks the two lists agree).
+BENCH_TECHNIQUES = ("displacement", "lighting", "shadows", "normalmap")
+BASE_NAME = "base"
+
+# The thesis' four regimes: the original scene; lighting + shadows + normal maps without
+# displacement; displacement with lighting and normal maps but no shadows; all four together.
+SEED_CONFIGS = (
+    (),
+    ("lighting", "shadows", "normalmap"),
+    ("displacement", "lighting", "normalmap"),
+    BENCH_TECHNIQUES,
+)
+
+
+@dataclass(frozen=True)
+class Config:
+    name: str
+    techniques: frozenset[str]
+
+    @property
+    def ordered_techniques(self) -> list[str]:
+        return [t for t in BENCH_TECHNIQUES if t in self.techniques]
+
+
+def config_of(techniques) -> Config:
+    chosen = frozenset(techniques)
+    unknown = chosen - set(BENCH_TECHNIQUES)
+    assert not unknown, unknown
+    ordered = [t for t in BENCH_TECHNIQUES if t in chosen]
+    return Config("+".join(ordered) if ordered else BASE_NAME, chosen)
+
+
+def all_configs() -> list[Config]:
+    """The 16 subsets: base, then singles, pairs, triples and all four, in canonical order."""
+    return [config_of(c) for k in range(len(BENCH_TECHNIQUES) + 1) for c in combinations(BENCH_TECHNIQUES, k)]
+
+
+def seed_configs() -> list[Config]:
+    return [config_of(c) for c in SEED_CONFIGS]
+
+
+def parse_configs(text: str) -> list[Config]:
+    """`all`, `seed`, or a comma-separated list like `base,displacement+lighting`."""
+    text = text.strip()
+    if text == "all":
+        return all_configs()
+    if text == "seed":
+        return seed_configs()
+    configs: list[Config] = []
+    for item in text.split(","):
+        config = _parse_one(item.strip())
+        if config not in configs:
+            configs.append(config)
+    return configs
+
+
+def _parse_one(item: str) -> Config:
+    if not item:
+        raise TesseraError("--configs", "empty configuration in the list (two commas or a trailing comma?)")
+    if item == BASE_NAME:
+        return config_of(())
+    names = [part.strip() for part in item.split("+")]
+    for name in names:
+        if name == "text":
+            raise TesseraError("--configs", "'text' is always off while timing; choose from "
+                               + ", ".join(BENCH_TECHNIQUES))
+        if name not in BENCH_TECHNIQUES:
+            raise TesseraError("--configs", f"unknown technique {name!r} in {item!r}; use all, seed, "
+                               f"{BASE_NAME}, or techniques from {', '.join(BENCH_TECHNIQUES)} joined by '+'")
+    if len(set(names)) != len(names):
+        raise TesseraError("--configs", f"technique repeated in {item!r}")
+    return config_of(names)
