@@ -1,0 +1,65 @@
+"""`tessera view`: the renderer live in a window (keys, panel, hot reload, automation)."""
+
+from __future__ import annotations
+
+import argparse
+
+from tessera.viewer import keys
+
+HELP = "open the scene in a window: live toggles, free camera, panel, hot reload"
+
+DESCRIPTION = f"""\
+Open the scene in a window with the same renderer and flags as `tessera render`, live.
+Without a display it stops with one line pointing to `tessera render`.
+
+keys:
+{keys.help_text()}
+
+automation:
+  --frames N --screenshot FILE.png draws N frames (fixed 1/60 s steps), saves the window's image
+  and exits 0. --script FILE replays key presses at given frames, one `frame key [tap|down|up]`
+  per line (`#` comments; key names as above, or action names such as toggle-pause); see
+  docs/viewer.md.
+"""
+
+
+def add_arguments(parser) -> None:
+    try:
+        from tessera.commands.args import add_render_arguments
+    except ImportError:  # the shared render flags are not written yet
+        add_render_arguments = _fallback_render_arguments
+    add_render_arguments(parser)
+    group = parser.add_argument_group("viewer")
+    group.add_argument("--frames", type=_positive_int, metavar="N",
+                       help="draw N frames with a fixed time step, then exit (for tests and captures)")
+    group.add_argument("--screenshot", metavar="FILE.png", help="save the last frame's window image here on exit")
+    group.add_argument("--script", metavar="FILE", help="replay key presses at given frames (`frame key [tap|down|up]`)")
+    group.add_argument("--screenshot-dir", metavar="DIR", default=".", help="where F12 puts timestamped PNGs (default: .)")
+    group.add_argument("--no-vsync", action="store_true", help="start with vsync off (F7 toggles)")
+    group.add_argument("--no-panel", action="store_true", help="start with the panel hidden (F1 toggles)")
+    group.add_argument("--log-frames", action="store_true", help="print one line per frame to stderr (for scripted runs)")
+
+
+def run(args) -> int:
+    from tessera.viewer.app import run_viewer
+
+    return run_viewer(args)
+
+
+def _positive_int(text: str) -> int:
+    if not text.isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"must be a whole number from 1, not {text!r}")
+    return int(text)
+
+
+def _fallback_render_arguments(parser) -> None:
+    from tessera.commands import args as shared
+
+    parser.add_argument("--scene", metavar="FILE", help="scene file (default: the built-in scene)")
+    parser.add_argument("--techniques", default="all", help="displacement,lighting,shadows,normalmap,text | all | none")
+    parser.add_argument("--view", default="lit", help="lit|wireframe|wireframe-only|normals|tesslevel|shadowmap|tbn")
+    parser.add_argument("--lod", default="screen", help="screen[:PX] | seed | fixed:N")
+    parser.add_argument("--normals", default="gs", choices=("gs", "height"))
+    parser.add_argument("--time", type=float, default=0.0, help="seconds along the camera orbit to start at")
+    parser.add_argument("--size", type=shared.size, default=None, help="window size WxH (default 1280x720)")
+    parser.add_argument("--msaa", type=shared.msaa, default=4)

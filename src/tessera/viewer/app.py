@@ -1,0 +1,318 @@
+"""`tessera view`: the renderer live in a window, with keys, a panel, hot reload and automation.
+
+The frame, in order: poll input and script events, carry out requests (vsync, MSAA, shader
+reload), advance the camera, render the scene into an offscreen multisampled target, resolve it,
+draw the panel into the resolved single-sample framebuffer, blit that to the window, swap. The
+window's own framebuffer is single-sampled: MSAA lives in the offscreen target, so the MSAA
+level can change while the viewer runs (a new target, not a new window) and a screenshot is the
+resolved framebuffer, exactly what the window shows.
+
+With `--frames N` the clock is fixed-step (1/60 s per frame) so a scripted run draws the same
+frames on any machine; interactively it follows the wall clock. Shader files are polled for
+changes every `HOT_RELOAD_PERIOD_S` of wall-clock time in both cases.
+"""
+
+from __future__ import annotations
+
+import logging
+import signal
+import sys
+import time
+from pathlib import Path
+
+from tessera.errors import TesseraError
+from tessera.gl.window import NO_DISPLAY_MESSAGE, Window, display_available
+from tessera.viewer import keys, screenshot
+from tessera.viewer.camera import CameraController
+from tessera.viewer.script import ScriptPlayer, load_script
+from tessera.viewer.state import ViewerState, apply_action
+from tessera.viewer.stats import WALL_CLOCK, FrameStats
+
+log = logging.getLogger("tessera.viewer")
+
+HOT_RELOAD_PERIOD_S = 0.25  # an edit shows within a second even at a few frames per second
+FIXED_STEP_S = 1.0 / 60.0  # simulated time per frame in --frames runs
+MAX_STEP_S = 0.25  # a long stall (a shader rebuild, a drag of the window) must not fling the camera
+MINIMISED_WAIT_S = 0.1
+DEFAULT_SIZE = (1280, 720)
+
+
+def run_viewer(args) -> int:
+    """Open the viewer for an argparse namespace of `tessera view` (also used by `tessera demo`)."""
+    if not display_available():
+        raise TesseraError("view", NO_DISPLAY_MESSAGE)
+    frames = getattr(args, "frames", None)
+    if frames is not None and frames < 1:
+        raise TesseraError("--frames", f"must be at least 1, not {frames}")
+    script_path = getattr(args, "script", None)
+    events = load_script(script_path, frames) if script_path else []
+    shot_path = getattr(args, "screenshot", None)
+    final_shot = screenshot.check_output_png(shot_path) if shot_path else None
+    shot_dir = Path(getattr(args, "screenshot_dir", None) or ".")
+    if not shot_dir.is_dir():
+        raise TesseraError(shot_dir, "screenshot folder does not exist")
+
+    from tessera.commands.args import scene_from_args, settings_from_args
+
+    settings = settings_from_args(args)
+    scene = scene_from_args(args)
+    width, height = getattr(args, "size", None) or DEFAULT_SIZE
+    window = Window(width, height, "tessera view", msaa=0, vsync=not getattr(args, "no_vsync", False),
+                    debug=True, visible=True)
+    try:
+        viewer = Viewer(window, scene, settings, args, ScriptPlayer(events), shot_dir)
+        try:
+            return viewer.run(frames, final_shot)
+        finally:
+            viewer.release()
+    finally:
+        window.close()
+
+
+class Viewer:
+    def __init__(self, window: Window, scene, settings, args, script: ScriptPlayer, shot_dir: Path):
+        from tessera.renderer import Renderer
+
+        self.window = window
+        self.glfw = window.glfw
+        self.ctx = window.context.ctx
+        self.args = args
+        self.script = script
+        self.shot_dir = shot_dir
+        self.log_frames = bool(getattr(args, "log_frames", False))
+        self.renderer = Renderer(window.context, scene, settings)
+        self.applied_settings = settings
+        max_samples = int(window.context.caps.max_samples)
+        camera = CameraController(scene.camera, float(getattr(args, "time", 0.0) or 0.0))
+        self.state = ViewerState(settings, camera, msaa=min(settings.msaa, max_samples), max_samples=max_samples,
+                                 vsync=window.vsync, panel_visible=not getattr(args, "no_panel", False))
+        self.stats = FrameStats()
+        self.timer = self._make_timer()
+        self.target = None
+        self.shader_errors: list[str] = []
+        self.stop_signal = False
+        self._tapped: list[str] = []
+        self._drag_from: tuple[float, float] | None = None
+        self._look = [0.0, 0.0]
+        from tessera.viewer.panel import Panel
+
+        self.panel = Panel(window.handle)
+        self.key_table = keys.glfw_table(self.glfw)
+        self._install_callbacks()
+        self._previous_sigterm = signal.signal(signal.SIGTERM, self._on_sigterm)
+
+    def _make_timer(self):
+        try:
+            from tessera.gl.timing import choose_timer
+        except ImportError:
+            return None  # frame wall time only, labelled WALL_CLOCK
+        return choose_timer(self.window.context)
+
+    # --- input -------------------------------------------------------------------------------
+
+    def _install_callbacks(self) -> None:
+        glfw, handle = self.glfw, self.window.handle
+        glfw.set_key_callback(handle, self._on_key)
+        glfw.set_char_callback(handle, lambda w, c: self.panel.backend.char_callback(w, c))
+        glfw.set_cursor_pos_callback(handle, self._on_cursor)
+        glfw.set_mouse_button_callback(handle, self._on_mouse_button)
+        glfw.set_scroll_callback(handle, self._on_scroll)
+
+    def _on_key(self, window, key, scancode, action, mods) -> None:
+        self.panel.backend.keyboard_callback(window, key, scancode, action, mods)
+        binding = self.key_table.get(key)
+        if binding is None or action == self.glfw.REPEAT:
+            return
+        pressed = action == self.glfw.PRESS
+        if pressed and self.panel.wants_keyboard():
+            return  # typing into a panel field, not a shortcut
+        if pressed or binding.hold:
+            apply_action(self.state, binding.action, pressed)
+
+    def _on_cursor(self, window, x, y) -> None:
+        self.panel.backend.mouse_callback(window, x, y)
+        if self._drag_from is not None:
+            self._look[0] += x - self._drag_from[0]
+            self._look[1] += y - self._drag_from[1]
+            self._drag_from = (x, y)
+
+    def _on_mouse_button(self, window, button, action, mods) -> None:
+        self.panel.backend.mouse_button_callback(window, button, action, mods)
+        if action == self.glfw.PRESS and not self.panel.wants_mouse():
+            self._drag_from = self.glfw.get_cursor_pos(window)
+        elif action == self.glfw.RELEASE:
+            self._drag_from = None
+
+    def _on_scroll(self, window, x_offset, y_offset) -> None:
+        self.panel.backend.scroll_callback(window, x_offset, y_offset)
+        if not self.panel.wants_mouse():
+            self.state.camera.scale_speed(y_offset)
+
+    def _on_sigterm(self, signum, frame) -> None:
+        self.stop_signal = True  # finish the frame, save --screenshot, close cleanly
+
+    def _play_script(self, frame: int) -> None:
+        for event in self.script.due(frame):
+            log.info("script line %d: frame %d %s %s", event.line, frame, event.binding.key, event.mode)
+            if event.mode == "up":
+                apply_action(self.state, event.binding.action, False)
+            else:
+                apply_action(self.state, event.binding.action, True)
+                if event.mode == "tap" and event.binding.hold:
+                    self._tapped.append(event.binding.action)
+
+    # --- requests ----------------------------------------------------------------------------
+
+    def _carry_out_requests(self, force_reload_poll: bool) -> None:
+        state = self.state
+        if state.vsync != self.window.vsync:
+            self.window.set_vsync(state.vsync)
+            self._note(f"vsync {'on' if state.vsync else 'off'}")
+        if state.reload_requested or force_reload_poll:
+            manual = state.reload_requested
+            state.reload_requested = False
+            self._reload_shaders(manual)
+        if state.settings.msaa != state.msaa:  # the settings record what the target uses
+            state.update_settings(msaa=state.msaa)
+            self._note(f"MSAA {state.msaa}x" if state.msaa else "MSAA off")
+        if state.settings != self.applied_settings:
+            self.renderer.settings = state.settings
+            self.applied_settings = state.settings
+
+    def _reload_shaders(self, manual: bool) -> None:
+        errors = list(self.renderer.reload_shaders() or [])
+        if errors != self.shader_errors:
+            if errors:
+                for error in errors:
+                    if error not in self.shader_errors:
+                        log.error("shader error (last good program keeps drawing): %s", error)
+            else:
+                self._note("shaders rebuilt without errors")
+        elif manual:
+            self._note("shaders reloaded" + (f"; {len(errors)} still failing" if errors else ""))
+        self.shader_errors = errors
+
+    def _note(self, text: str) -> None:
+        log.info("%s", text)
+        self.state.note(text)
+
+    def _ensure_target(self, size: tuple[int, int]) -> None:
+        from tessera.gl.targets import OffscreenTarget
+
+        target = self.target
+        if target is not None and target.size == size and target.samples == _target_samples(self.state.msaa, self.ctx):
+            return
+        if target is not None:
+            target.release()
+        self.target = OffscreenTarget(self.ctx, size, self.state.msaa, name="viewer")
+
+    # --- the loop ----------------------------------------------------------------------------
+
+    def run(self, frames: int | None, final_shot: Path | None) -> int:
+        fixed_step = frames is not None
+        frame = 0
+        last_time = time.perf_counter()
+        next_poll = last_time + HOT_RELOAD_PERIOD_S
+        while not (self.window.should_close() or self.state.quit_requested or self.stop_signal):
+            self._play_script(frame + 1)
+            now = time.perf_counter()
+            poll_due = now >= next_poll
+            if poll_due:
+                next_poll = now + HOT_RELOAD_PERIOD_S
+            self._carry_out_requests(poll_due)
+            size = self.window.framebuffer_size()
+            if size[0] == 0 or size[1] == 0:  # minimised: nothing to draw into, nothing to count
+                self.glfw.wait_events_timeout(MINIMISED_WAIT_S)
+                last_time = time.perf_counter()
+                continue
+            dt = FIXED_STEP_S if fixed_step else min(now - last_time, MAX_STEP_S)
+            self._advance_camera(dt)
+            self._draw_frame(size)
+            if self.state.screenshot_requested:
+                self.state.screenshot_requested = False
+                self._save_timestamped()
+            self.ctx.copy_framebuffer(self.ctx.screen, self.target.resolve_fbo)
+            self.window.swap_and_poll()
+            frame += 1
+            end = time.perf_counter()
+            self.stats.add_frame((end - last_time) * 1000.0)
+            last_time = end
+            self._collect_timer()
+            if self.log_frames:
+                self._log_frame(frame)
+            if frames is not None and frame >= frames:
+                break
+        if final_shot is not None:
+            if self.target is None:
+                raise TesseraError(final_shot, "no frame was drawn (the window stayed minimised)")
+            path = screenshot.save(self._window_image(), final_shot)
+            print(f"tessera: screenshot {path}", flush=True)
+        return 0
+
+    def _advance_camera(self, dt: float) -> None:
+        look, self._look = self._look, [0.0, 0.0]
+        self.state.camera.look(*look)
+        self.state.camera.advance(dt, set(self.state.held_moves))
+        for action in self._tapped:  # a scripted tap of a movement key lasts one frame
+            apply_action(self.state, action, False)
+        self._tapped = []
+
+    def _draw_frame(self, size: tuple[int, int]) -> None:
+        self._ensure_target(size)
+        camera = self.state.camera
+        hud = self._hud()
+        self.renderer.render(self.target.fbo, self.target.size, camera.orbit.t, timer=self.timer, hud=hud,
+                             camera=camera.pose())
+        self.target.resolve()
+        self.target.resolve_fbo.use()
+        self.ctx.viewport = (0, 0, *size)
+        self.panel.draw(self.state, self.stats, self._panel_info())
+
+    def _hud(self) -> dict:
+        fps, latest = self.stats.fps(), self.stats.latest_ms()
+        hud = {"timing": WALL_CLOCK}
+        if fps is not None:
+            hud.update(fps=fps, frame_ms=latest)
+        return hud
+
+    def _panel_info(self) -> dict:
+        caps = self.window.context.caps
+        return {"renderer": caps.renderer, "software": caps.software, "errors": self.shader_errors}
+
+    def _collect_timer(self) -> None:
+        if self.timer is None:
+            return
+        for record in self.timer.collect():
+            self.stats.add_passes(record.passes_ms, self.timer.method)
+            if record.primitives:
+                self.stats.primitives = sum(record.primitives.values())
+
+    def _log_frame(self, frame: int) -> None:
+        settings = self.state.settings
+        print(f"tessera: frame {frame} {self.stats.latest_ms():.1f} ms view={settings.view} "
+              f"techniques={','.join(sorted(settings.techniques)) or 'none'} lod={settings.lod} "
+              f"shader_errors={len(self.shader_errors)}", file=sys.stderr, flush=True)
+
+    # --- screenshots -------------------------------------------------------------------------
+
+    def _window_image(self):
+        return screenshot.read_framebuffer_rgb(self.target.resolve_fbo, self.target.size)
+
+    def _save_timestamped(self) -> None:
+        path = screenshot.save(self._window_image(), screenshot.timestamped_path(self.shot_dir))
+        print(f"tessera: screenshot {path}", flush=True)
+        self.state.note(f"saved {path}")
+
+    def release(self) -> None:
+        signal.signal(signal.SIGTERM, self._previous_sigterm)
+        self.panel.release()
+        if self.target is not None:
+            self.target.release()
+        if self.timer is not None:
+            self.timer.release()
+        self.renderer.release()
+
+
+def _target_samples(msaa: int, ctx) -> int:
+    """What OffscreenTarget makes of an MSAA request, so a no-op request keeps the target."""
+    return min(int(msaa), ctx.max_samples) if msaa > 1 else 0

@@ -1,0 +1,319 @@
+"""The imgui-bundle panel: every setting, live statistics with their clocks, shader errors, and
+the help card. Drawn with imgui_bundle's pure-Python GLFW + OpenGL 3 backend on top of the
+scene, into the same framebuffer the screenshot reads.
+
+The panel only edits `ViewerState`; the frame loop hands the settings to the renderer. imgui is
+imported here, not in the package, so `tessera view --help` and the unit tests never load it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from tessera.viewer import keys
+from tessera.viewer.state import MSAA_LEVELS, ViewerState, apply_action, lod_kind, msaa_levels
+from tessera.viewer.stats import WALL_CLOCK, FrameStats
+
+PANEL_WIDTH = 340
+ERROR_RED = (1.0, 0.35, 0.3, 1.0)
+NOTE_GREY = (0.65, 0.65, 0.65, 1.0)
+SHADOW_MAP_SIZES = (512, 1024, 2048, 4096)
+
+
+class Panel:
+    """Owns the imgui + implot contexts and the GL backend; `draw()` once per frame."""
+
+    def __init__(self, window_handle):
+        from imgui_bundle import imgui, implot
+        from imgui_bundle.python_backends.glfw_backend import GlfwRenderer
+
+        self.imgui, self.implot = imgui, implot
+        self.context = imgui.create_context()
+        self.plot_context = implot.create_context()
+        imgui.get_io().set_ini_filename("")  # no imgui.ini dropped in the user's folder
+        self.backend = GlfwRenderer(window_handle, attach_callbacks=False)
+
+    # Input is forwarded by the viewer's own GLFW callbacks, which also drive the key map.
+    def wants_keyboard(self) -> bool:
+        return bool(self.imgui.get_io().want_capture_keyboard)
+
+    def wants_mouse(self) -> bool:
+        return bool(self.imgui.get_io().want_capture_mouse)
+
+    def draw(self, state: ViewerState, stats: FrameStats, info: dict) -> None:
+        """Build this frame's UI and render it into the currently bound framebuffer."""
+        imgui = self.imgui
+        self.backend.process_inputs()
+        imgui.new_frame()
+        if state.panel_visible:
+            self._settings_window(state, stats, info)
+        elif info.get("errors"):
+            self._error_banner(info["errors"])
+        if state.help_visible:
+            self._help_card(state)
+        imgui.render()
+        self.backend.render(imgui.get_draw_data())
+
+    # --- windows -----------------------------------------------------------------------------
+
+    def _settings_window(self, state: ViewerState, stats: FrameStats, info: dict) -> None:
+        imgui = self.imgui
+        imgui.set_next_window_pos(imgui.ImVec2(8, 8), imgui.Cond_.first_use_ever)
+        imgui.set_next_window_size(imgui.ImVec2(PANEL_WIDTH, 0), imgui.Cond_.first_use_ever)
+        imgui.set_next_window_bg_alpha(0.85)
+        expanded, _ = imgui.begin("tessera (F1 hides, F2 keys)", None)
+        if expanded:
+            self._statistics(stats, info)
+            self._shader_status(state, info)
+            self._techniques(state)
+            self._tessellation(state)
+            self._lighting(state)
+            self._shadows(state)
+            self._camera(state)
+            self._display(state)
+            for note in state.messages:
+                imgui.text_colored(imgui.ImVec4(*NOTE_GREY), note)
+        imgui.end()
+
+    def _error_banner(self, errors: list[str]) -> None:
+        imgui = self.imgui
+        imgui.set_next_window_pos(imgui.ImVec2(8, 8), imgui.Cond_.always)
+        imgui.set_next_window_bg_alpha(0.85)
+        flags = imgui.WindowFlags_.no_decoration | imgui.WindowFlags_.always_auto_resize
+        imgui.begin("shader errors", None, flags)
+        for error in errors:
+            imgui.text_colored(imgui.ImVec4(*ERROR_RED), error)
+        imgui.end()
+
+    def _help_card(self, state: ViewerState) -> None:
+        imgui = self.imgui
+        imgui.set_next_window_bg_alpha(0.9)
+        imgui.begin("keys", None, imgui.WindowFlags_.always_auto_resize)
+        if imgui.begin_table("keys", 2):
+            for key, text in keys.help_lines():
+                imgui.table_next_row()
+                imgui.table_set_column_index(0)
+                imgui.text(key)
+                imgui.table_set_column_index(1)
+                imgui.text(text)
+            imgui.end_table()
+        imgui.end()
+
+    # --- sections ----------------------------------------------------------------------------
+
+    def _statistics(self, stats: FrameStats, info: dict) -> None:
+        imgui, implot = self.imgui, self.implot
+        if not imgui.collapsing_header("Statistics", imgui.TreeNodeFlags_.default_open):
+            return
+        imgui.text(info.get("renderer", ""))
+        fps, percentiles = stats.fps(), stats.percentiles()
+        if fps is not None:
+            imgui.text(f"{fps:.1f} FPS   frame {stats.latest_ms():.1f} ms   ({WALL_CLOCK}, frame to frame)")
+        if percentiles:
+            imgui.text("p50 {p50:.1f}  p95 {p95:.1f}  p99 {p99:.1f} ms over the last {n} frames"
+                       .format(n=len(stats.frame_ms), **percentiles))
+        history = stats.history_array()
+        if history.size and implot.begin_plot("frame time", imgui.ImVec2(-1, 110), implot.Flags_.no_legend | implot.Flags_.no_menus):
+            implot.setup_axes("frame", "ms", implot.AxisFlags_.no_tick_labels, implot.AxisFlags_.auto_fit)
+            implot.setup_axis_limits(implot.ImAxis_.x1, 0, float(stats.frame_ms.maxlen), implot.Cond_.always)
+            implot.plot_line("frame ms", history)
+            if percentiles:
+                implot.plot_inf_lines("p95", np.array([percentiles["p95"]], dtype=np.float64),
+                                      implot.Spec(flags=implot.InfLinesFlags_.horizontal))
+            implot.end_plot()
+        passes = stats.pass_means()
+        if passes:
+            label = _timing_label(stats.pass_method, info.get("software", False))
+            imgui.text(f"per pass ({label}):")
+            for name, value in passes.items():
+                imgui.text(f"  {name:<8} {value:7.2f} ms")
+        else:
+            imgui.text_colored(imgui.ImVec4(*NOTE_GREY), "per-pass times: no timer (frame wall clock only)")
+        if stats.primitives is not None:
+            imgui.text(f"primitives per frame: {stats.primitives:,} ({stats.pass_method or 'query'})")
+
+    def _shader_status(self, state: ViewerState, info: dict) -> None:
+        imgui = self.imgui
+        errors = info.get("errors") or []
+        if errors:
+            imgui.separator_text("Shader errors (last good program still drawing)")
+            for error in errors:
+                imgui.push_text_wrap_pos(PANEL_WIDTH - 16)
+                imgui.text_colored(imgui.ImVec4(*ERROR_RED), error)
+                imgui.pop_text_wrap_pos()
+        if imgui.button("Reload shaders (F5)"):
+            state.reload_requested = True
+        imgui.same_line()
+        imgui.text_disabled("edits reload on their own")
+
+    def _techniques(self, state: ViewerState) -> None:
+        imgui = self.imgui
+        if not imgui.collapsing_header("Techniques and view", imgui.TreeNodeFlags_.default_open):
+            return
+        for key, name in keys.TECHNIQUE_KEYS.items():
+            on = name in state.settings.techniques
+            changed, _ = imgui.checkbox(f"{name} ({key})", on)
+            if changed:
+                apply_action(state, f"toggle-technique:{name}")
+        views = list(keys.VIEW_KEYS.values())
+        current = views.index(state.settings.view) if state.settings.view in views else 0
+        changed, index = imgui.combo("view", current, views)
+        if changed:
+            state.update_settings(view=views[index])
+
+    def _tessellation(self, state: ViewerState) -> None:
+        imgui = self.imgui
+        if not imgui.collapsing_header("Tessellation"):
+            return
+        kinds = ["screen", "seed", "fixed"]
+        lod = state.settings.lod
+        kind = lod_kind(lod)
+        changed, index = imgui.combo("LOD policy (L)", kinds.index(kind), kinds)
+        if changed:
+            lod = next(l for l in state.lods if lod_kind(l) == kinds[index])
+            kind = kinds[index]
+        if kind == "screen":
+            pixels = float(lod.split(":")[1]) if ":" in lod else float(_field_default(state.settings, "screen_pixels", 16.0))
+            moved, pixels = imgui.slider_float("pixels per edge", pixels, 2.0, 64.0, "%.0f")
+            if moved:
+                lod = f"screen:{pixels:.0f}"
+        elif kind == "fixed":
+            level = int(lod.split(":")[1]) if ":" in lod else 8
+            moved, level = imgui.slider_int("fixed level", level, 1, 64)
+            if moved:
+                lod = f"fixed:{level}"
+        if lod != state.settings.lod:
+            state.update_settings(lod=lod)
+            state.lods = [lod if lod_kind(l) == lod_kind(lod) else l for l in state.lods]
+        self._float_setting(state, "displacement_scale", "displacement factor", 0.0, 3.0)
+        normals = ["gs", "height"]
+        labels = ["geometry shader", "height derivatives"]
+        current = normals.index(state.settings.normals) if state.settings.normals in normals else 0
+        changed, index = imgui.combo("normals (N)", current, labels)
+        if changed:
+            state.update_settings(normals=normals[index])
+        if hasattr(state.settings, "shadow_lod"):
+            same = state.settings.shadow_lod is None
+            changed, same = imgui.checkbox("shadow pass uses the same LOD", same)
+            if changed:
+                state.update_settings(shadow_lod=None if same else "fixed:4")
+
+    def _lighting(self, state: ViewerState) -> None:
+        imgui = self.imgui
+        if not imgui.collapsing_header("Light"):
+            return
+        s = state.settings
+        if hasattr(s, "light_direction"):
+            value = list(s.light_direction or info_default(state, "light_direction", (-0.4, -1.0, -0.3)))
+            changed, value = imgui.slider_float3("direction", value, -1.0, 1.0)
+            if changed and any(abs(v) > 1e-3 for v in value):
+                state.update_settings(light_direction=tuple(value))
+        if hasattr(s, "light_color"):
+            value = list(s.light_color or info_default(state, "light_color", (1.0, 1.0, 1.0)))
+            changed, value = imgui.color_edit3("colour", value)
+            if changed:
+                state.update_settings(light_color=tuple(value))
+        self._float_setting(state, "light_intensity", "intensity", 0.0, 4.0)
+        self._float_setting(state, "ambient_intensity", "ambient", 0.0, 1.0)
+
+    def _shadows(self, state: ViewerState) -> None:
+        imgui = self.imgui
+        if not imgui.collapsing_header("Shadows"):
+            return
+        s = state.settings
+        if hasattr(s, "shadow_map_size"):
+            size = s.shadow_map_size or info_default(state, "shadow_map_size", 2048)
+            labels = [str(v) for v in SHADOW_MAP_SIZES]
+            current = SHADOW_MAP_SIZES.index(size) if size in SHADOW_MAP_SIZES else 2
+            changed, index = imgui.combo("map size", current, labels)
+            if changed:
+                state.update_settings(shadow_map_size=SHADOW_MAP_SIZES[index])
+        self._float_setting(state, "shadow_bias", "depth bias", 0.0, 0.02, "%.4f")
+        self._float_setting(state, "shadow_slope_bias", "slope bias", 0.0, 8.0)
+        self._float_setting(state, "shadow_darkening", "darkening", 0.0, 1.0)
+        if hasattr(s, "shadow_pcf"):
+            pcf = s.shadow_pcf if s.shadow_pcf is not None else info_default(state, "shadow_pcf", True)
+            changed, pcf = imgui.checkbox("PCF (sampler2DShadow)", pcf)
+            if changed:
+                state.update_settings(shadow_pcf=pcf)
+
+    def _camera(self, state: ViewerState) -> None:
+        imgui = self.imgui
+        if not imgui.collapsing_header("Camera", imgui.TreeNodeFlags_.default_open):
+            return
+        camera = state.camera
+        if imgui.radio_button("orbit", camera.mode == "orbit"):
+            camera.set_mode("orbit")
+        imgui.same_line()
+        if imgui.radio_button("free-fly (C)", camera.mode == "free"):
+            camera.set_mode("free")
+        changed, paused = imgui.checkbox("pause orbit (Space)", camera.orbit.paused)
+        if changed:
+            camera.orbit.paused = paused
+        changed, speed = imgui.slider_float("orbit speed", camera.orbit.speed, 1 / 16, 16.0, "x%.2f",
+                                            imgui.SliderFlags_.logarithmic)
+        if changed:
+            camera.orbit.speed = speed
+        if camera.free is not None:
+            changed, speed = imgui.slider_float("fly speed", camera.free.speed, 0.05, 200.0, "%.2f /s",
+                                                imgui.SliderFlags_.logarithmic)
+            if changed:
+                camera.free.speed = speed
+        imgui.text(camera.describe())
+        if imgui.button("Reset (R)"):
+            camera.reset()
+
+    def _display(self, state: ViewerState) -> None:
+        imgui = self.imgui
+        if not imgui.collapsing_header("Display"):
+            return
+        changed, vsync = imgui.checkbox("vsync (F7)", state.vsync)
+        if changed:
+            state.vsync = vsync
+        levels = msaa_levels(state.max_samples)
+        current = levels.index(state.msaa) if state.msaa in levels else 0
+        changed, index = imgui.combo("MSAA (F8)", current, [f"{v}x" if v else "off" for v in levels])
+        if changed:
+            state.msaa = levels[index]
+        if imgui.button("Screenshot (F12)"):
+            state.screenshot_requested = True
+
+    def _float_setting(self, state: ViewerState, name: str, label: str, low: float, high: float,
+                       fmt: str = "%.3f") -> None:
+        """A slider for an optional float override (None = the scene's own value)."""
+        if not hasattr(state.settings, name):
+            return
+        value = getattr(state.settings, name)
+        if value is None:
+            value = info_default(state, name, low)
+        changed, value = self.imgui.slider_float(label, float(value), low, high, fmt)
+        if changed:
+            state.update_settings(**{name: value})
+
+    def release(self) -> None:
+        self.backend.shutdown()
+        self.implot.destroy_context(self.plot_context)
+        self.imgui.destroy_context(self.context)
+
+
+def info_default(state: ViewerState, name: str, fallback):
+    """The scene's value for an override the user has not touched (filled in by the app)."""
+    return state.scene_defaults.get(name, fallback) if hasattr(state, "scene_defaults") else fallback
+
+
+def _field_default(settings, name: str, fallback):
+    for f in dataclasses.fields(settings):
+        if f.name == name:
+            return f.default
+    return fallback
+
+
+def _timing_label(method: str | None, software: bool) -> str:
+    if method == "cpu-finish":
+        return "cpu-finish on llvmpipe" if software else "cpu-finish"
+    return method or WALL_CLOCK
+
+
+__all__ = ["Panel", "MSAA_LEVELS"]
