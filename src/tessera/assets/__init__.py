@@ -1,0 +1,1 @@
+"""Asset loaders: textures, images, models and scene files; untrusted input becomes TesseraError."""
