@@ -1,0 +1,45 @@
+"""`tessera report`: charts and tables from benchmark result files, as one HTML page."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+HELP = "draw the benchmark figures from result JSON files into a self-contained HTML page"
+DESCRIPTION = """Draw the thesis' benchmark figures from any number of `tessera bench` result files,
+one series per file (labelled by device): FPS per configuration, frames in the run, frame-time
+percentiles, per-pass cost and cost relative to the base configuration, each with a table of
+its numbers. The HTML embeds its images, so it can be mailed or attached as one file.
+
+  tessera report laptop.json desktop.json -o report.html --png figures/
+"""
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("results", nargs="+", metavar="RESULTS.json", help="files written by `tessera bench --out`")
+    parser.add_argument("-o", "--output", default="report.html", metavar="FILE", help="HTML file to write (default report.html)")
+    parser.add_argument("--png", metavar="DIR", help="also write each chart as DIR/<chart>.png (the folder is created)")
+
+
+def run(args) -> int:
+    from tessera.errors import TesseraError
+    from tessera.io import atomic_write, write_text
+    from tessera.report.charts import all_charts
+    from tessera.report.data import load_series
+    from tessera.report.html import build_html
+
+    series = load_series(args.results)
+    charts = all_charts(series)
+    png_dir = Path(args.png) if args.png else None
+    if png_dir is not None:
+        if png_dir.exists() and not png_dir.is_dir():
+            raise TesseraError(png_dir, "exists and is not a folder")
+        try:
+            png_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise TesseraError(png_dir, f"cannot create the folder: {exc.strerror}") from None
+        for chart in charts:
+            atomic_write(png_dir / f"{chart.slug}.png", chart.png)
+    write_text(args.output, build_html(series, charts))
+    print(f"wrote {args.output} ({len(charts)} charts, {len(series)} result file(s))"
+          + (f" and {len(charts)} PNGs in {png_dir}" if png_dir else ""))
+    return 0

@@ -1,0 +1,63 @@
+"""Result files as series: one per file, labelled by the device that produced it."""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+
+from tessera.bench.schema import load_bench_json
+from tessera.errors import TesseraError
+
+SHORT_TECHNIQUE = {"displacement": "D", "lighting": "L", "shadows": "S", "normalmap": "N"}
+
+
+@dataclass
+class Series:
+    label: str
+    source: Path
+    document: dict
+
+    @property
+    def device(self) -> dict:
+        return self.document["device"]
+
+    @property
+    def settings(self) -> dict:
+        return self.document["settings"]
+
+    def result(self, config: str) -> dict | None:
+        return next((r for r in self.document["results"] if r["config"] == config), None)
+
+
+def load_series(paths) -> list[Series]:
+    paths = [Path(p) for p in paths]
+    if not paths:
+        raise TesseraError("report", "no result files given")
+    documents = [load_bench_json(p) for p in paths]
+    renderers = [d["device"]["renderer"] for d in documents]
+    repeated = Counter(renderers)
+    series = []
+    for path, document, renderer in zip(paths, documents, renderers):
+        label = renderer if repeated[renderer] == 1 else f"{renderer} [{path.name}]"
+        series.append(Series(label, path, document))
+    labels = Counter(s.label for s in series)
+    for index, s in enumerate(series):  # the same file name twice (different folders)
+        if labels[s.label] > 1:
+            s.label = f"{s.label} #{index + 1}"
+    return series
+
+
+def config_order(series: list[Series]) -> list[str]:
+    """Every configuration in any file, in the order first seen."""
+    names: list[str] = []
+    for s in series:
+        names.extend(r["config"] for r in s.document["results"] if r["config"] not in names)
+    return names
+
+
+def short_name(config: str) -> str:
+    """'displacement+lighting' -> 'D+L' for chart axes; tables keep the full name."""
+    if config == "base":
+        return config
+    return "+".join(SHORT_TECHNIQUE.get(part, part) for part in config.split("+"))

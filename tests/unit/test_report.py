@@ -1,0 +1,101 @@
+"""`tessera report`: charts and tables from result files, refusals of foreign input."""
+
+import base64
+import io
+import re
+
+import pytest
+from PIL import Image
+
+from tessera.bench.schema import dumps
+from tessera.cli import main
+from tessera.report.charts import all_charts
+from tessera.report.data import load_series, short_name
+
+from test_bench_schema import sample_document
+
+CHART_SLUGS = ["fps", "frames", "frame-times", "passes", "relative-cost"]
+
+
+@pytest.fixture
+def two_devices(tmp_path):
+    llvmpipe = sample_document(("base", "lighting", "displacement+lighting+shadows+normalmap"))
+    nvidia = sample_document(("base", "lighting"), renderer="NVIDIA GeForce RTX 3080/PCIe/SSE2")
+    nvidia["settings"]["timing"] = "gpu-timer"
+    nvidia["results"][1]["fps"] = 1234.5
+    paths = [tmp_path / "llvmpipe.json", tmp_path / "nvidia.json"]
+    for path, document in zip(paths, (llvmpipe, nvidia)):
+        path.write_text(dumps(document))
+    return paths
+
+
+def test_report_writes_html_with_embedded_charts_and_pngs(two_devices, tmp_path, capsys):
+    out, png_dir = tmp_path / "report.html", tmp_path / "figures" / "bench"
+    assert main(["report", *map(str, two_devices), "-o", str(out), "--png", str(png_dir)]) == 0
+    html = out.read_text()
+    images = re.findall(r'<img alt="[^"]*" src="data:image/png;base64,([A-Za-z0-9+/=]+)">', html)
+    assert len(images) == len(CHART_SLUGS)
+    for data in images:
+        image = Image.open(io.BytesIO(base64.b64decode(data)))
+        assert image.format == "PNG" and image.size[0] >= 800
+    assert sorted(p.name for p in png_dir.iterdir()) == sorted(f"{s}.png" for s in CHART_SLUGS)
+    assert "http" not in html.replace("http-equiv", "")  # self-contained: no external resources
+    assert "<script" not in html
+    for slug in CHART_SLUGS:
+        assert f'<table id="{slug}-table">' in html
+    assert "1,234.5" in html  # the numbers under the chart are the file's numbers
+    assert "NVIDIA GeForce RTX 3080/PCIe/SSE2" in html and "llvmpipe (LLVM 15.0.6, 256 bits)" in html
+    assert "wrote" in capsys.readouterr().out
+
+
+def test_tables_list_each_configuration_per_device(two_devices):
+    series = load_series(two_devices)
+    charts = {c.slug: c for c in all_charts(series)}
+    fps_rows = charts["fps"].rows
+    assert [(r[0], r[1].split()[0]) for r in fps_rows] == [
+        ("base", "llvmpipe"), ("base", "NVIDIA"), ("lighting", "llvmpipe"), ("lighting", "NVIDIA"),
+        ("displacement+lighting+shadows+normalmap", "llvmpipe")]
+    assert charts["frame-times"].headers[2:5] == ["p50 ms", "p95 ms", "p99 ms"]
+    passes = charts["passes"].rows[0]
+    assert passes[2:6] == ["0.00", "8.00", "0.00", "2.00"]  # shadow, main, overlay, other = mean - passes
+
+
+def test_same_device_twice_gets_distinct_labels(tmp_path):
+    paths = []
+    for name in ("run1.json", "run2.json"):
+        paths.append(tmp_path / name)
+        paths[-1].write_text(dumps(sample_document()))
+    labels = [s.label for s in load_series(paths)]
+    assert len(set(labels)) == 2 and all("run" in label for label in labels)
+
+
+def test_short_names_for_chart_axes():
+    assert short_name("base") == "base"
+    assert short_name("displacement+lighting+shadows+normalmap") == "D+L+S+N"
+
+
+@pytest.mark.parametrize("content, words", [
+    ('{"score": 1}', 'no "schema" field'),
+    ("not json at all", "not valid JSON at line 1"),
+    ('{"schema": "tessera.quality/1"}', "not a tessera benchmark result"),
+])
+def test_foreign_input_is_exit_2_with_one_line(tmp_path, capsys, content, words):
+    bad = tmp_path / "bad.json"
+    bad.write_text(content)
+    out = tmp_path / "report.html"
+    out.write_text("the user's earlier report")
+    assert main(["report", str(bad), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and str(bad) in err and words in err and "Traceback" not in err
+    assert out.read_text() == "the user's earlier report"  # nothing overwritten on failure
+
+
+def test_missing_file_and_unwritable_output(two_devices, tmp_path, capsys):
+    assert main(["report", str(tmp_path / "nope.json")]) == 2
+    assert "nope.json: no such file" in capsys.readouterr().err
+    assert main(["report", str(two_devices[0]), "-o", str(tmp_path / "no" / "such" / "r.html")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    assert main(["report", str(two_devices[0]), "-o", str(tmp_path / "r.html"), "--png", str(blocker)]) == 2
+    assert "not a folder" in capsys.readouterr().err
