@@ -21,3 +21,45 @@ def msaa(text: str) -> int:
     if value not in (0, 1, 2, 4, 8, 16):
         raise argparse.ArgumentTypeError(f"msaa must be one of 0, 1, 2, 4, 8, 16, not {text!r}")
     return value
+
+
+def add_render_arguments(parser, *, default_size: str = "1280x720") -> None:
+    """The flags `render`, `view` and `bench` share, parsed the same way everywhere."""
+    from tessera.passes import NORMAL_PATHS, VIEWS
+
+    parser.add_argument("--scene", metavar="FILE", help="scene file (.toml); default: the baked default scene")
+    parser.add_argument("--techniques", default="all", metavar="LIST",
+                        help="comma-separated: displacement,lighting,shadows,normalmap,text, or all / none (default all)")
+    parser.add_argument("--view", default="lit", choices=VIEWS, help="what to draw (default lit)")
+    parser.add_argument("--lod", default="screen", metavar="POLICY",
+                        help="tessellation LOD: screen[:PX] (default, PX pixels per triangle edge), seed (the thesis' rule), fixed:N")
+    parser.add_argument("--shadow-lod", default=None, metavar="POLICY",
+                        help="LOD policy of the shadow pass (default: the same tessellation the camera sees)")
+    parser.add_argument("--normals", default="gs", choices=NORMAL_PATHS,
+                        help="normals after displacement: gs (geometry shader face normals) or height (height-map derivatives)")
+    parser.add_argument("--size", type=size, default=size(default_size), metavar="WxH", help=f"image size (default {default_size})")
+    parser.add_argument("--msaa", type=msaa, default=4, metavar="N", help="multisampling: 0, 2, 4, 8 (default 4)")
+    parser.add_argument("--shadow-map-size", type=int, default=2048, metavar="N", help="shadow map resolution (default 2048)")
+    parser.add_argument("--no-pcf", action="store_true", help="single shadow-map lookup instead of PCF")
+
+
+def settings_from_args(args):
+    from tessera.renderer import RenderSettings, parse_techniques
+
+    if not 16 <= args.shadow_map_size <= 16384:
+        raise argparse.ArgumentTypeError("--shadow-map-size must be within 16..16384")
+    return RenderSettings(techniques=parse_techniques(args.techniques), view=args.view, lod=args.lod,
+                          shadow_lod=args.shadow_lod, normals=args.normals, msaa=args.msaa,
+                          shadow_map_size=args.shadow_map_size, pcf=not args.no_pcf)
+
+
+def scene_from_args(args):
+    """The scene file given, or the baked default scene (baked on first use)."""
+    if args.scene:
+        from tessera.scene.loader import load_scene
+
+        return load_scene(args.scene)
+    from tessera.assets.bake import default_scene_path
+    from tessera.scene.loader import load_scene
+
+    return load_scene(default_scene_path(bake_if_missing=True))

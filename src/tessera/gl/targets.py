@@ -40,5 +40,12 @@ class OffscreenTarget:
         return np.ascontiguousarray(image[::-1])
 
     def release(self) -> None:
+        unbind_framebuffers(self.ctx)
         for obj in (self.fbo, self.resolve_fbo, self.color_rb, self.depth_rb, self.resolved):
             obj.release()
+
+
+def unbind_framebuffers(ctx) -> None:
+    """Bind framebuffer 0 before releasing a framebuffer: moderngl re-binds "the current
+    framebuffer" after creating the next one, and a deleted name there is a GL error."""
+    ctx.detect_framebuffer(0).use()

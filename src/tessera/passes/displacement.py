@@ -1,0 +1,145 @@
+"""Displacement mapping by tessellation: LOD policies, their uniforms, and draw chunking.
+
+The control shader picks per-edge levels (shaders/displacement/tess_lod.glsl); this module
+parses the policy the user chose, feeds the shader its uniforms, and works out how many
+patches one draw may hold on Mesa's llvmpipe: its draw module indexes tessellated output with
+16 bits, so a draw whose evaluation shader emits more than 65,535 vertices renders garbage (and
+10-20x slower). The worst case per patch is known from the policy's maximum level, so draws are
+split into chunks that cannot exceed it.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+import glm
+
+from tessera.errors import TesseraError
+
+LLVMPIPE_MAX_VERTICES_PER_DRAW = 65_535
+SEED_MAX_LEVEL = 50  # the seed rule's highest level (its Code 1)
+DEFAULT_SCREEN_PIXELS = 8.0
+LOD_POLICY_IDS = {"fixed": 0, "seed": 1, "screen": 2}  # matches LOD_* in tess_lod.glsl
+
+
+@dataclass(frozen=True)
+class LodPolicy:
+    kind: str  # "fixed" | "seed" | "screen"
+    value: float = 0.0  # the level (fixed) or the pixels per edge (screen)
+
+    def __str__(self) -> str:
+        if self.kind == "seed":
+            return "seed"
+        return f"{self.kind}:{self.value:g}"
+
+    def max_level(self, gl_max_level: int) -> float:
+        if self.kind == "fixed":
+            return float(min(self.value, gl_max_level))
+        if self.kind == "seed":
+            return float(min(SEED_MAX_LEVEL, gl_max_level))
+        return float(gl_max_level)
+
+
+def parse_lod(text: str) -> LodPolicy:
+    """`screen`, `screen:PX`, `seed`, `fixed:N` -> LodPolicy (TesseraError on anything else)."""
+    match = re.fullmatch(r"\s*(screen|seed|fixed)(?::([0-9]*\.?[0-9]+))?\s*", text or "")
+    if not match:
+        raise TesseraError("--lod", f"{text!r} is not one of screen[:PX], seed, fixed:N")
+    kind, value = match.group(1), match.group(2)
+    if kind == "seed":
+        if value is not None:
+            raise TesseraError("--lod", "seed takes no value")
+        return LodPolicy("seed")
+    if kind == "fixed":
+        if value is None:
+            raise TesseraError("--lod", "fixed needs a level, e.g. fixed:16")
+        level = float(value)
+        if not 1.0 <= level <= 64.0:
+            raise TesseraError("--lod", f"fixed level {level:g} is outside 1..64")
+        return LodPolicy("fixed", level)
+    pixels = DEFAULT_SCREEN_PIXELS if value is None else float(value)
+    if not 0.5 <= pixels <= 1000.0:
+        raise TesseraError("--lod", f"screen target {pixels:g} pixels per edge is outside 0.5..1000")
+    return LodPolicy("screen", pixels)
+
+
+def vertices_per_patch(level: float) -> int:
+    """Vertices the tessellator emits for one triangle patch with all levels = `level`
+    (equal spacing): rings of 3k points for k = n, n-2, ... plus the centre when n is even."""
+    n = max(1, math.ceil(level))
+    rings = sum(3 * k for k in range(n, 0, -2))
+    return rings + (1 if n % 2 == 0 else 0)
+
+
+def patches_per_draw(policy: LodPolicy, gl_max_level: int, software: bool) -> int | None:
+    """The most patches one draw may hold, or None (no limit) on hardware."""
+    if not software:
+        return None
+    worst = vertices_per_patch(policy.max_level(gl_max_level))
+    return max(1, LLVMPIPE_MAX_VERTICES_PER_DRAW // worst)
+
+
+def frustum_planes(view_proj: glm.mat4) -> list[glm.vec4]:
+    """The six planes (inward normals, normalised) of a view-projection matrix (Gribb-Hartmann)."""
+    rows = [glm.vec4(view_proj[0][i], view_proj[1][i], view_proj[2][i], view_proj[3][i]) for i in range(4)]
+    planes = [rows[3] + rows[0], rows[3] - rows[0], rows[3] + rows[1], rows[3] - rows[1], rows[3] + rows[2], rows[3] - rows[2]]
+    return [p / glm.length(glm.vec3(p)) for p in planes]
+
+
+@dataclass(frozen=True)
+class LodView:
+    """Whose eye sets the tessellation: a position and how many pixels one unit covers."""
+
+    eye: glm.vec3
+    pixels_per_unit: float  # at distance 1 for perspective, absolute for orthographic
+    orthographic: bool = False
+
+    @staticmethod
+    def perspective(eye: glm.vec3, projection: glm.mat4, viewport_height: int) -> "LodView":
+        return LodView(eye, projection[1][1] * viewport_height * 0.5)
+
+    @staticmethod
+    def orthographic_view(eye: glm.vec3, projection: glm.mat4, map_size: int) -> "LodView":
+        return LodView(eye, projection[1][1] * map_size * 0.5, True)
+
+
+def lod_uniforms(policy: LodPolicy, lod_view: LodView, gl_max_level: int) -> dict:
+    return {
+        "u_lod_policy": LOD_POLICY_IDS[policy.kind],
+        "u_lod_fixed": float(policy.value) if policy.kind == "fixed" else 1.0,
+        "u_lod_pixels": float(policy.value) if policy.kind == "screen" else DEFAULT_SCREEN_PIXELS,
+        "u_lod_max": policy.max_level(gl_max_level),
+        "u_lod_eye": glm.vec3(lod_view.eye),
+        "u_lod_proj_scale": float(lod_view.pixels_per_unit),
+        "u_lod_ortho": lod_view.orthographic,
+    }
+
+
+def cull_uniforms(view_proj: glm.mat4, eye: glm.vec3, cull_backfaces: bool, max_displacement: float) -> dict:
+    import numpy as np
+
+    planes = np.array([tuple(p) for p in frustum_planes(view_proj)], dtype=np.float32)
+    return {
+        "u_cull_planes": planes,
+        "u_cull_backfaces": cull_backfaces,
+        "u_cull_eye": glm.vec3(eye),
+        "u_cull_margin": float(max_displacement),
+    }
+
+
+def geometry_stage_files(programs, normals: str, *, shadow: bool = False, tbn: bool = False) -> tuple[dict, dict]:
+    """Stage files and defines for tessellated geometry in a pass.
+
+    The lit pass adds lit.frag; the shadow pass depth.frag; the TBN view its own GS.
+    """
+    files = programs.stage_files("displacement", stages=("vert", "tesc", "tese"))
+    defines: dict[str, object] = {}
+    if shadow:
+        defines["SHADOW_PASS"] = True
+    elif tbn or normals == "gs":
+        defines["GS_NORMALS"] = True
+        if not tbn:
+            files.update(programs.stage_files("displacement", stages=("geom",)))
+    return files, defines

@@ -1,0 +1,135 @@
+"""Shadow mapping for the directional sun (shaders/shadow/).
+
+A depth-only pass from the light with an orthographic projection fitted to the scene's bounding
+sphere, then the lit pass compares each fragment's light-space depth with the map
+(shadow/lookup.glsl). Over the thesis' design: hardware PCF (sampler2DShadow, linear compare),
+slope-scaled bias through polygon offset, and a fit snapped to whole shadow-map texels. The fit
+is a sphere, so its size does not change with the light's rotation, and snapping keeps texels
+from crawling when the light (or, with a camera-fitted variant, the camera) moves.
+
+Displaced objects are tessellated in this pass too. By default they get the camera's LOD (so a
+surface shadows itself with the same geometry it is drawn with); `shadow_lod` gives the pass a
+policy of its own, measured against shadow-map texels, to study how much detail shadows need.
+"""
+
+from __future__ import annotations
+
+import glm
+
+from tessera.gl.debug import label, pass_group
+from tessera.gl.targets import unbind_framebuffers
+from tessera.gpu_scene import DrawPass, GpuScene, draw_scene
+from tessera.passes import displacement
+from tessera.passes.displacement import LodView
+
+SHADOW_UNIT = 3
+
+
+class ShadowPass:
+    def __init__(self, ctx, programs, map_size: int):
+        self.ctx = ctx
+        self.programs = programs
+        self.map_size = 0
+        self.depth = None
+        self.fbo = None
+        self.light_view_proj = glm.mat4(1.0)
+        self.resize(map_size)
+
+    def resize(self, map_size: int) -> None:
+        map_size = int(min(map_size, self.ctx.info["GL_MAX_TEXTURE_SIZE"]))
+        if map_size == self.map_size:
+            return
+        self.release()
+        self.map_size = map_size
+        self.depth = self.ctx.depth_texture((map_size, map_size))
+        self.depth.repeat_x = self.depth.repeat_y = False
+        self.depth.compare_func = "<="  # sampler2DShadow: lookups return the lit fraction
+        self.fbo = self.ctx.framebuffer(depth_attachment=self.depth)
+        label(self.depth, f"sun shadow map {map_size}^2")
+        label(self.fbo, "sun shadow pass")
+
+    def set_pcf(self, pcf: bool) -> None:
+        import moderngl
+
+        # Linear filtering on a depth-compare texture is the hardware's 2x2 PCF.
+        self.depth.filter = (moderngl.LINEAR, moderngl.LINEAR) if pcf else (moderngl.NEAREST, moderngl.NEAREST)
+
+    def fit(self, gpu_scene: GpuScene, direction: glm.vec3) -> glm.mat4:
+        low, high = gpu_scene.bounds()
+        center = (low + high) * 0.5
+        radius = max(glm.length(high - low) * 0.5, 1e-3)
+        light_dir = glm.normalize(direction)
+        up = glm.vec3(0, 1, 0) if abs(light_dir.y) < 0.99 else glm.vec3(1, 0, 0)
+        view = glm.lookAt(center - light_dir * (2.0 * radius), center, up)
+        projection = glm.ortho(-radius, radius, -radius, radius, radius * 0.5, radius * 3.5)
+        view_proj = projection * view
+        # Snap: move the projection so the world origin falls on a texel corner.
+        origin = view_proj * glm.vec4(0, 0, 0, 1)
+        texels = glm.vec2(origin.x, origin.y) * (self.map_size * 0.5)
+        offset = (glm.round(texels) - texels) / (self.map_size * 0.5)
+        snap = glm.translate(glm.mat4(1.0), glm.vec3(offset.x, offset.y, 0.0))
+        self.light_view_proj = snap * view_proj
+        self.light_projection = projection
+        self.light_eye = center - light_dir * (2.0 * radius)
+        return self.light_view_proj
+
+    def draw_pass(self, frame, gpu_scene: GpuScene) -> DrawPass:
+        settings = frame.settings
+        tessellated = None
+        if frame.technique("displacement"):
+            files, defines = displacement.geometry_stage_files(self.programs, settings.normals, shadow=True)
+            files.update(self.programs.stage_files("shadow", "depth", stages=("frag",)))
+            tessellated = self.programs.get("shadow/displaced", files, defines)
+        plain = self.programs.technique("shadow", "depth")
+        if frame.shadow_lod is None:
+            policy, lod_view = frame.lod, frame.lod_view
+        else:
+            policy = frame.shadow_lod
+            lod_view = LodView.orthographic_view(self.light_eye, self.light_projection, self.map_size)
+        uniforms = {"u_view_proj": self.light_view_proj, "u_eye": self.light_eye}
+        uniforms.update(displacement.lod_uniforms(policy, lod_view, frame.gl_max_level))
+        # Casters outside the camera's view still cast: cull against the light's frustum only.
+        uniforms.update(displacement.cull_uniforms(self.light_view_proj, self.light_eye, False, 0.0))
+        return DrawPass("shadow", plain, tessellated, uniforms,
+                        patches_per_draw=displacement.patches_per_draw(policy, frame.gl_max_level, frame.software),
+                        shadow_casters_only=True, bind_materials=False,
+                        displacement_scale=settings.displacement_scale)
+
+    def render(self, frame, gpu_scene: GpuScene, sun_direction: glm.vec3) -> None:
+        settings = frame.settings
+        self.resize(settings.shadow_map_size)
+        self.fit(gpu_scene, sun_direction)
+        ctx = self.ctx
+        with pass_group(ctx, "shadow"):
+            self.fbo.use()
+            ctx.viewport = (0, 0, self.map_size, self.map_size)
+            self.fbo.clear(depth=1.0)
+            ctx.enable_only(ctx.DEPTH_TEST)
+            ctx.depth_func = "<"
+            ctx.polygon_offset = (settings.shadow_slope_bias, 1.0)  # slope-scaled bias
+            ctx.patch_vertices = 3
+            draw_scene(gpu_scene, self.draw_pass(frame, gpu_scene))
+            ctx.polygon_offset = (0.0, 0.0)
+
+    def lookup_uniforms(self, frame, sun_direction: glm.vec3) -> dict:
+        settings = frame.settings
+        return {
+            "u_shadow_map": SHADOW_UNIT,
+            "u_light_matrix": self.light_view_proj,
+            "u_shadow_bias": settings.shadow_bias,
+            "u_shadow_darkening": settings.shadow_darkening,
+            "u_pcf_taps": 3 if settings.pcf else 1,
+            "u_shadow_light_dir": glm.normalize(sun_direction),
+        }
+
+    def bind(self, pcf: bool) -> None:
+        self.set_pcf(pcf)
+        self.depth.use(SHADOW_UNIT)
+
+    def release(self) -> None:
+        if self.fbo is not None:
+            unbind_framebuffers(self.ctx)
+        for obj in (self.fbo, self.depth):
+            if obj is not None:
+                obj.release()
+        self.fbo = self.depth = None

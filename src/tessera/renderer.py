@@ -1,0 +1,215 @@
+"""Orders the passes of a frame: shadow, main (lit or a debug view), overlay.
+
+Every pass draws through `gpu_scene.draw_scene`, sets the GL state it needs itself, and runs
+inside its own KHR_debug group so a captured frame reads as its passes. The renderer compiles
+the programs a settings change needs as soon as the settings are set, so the first timed frame
+never pays for a compile.
+"""
+
+from __future__ import annotations
+
+import os
+from contextlib import nullcontext
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import glm
+
+from tessera.errors import TesseraError
+from tessera.gl.debug import pass_group
+from tessera.gl.programs import ProgramLibrary
+from tessera.gpu_scene import GpuScene, draw_scene
+from tessera.passes import NORMAL_PATHS, TECHNIQUES, VIEWS, lighting
+from tessera.passes.debug_views import DebugViews
+from tessera.passes.displacement import LodPolicy, parse_lod
+from tessera.passes.frame import CameraView, Frame
+from tessera.passes.shadow import ShadowPass
+from tessera.scene.scene import Scene
+
+BACKGROUND = (0.55, 0.68, 0.85)  # a pale sky, so unlit silhouettes read against it
+
+
+@dataclass(frozen=True)
+class RenderSettings:
+    techniques: frozenset = field(default_factory=lambda: frozenset(TECHNIQUES))
+    view: str = "lit"
+    lod: str = "screen"
+    shadow_lod: str | None = None  # None: the shadow pass tessellates like the camera sees
+    normals: str = "gs"
+    msaa: int = 4
+    shadow_map_size: int = 2048
+    shadow_bias: float = 0.0015
+    shadow_slope_bias: float = 1.5
+    shadow_darkening: float = 0.25
+    pcf: bool = True
+    displacement_scale: float = 1.0
+
+    def __post_init__(self):
+        unknown = set(self.techniques) - set(TECHNIQUES)
+        if unknown:
+            raise TesseraError("--techniques", f"unknown technique {sorted(unknown)[0]!r}; known: {', '.join(TECHNIQUES)}")
+        if self.view not in VIEWS:
+            raise TesseraError("--view", f"unknown view {self.view!r}; known: {', '.join(VIEWS)}")
+        if self.normals not in NORMAL_PATHS:
+            raise TesseraError("--normals", f"unknown normals path {self.normals!r}; known: {', '.join(NORMAL_PATHS)}")
+        parse_lod(self.lod)
+        if self.shadow_lod is not None:
+            parse_lod(self.shadow_lod)
+
+    @property
+    def lod_policy(self) -> LodPolicy:
+        return parse_lod(self.lod)
+
+    @property
+    def shadow_lod_policy(self) -> LodPolicy | None:
+        return parse_lod(self.shadow_lod) if self.shadow_lod else None
+
+    def with_changes(self, **changes) -> "RenderSettings":
+        return replace(self, **changes)
+
+
+def parse_techniques(text: str) -> frozenset:
+    """`all`, `none`, or a comma/plus separated list of technique names."""
+    text = text.strip().lower()
+    if text == "all":
+        return frozenset(TECHNIQUES)
+    if text in ("none", ""):
+        return frozenset()
+    names = [n.strip() for n in text.replace("+", ",").split(",") if n.strip()]
+    unknown = [n for n in names if n not in TECHNIQUES]
+    if unknown:
+        raise TesseraError("--techniques", f"unknown technique {unknown[0]!r}; known: {', '.join(TECHNIQUES)}, all, none")
+    return frozenset(names)
+
+
+def shader_search_path() -> list[Path]:
+    """TESSERA_SHADER_DIR (os.pathsep-separated) is searched before the packaged shaders, so a
+    user can override a technique's shaders, and tests can hot-reload edited copies."""
+    value = os.environ.get("TESSERA_SHADER_DIR", "")
+    return [Path(p) for p in value.split(os.pathsep) if p]
+
+
+class Renderer:
+    def __init__(self, glcontext, scene: Scene, settings: RenderSettings | None = None):
+        self.glcontext = glcontext
+        self.ctx = glcontext.ctx
+        self.scene = scene
+        self.programs = ProgramLibrary(self.ctx, shader_search_path())
+        self.gpu_scene = GpuScene(glcontext, scene)
+        self.debug_views = DebugViews(self.ctx, self.programs)
+        self._settings = None
+        initial = settings or RenderSettings()
+        self.shadow = ShadowPass(self.ctx, self.programs, initial.shadow_map_size)
+        self.text = self._text_pass()
+        self.settings = initial
+
+    def _text_pass(self):
+        if self.scene.font is None:
+            return None
+        from tessera.passes.text import TextPass
+
+        return TextPass(self.glcontext, self.programs, self.scene.font)
+
+    @property
+    def settings(self) -> RenderSettings:
+        return self._settings
+
+    @settings.setter
+    def settings(self, value: RenderSettings) -> None:
+        self._settings = value
+        self.prepare(value)
+
+    def update(self, **changes) -> RenderSettings:
+        self.settings = self._settings.with_changes(**changes)
+        return self._settings
+
+    def prepare(self, settings: RenderSettings) -> None:
+        """Compile every program these settings draw with (cached after the first time)."""
+        frame = self._frame(settings, (16, 16), 0.0, None)
+        lighting.programs_for(self.programs, frame, _lit_variant(settings.view))
+        if "shadows" in settings.techniques or settings.view == "shadowmap":
+            self.shadow.fit(self.gpu_scene, self._sun_direction())
+            self.shadow.draw_pass(frame, self.gpu_scene)
+
+    def _sun_direction(self) -> glm.vec3:
+        sun = self.scene.sun
+        return glm.normalize(glm.vec3(*(sun.direction if sun else (0, -1, 0))))
+
+    def camera_at(self, t: float, size: tuple[int, int]) -> CameraView:
+        camera = self.scene.camera
+        eye, target = camera.at(t)
+        return CameraView.look_at(eye, target, camera.fov_deg, size[0] / max(size[1], 1), camera.near, camera.far)
+
+    def _frame(self, settings, size, t, camera: CameraView | None) -> Frame:
+        caps = self.glcontext.caps
+        return Frame(camera=camera or self.camera_at(t, size), size=size, settings=settings,
+                     lod=settings.lod_policy, shadow_lod=settings.shadow_lod_policy,
+                     gl_max_level=caps.max_tess_gen_level, software=caps.software)
+
+    def render(self, fbo, size: tuple[int, int], t: float = 0.0, *, camera: CameraView | None = None,
+               timer=None, hud: dict | None = None) -> Frame:
+        """Draw one frame into `fbo` (size in pixels) at time `t` along the camera orbit."""
+        settings = self._settings
+        frame = self._frame(settings, size, t, camera)
+        section = timer.section if timer is not None else (lambda name: nullcontext())
+        if timer is not None:
+            timer.begin_frame()
+        wants_shadow_map = (frame.technique("shadows") and self.scene.sun is not None) or settings.view == "shadowmap"
+        with section("shadow"):
+            if wants_shadow_map:
+                self.shadow.render(frame, self.gpu_scene, self._sun_direction())
+        with section("main"), pass_group(self.ctx, "main"):
+            self._main_pass(fbo, frame)
+        with section("overlay"):
+            if self.text is not None and frame.technique("text"):
+                self.text.render(fbo, frame, hud or {}, self.glcontext.caps.renderer)
+        if timer is not None:
+            timer.end_frame()
+        return frame
+
+    def _main_pass(self, fbo, frame: Frame) -> None:
+        ctx = self.ctx
+        view = frame.settings.view
+        fbo.use()
+        ctx.viewport = (0, 0, *frame.size)
+        background = (0.0, 0.0, 0.0) if view in ("wireframe-only", "shadowmap") else BACKGROUND
+        fbo.clear(*background, 1.0, depth=1.0)
+        if view == "shadowmap":
+            self.debug_views.shadow_map(self.shadow)
+            return
+        ctx.enable_only(ctx.DEPTH_TEST | ctx.CULL_FACE)
+        ctx.depth_func = "<"
+        ctx.cull_face = "back"
+        ctx.patch_vertices = 3
+        if view == "wireframe-only":
+            self.debug_views.wireframe(self.scene, self.gpu_scene, frame)
+            return
+        if frame.technique("shadows") and self.scene.sun is not None:
+            self.shadow.bind(frame.settings.pcf)
+        extra = self.shadow.lookup_uniforms(frame, self._sun_direction())
+        with pass_group(ctx, "lit"):
+            if view == "wireframe":
+                ctx.polygon_offset = (1.0, 1.0)  # push the fill back so the lines win the depth test
+            draw_scene(self.gpu_scene, lighting.draw_pass(self.programs, self.scene, frame, _lit_variant(view), extra))
+            ctx.polygon_offset = (0.0, 0.0)
+        if view == "wireframe":
+            self.debug_views.wireframe(self.scene, self.gpu_scene, frame)
+        elif view == "tbn":
+            self.debug_views.tbn(self.gpu_scene, frame)
+
+    def reload_shaders(self, force: bool = False) -> list[str]:
+        """Rebuild programs whose files changed; returns the current errors (last good kept)."""
+        self.programs.reload_changed(force)
+        return self.programs.errors()
+
+    def release(self) -> None:
+        if self.text is not None:
+            self.text.release()
+        self.debug_views.release()
+        self.shadow.release()
+        self.gpu_scene.release()
+        self.programs.release()
+
+
+def _lit_variant(view: str) -> str:
+    return view if view in ("normals", "tesslevel") else "lit"

@@ -1,0 +1,10 @@
+// Fields of the `Fragment` interface block, shared by every stage that feeds lit.frag.
+// Included inside the block braces: `out Fragment {` #include `} frag;`
+    vec3 position;    // world space
+    vec3 normal;      // world space
+    vec3 tangent;     // world space
+    vec3 bitangent;   // world space
+    vec2 uv;          // tiled
+    float tess_level; // inner level of the patch (1 for plain meshes)
+    vec3 dpdu;        // world-space derivative of the base surface by u (height normals)
+    vec3 dpdv;        // ... by v

@@ -1,0 +1,70 @@
+#version 430 core
+// Displacement, stage 3: interpolate the patch at the generated point and push it along the
+// normal by height x displacement factor. Three outputs, by variant:
+//   SHADOW_PASS  - depth only
+//   GS_NORMALS   - to the geometry shader, which rebuilds face normals and the TBN frame
+//   (otherwise)  - straight to lit.frag, which derives normals from the height map
+layout(triangles, equal_spacing, ccw) in;
+
+#include "camera.glsl"
+#include "tess_lod.glsl"
+
+in ControlData {
+    vec3 position;
+    vec3 normal;
+    vec2 uv;
+    vec4 tangent;
+} c_in[];
+
+patch in vec3 p_dpdu;
+patch in vec3 p_dpdv;
+
+uniform sampler2D u_height_map;
+uniform float u_displacement;
+
+#if defined(SHADOW_PASS)
+#elif defined(GS_NORMALS)
+out EvalData {
+    vec3 position;
+    vec3 normal;
+    vec2 uv;
+    float tess_level;
+} e_out;
+#else
+out Fragment {
+#include "fragment_fields.glsl"
+} frag;
+#endif
+
+void main() {
+    // `precise` forbids fused multiply-adds whose rounding would depend on the vertex order:
+    // two patches sharing an edge then compute bit-identical points, heights and normals there,
+    // and no pinholes open along the seam.
+    vec3 b = gl_TessCoord;
+    precise vec3 position = b.x * c_in[0].position + b.y * c_in[1].position + b.z * c_in[2].position;
+    precise vec3 normal_sum = b.x * c_in[0].normal + b.y * c_in[1].normal + b.z * c_in[2].normal;
+    precise vec2 uv = b.x * c_in[0].uv + b.y * c_in[1].uv + b.z * c_in[2].uv;
+    vec3 normal = normalize(normal_sum);
+
+    float height = textureLod(u_height_map, uv, height_mip_level(position)).r;
+    position += normal * (height * u_displacement);
+    gl_Position = u_view_proj * vec4(position, 1.0);
+
+#if defined(SHADOW_PASS)
+#elif defined(GS_NORMALS)
+    e_out.position = position;
+    e_out.normal = normal;
+    e_out.uv = uv;
+    e_out.tess_level = gl_TessLevelInner[0];
+#else
+    vec4 tangent = b.x * c_in[0].tangent + b.y * c_in[1].tangent + b.z * c_in[2].tangent;
+    frag.position = position;
+    frag.normal = normal;
+    frag.tangent = normalize(tangent.xyz);
+    frag.bitangent = cross(normal, frag.tangent) * (tangent.w < 0.0 ? -1.0 : 1.0);
+    frag.uv = uv;
+    frag.tess_level = gl_TessLevelInner[0];
+    frag.dpdu = p_dpdu;
+    frag.dpdv = p_dpdv;
+#endif
+}

@@ -1,0 +1,21 @@
+#version 430 core
+// The plain (not tessellated) path: a mesh vertex straight to lit.frag.
+#include "vertex_inputs.glsl"
+#include "camera.glsl"
+
+out Fragment {
+#include "fragment_fields.glsl"
+} frag;
+
+void main() {
+    vec4 world = u_model * vec4(in_position, 1.0);
+    frag.position = world.xyz;
+    frag.normal = normalize(u_normal_matrix * in_normal);
+    frag.tangent = normalize(mat3(u_model) * in_tangent.xyz);
+    frag.bitangent = cross(frag.normal, frag.tangent) * (in_tangent.w < 0.0 ? -1.0 : 1.0);
+    frag.uv = in_uv * u_tiling;
+    frag.tess_level = 1.0;
+    frag.dpdu = frag.tangent;
+    frag.dpdv = frag.bitangent;
+    gl_Position = u_view_proj * world;
+}
