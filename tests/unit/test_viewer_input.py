@@ -42,6 +42,12 @@ def press(state, key):
 
 # --- key map ---------------------------------------------------------------------------------
 
+def test_key_map_names_every_technique_and_view_of_the_renderer():
+    from tessera import renderer  # the real lists, so the key map cannot drift
+    assert set(keys.TECHNIQUE_KEYS.values()) == set(renderer.TECHNIQUES)
+    assert set(keys.VIEW_KEYS.values()) == set(renderer.VIEWS)
+
+
 def test_bgfx_keys_and_unique_bindings():
     assert keys.find("F1").action == "toggle-panel"
     assert keys.find("F3").action == "view:wireframe"
@@ -87,6 +93,9 @@ def test_script_parses_keys_actions_modes_and_comments():
     ("10 W sideways", "unknown mode 'sideways'"),
     ("10 F3 down", "F3 acts once per press"),
     ("10 F3\n5 F4", "keep the lines in frame order"),
+    ("10 resize", "resize needs a size"),
+    ("10 resize 0x10", "outside 1..16384"),
+    ("10 resize big", "size must look like 640x360"),
 ])
 def test_script_errors_name_file_and_line(text, message):
     with pytest.raises(TesseraError) as caught:
@@ -94,6 +103,11 @@ def test_script_errors_name_file_and_line(text, message):
     line = text.count("\n") + 1
     assert caught.value.one_line().startswith(f"drive.txt:{line}: ")
     assert message in caught.value.one_line()
+
+
+def test_script_resize_event():
+    (event,) = parse_script("4 resize 200x100")
+    assert (event.frame, event.mode, event.size, event.binding) == (4, "resize", (200, 100), None)
 
 
 def test_script_refuses_frames_after_the_last(tmp_path):

@@ -30,11 +30,14 @@ def add_arguments(parser) -> None:
         add_render_arguments = _fallback_render_arguments
     add_render_arguments(parser)
     group = parser.add_argument_group("viewer")
+    group.add_argument("--time", type=float, default=0.0, metavar="T",
+                       help="start this many seconds along the camera orbit (default 0; R returns here)")
     group.add_argument("--frames", type=_positive_int, metavar="N",
                        help="draw N frames with a fixed time step, then exit (for tests and captures)")
     group.add_argument("--screenshot", metavar="FILE.png", help="save the last frame's window image here on exit")
     group.add_argument("--script", metavar="FILE", help="replay key presses at given frames (`frame key [tap|down|up]`)")
     group.add_argument("--screenshot-dir", metavar="DIR", default=".", help="where F12 puts timestamped PNGs (default: .)")
+    group.add_argument("--paused", action="store_true", help="start with the orbit paused (Space toggles)")
     group.add_argument("--no-vsync", action="store_true", help="start with vsync off (F7 toggles)")
     group.add_argument("--no-panel", action="store_true", help="start with the panel hidden (F1 toggles)")
     group.add_argument("--log-frames", action="store_true", help="print one line per frame to stderr (for scripted runs)")
@@ -60,6 +63,5 @@ def _fallback_render_arguments(parser) -> None:
     parser.add_argument("--view", default="lit", help="lit|wireframe|wireframe-only|normals|tesslevel|shadowmap|tbn")
     parser.add_argument("--lod", default="screen", help="screen[:PX] | seed | fixed:N")
     parser.add_argument("--normals", default="gs", choices=("gs", "height"))
-    parser.add_argument("--time", type=float, default=0.0, help="seconds along the camera orbit to start at")
     parser.add_argument("--size", type=shared.size, default=None, help="window size WxH (default 1280x720)")
     parser.add_argument("--msaa", type=shared.msaa, default=4)

@@ -84,8 +84,9 @@ class Viewer:
         self.applied_settings = settings
         max_samples = int(window.context.caps.max_samples)
         camera = CameraController(scene.camera, float(getattr(args, "time", 0.0) or 0.0))
+        camera.orbit.paused = bool(getattr(args, "paused", False))
         self.state = ViewerState(settings, camera, msaa=min(settings.msaa, max_samples), max_samples=max_samples,
-                                 vsync=window.vsync, panel_visible=not getattr(args, "no_panel", False))
+                                 vsync=window.vsync, panel_visible=not getattr(args, "no_panel", False), scene=scene)
         self.stats = FrameStats()
         self.timer = self._make_timer()
         self.target = None
@@ -153,8 +154,10 @@ class Viewer:
 
     def _play_script(self, frame: int) -> None:
         for event in self.script.due(frame):
-            log.info("script line %d: frame %d %s %s", event.line, frame, event.binding.key, event.mode)
-            if event.mode == "up":
+            log.info("script line %d: frame %d %s", event.line, frame, event.describe())
+            if event.mode == "resize":
+                self.state.resize_to = event.size
+            elif event.mode == "up":
                 apply_action(self.state, event.binding.action, False)
             else:
                 apply_action(self.state, event.binding.action, True)
@@ -163,14 +166,17 @@ class Viewer:
 
     # --- requests ----------------------------------------------------------------------------
 
-    def _carry_out_requests(self, force_reload_poll: bool) -> None:
+    def _carry_out_requests(self) -> None:
         state = self.state
         if state.vsync != self.window.vsync:
             self.window.set_vsync(state.vsync)
             self._note(f"vsync {'on' if state.vsync else 'off'}")
-        if state.reload_requested or force_reload_poll:
+        if state.resize_to is not None:
+            self.glfw.set_window_size(self.window.handle, *state.resize_to)
+            state.resize_to = None
+        if state.reload_requested or state.reload_poll_due:
             manual = state.reload_requested
-            state.reload_requested = False
+            state.reload_requested = state.reload_poll_due = False
             self._reload_shaders(manual)
         if state.settings.msaa != state.msaa:  # the settings record what the target uses
             state.update_settings(msaa=state.msaa)
@@ -216,17 +222,19 @@ class Viewer:
         while not (self.window.should_close() or self.state.quit_requested or self.stop_signal):
             self._play_script(frame + 1)
             now = time.perf_counter()
-            poll_due = now >= next_poll
-            if poll_due:
+            if now >= next_poll:
                 next_poll = now + HOT_RELOAD_PERIOD_S
-            self._carry_out_requests(poll_due)
+                self.state.reload_poll_due = True
+            self._carry_out_requests()
             size = self.window.framebuffer_size()
             if size[0] == 0 or size[1] == 0:  # minimised: nothing to draw into, nothing to count
                 self.glfw.wait_events_timeout(MINIMISED_WAIT_S)
                 last_time = time.perf_counter()
                 continue
-            dt = FIXED_STEP_S if fixed_step else min(now - last_time, MAX_STEP_S)
-            self._advance_camera(dt)
+            # Frame 1 is drawn at the start time (like `tessera render --time T`); each later
+            # frame first moves time on by the step since the previous one.
+            if frame > 0:
+                self._advance_camera(FIXED_STEP_S if fixed_step else min(now - last_time, MAX_STEP_S))
             self._draw_frame(size)
             if self.state.screenshot_requested:
                 self.state.screenshot_requested = False
@@ -262,11 +270,21 @@ class Viewer:
         camera = self.state.camera
         hud = self._hud()
         self.renderer.render(self.target.fbo, self.target.size, camera.orbit.t, timer=self.timer, hud=hud,
-                             camera=camera.pose())
+                             camera=self._camera_view(size))
         self.target.resolve()
         self.target.resolve_fbo.use()
         self.ctx.viewport = (0, 0, *size)
         self.panel.draw(self.state, self.stats, self._panel_info())
+
+    def _camera_view(self, size: tuple[int, int]):
+        """None in orbit mode (the renderer follows the scene's orbit), else the free camera."""
+        pose = self.state.camera.pose()
+        if pose is None:
+            return None
+        from tessera.passes.frame import CameraView
+
+        lens = self.state.camera.scene_camera
+        return CameraView.look_at(pose[0], pose[1], lens.fov_deg, size[0] / max(size[1], 1), lens.near, lens.far)
 
     def _hud(self) -> dict:
         fps, latest = self.stats.fps(), self.stats.latest_ms()

@@ -8,10 +8,9 @@ imported here, not in the package, so `tessera view --help` and the unit tests n
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 
+from tessera.passes.displacement import parse_lod
 from tessera.viewer import keys
 from tessera.viewer.state import MSAA_LEVELS, ViewerState, apply_action, lod_kind, msaa_levels
 from tessera.viewer.stats import WALL_CLOCK, FrameStats
@@ -175,12 +174,12 @@ class Panel:
             lod = next(l for l in state.lods if lod_kind(l) == kinds[index])
             kind = kinds[index]
         if kind == "screen":
-            pixels = float(lod.split(":")[1]) if ":" in lod else float(_field_default(state.settings, "screen_pixels", 16.0))
+            pixels = float(parse_lod(lod).value)
             moved, pixels = imgui.slider_float("pixels per edge", pixels, 2.0, 64.0, "%.0f")
             if moved:
                 lod = f"screen:{pixels:.0f}"
         elif kind == "fixed":
-            level = int(lod.split(":")[1]) if ":" in lod else 8
+            level = int(round(parse_lod(lod).value))
             moved, level = imgui.slider_int("fixed level", level, 1, 64)
             if moved:
                 lod = f"fixed:{level}"
@@ -201,43 +200,45 @@ class Panel:
                 state.update_settings(shadow_lod=None if same else "fixed:4")
 
     def _lighting(self, state: ViewerState) -> None:
+        """The scene's sun and ambient, edited in place: the renderer reads them every frame."""
         imgui = self.imgui
         if not imgui.collapsing_header("Light"):
             return
-        s = state.settings
-        if hasattr(s, "light_direction"):
-            value = list(s.light_direction or info_default(state, "light_direction", (-0.4, -1.0, -0.3)))
-            changed, value = imgui.slider_float3("direction", value, -1.0, 1.0)
-            if changed and any(abs(v) > 1e-3 for v in value):
-                state.update_settings(light_direction=tuple(value))
-        if hasattr(s, "light_color"):
-            value = list(s.light_color or info_default(state, "light_color", (1.0, 1.0, 1.0)))
-            changed, value = imgui.color_edit3("colour", value)
+        sun = getattr(state.scene, "sun", None)
+        if sun is None:
+            imgui.text_disabled("this scene has no sun")
+        else:
+            changed, direction = imgui.slider_float3("direction", list(sun.direction), -1.0, 1.0)
+            if changed and any(abs(v) > 1e-3 for v in direction):  # a zero vector has no direction
+                sun.direction = tuple(direction)
+            changed, colour = imgui.color_edit3("colour", list(sun.color))
             if changed:
-                state.update_settings(light_color=tuple(value))
-        self._float_setting(state, "light_intensity", "intensity", 0.0, 4.0)
-        self._float_setting(state, "ambient_intensity", "ambient", 0.0, 1.0)
+                sun.color = tuple(colour)
+            changed, intensity = imgui.slider_float("intensity", float(sun.intensity), 0.0, 4.0)
+            if changed:
+                sun.intensity = intensity
+        ambient = getattr(state.scene, "ambient", None)
+        if ambient is not None:
+            changed, value = imgui.slider_float("ambient I_a", float(ambient.intensity), 0.0, 1.0)
+            if changed:
+                ambient.intensity = value
 
     def _shadows(self, state: ViewerState) -> None:
         imgui = self.imgui
         if not imgui.collapsing_header("Shadows"):
             return
         s = state.settings
-        if hasattr(s, "shadow_map_size"):
-            size = s.shadow_map_size or info_default(state, "shadow_map_size", 2048)
-            labels = [str(v) for v in SHADOW_MAP_SIZES]
-            current = SHADOW_MAP_SIZES.index(size) if size in SHADOW_MAP_SIZES else 2
-            changed, index = imgui.combo("map size", current, labels)
-            if changed:
-                state.update_settings(shadow_map_size=SHADOW_MAP_SIZES[index])
-        self._float_setting(state, "shadow_bias", "depth bias", 0.0, 0.02, "%.4f")
+        labels = [str(v) for v in SHADOW_MAP_SIZES]
+        current = SHADOW_MAP_SIZES.index(s.shadow_map_size) if s.shadow_map_size in SHADOW_MAP_SIZES else 2
+        changed, index = imgui.combo("map size", current, labels)
+        if changed:
+            state.update_settings(shadow_map_size=SHADOW_MAP_SIZES[index])
+        self._float_setting(state, "shadow_bias", "depth bias", 0.0, 0.01, "%.4f")
         self._float_setting(state, "shadow_slope_bias", "slope bias", 0.0, 8.0)
-        self._float_setting(state, "shadow_darkening", "darkening", 0.0, 1.0)
-        if hasattr(s, "shadow_pcf"):
-            pcf = s.shadow_pcf if s.shadow_pcf is not None else info_default(state, "shadow_pcf", True)
-            changed, pcf = imgui.checkbox("PCF (sampler2DShadow)", pcf)
-            if changed:
-                state.update_settings(shadow_pcf=pcf)
+        self._float_setting(state, "shadow_darkening", "diffuse kept in shadow", 0.0, 1.0)
+        changed, pcf = imgui.checkbox("PCF (sampler2DShadow)", s.pcf)
+        if changed:
+            state.update_settings(pcf=pcf)
 
     def _camera(self, state: ViewerState) -> None:
         imgui = self.imgui
@@ -282,13 +283,7 @@ class Panel:
 
     def _float_setting(self, state: ViewerState, name: str, label: str, low: float, high: float,
                        fmt: str = "%.3f") -> None:
-        """A slider for an optional float override (None = the scene's own value)."""
-        if not hasattr(state.settings, name):
-            return
-        value = getattr(state.settings, name)
-        if value is None:
-            value = info_default(state, name, low)
-        changed, value = self.imgui.slider_float(label, float(value), low, high, fmt)
+        changed, value = self.imgui.slider_float(label, float(getattr(state.settings, name)), low, high, fmt)
         if changed:
             state.update_settings(**{name: value})
 
@@ -296,18 +291,6 @@ class Panel:
         self.backend.shutdown()
         self.implot.destroy_context(self.plot_context)
         self.imgui.destroy_context(self.context)
-
-
-def info_default(state: ViewerState, name: str, fallback):
-    """The scene's value for an override the user has not touched (filled in by the app)."""
-    return state.scene_defaults.get(name, fallback) if hasattr(state, "scene_defaults") else fallback
-
-
-def _field_default(settings, name: str, fallback):
-    for f in dataclasses.fields(settings):
-        if f.name == name:
-            return f.default
-    return fallback
 
 
 def _timing_label(method: str | None, software: bool) -> str:

@@ -9,6 +9,7 @@ Format, one event per line; `#` starts a comment, blank lines are ignored:
     25       W        down       # hold W (free-fly forward) ...
     40       W        up         # ... until frame 40
     50       reload-shaders      # an action name works as well as its key
+    60       resize   640x360    # resize the window (exercises the resize path)
 
 Frames count from 1 (the first frame drawn); an event at frame N takes effect before frame N
 is drawn. `tap` (the default) is a press and release within that frame; for movement keys it
@@ -26,14 +27,21 @@ from tessera.errors import TesseraError
 from tessera.viewer.keys import Binding, find
 
 MODES = ("tap", "down", "up")
+RESIZE = "resize"
 
 
 @dataclass(frozen=True)
 class ScriptEvent:
     frame: int
-    binding: Binding
-    mode: str  # one of MODES
+    binding: Binding | None  # None for a resize
+    mode: str  # one of MODES, or RESIZE
     line: int  # where it came from, for messages
+    size: tuple[int, int] | None = None  # for a resize
+
+    def describe(self) -> str:
+        if self.mode == RESIZE:
+            return f"resize {self.size[0]}x{self.size[1]}"
+        return f"{self.binding.key} {self.mode}"
 
 
 def parse_script(text: str, source: str = "<script>", last_frame: int | None = None) -> list[ScriptEvent]:
@@ -60,6 +68,8 @@ def _parse_line(line: str, where: str, number: int, previous_frame: int, last_fr
         raise TesseraError(where, f"frame {frame} comes after frame {previous_frame}; keep the lines in frame order")
     if last_frame is not None and frame > last_frame:
         raise TesseraError(where, f"frame {frame} is after the last frame drawn (--frames {last_frame})")
+    if key_name.lower() == RESIZE:
+        return ScriptEvent(frame, None, RESIZE, number, _parse_size(rest, where))
     binding = find(key_name)
     if binding is None:
         raise TesseraError(where, f"unknown key or action {key_name!r} (see `tessera view --help`)")
@@ -69,6 +79,19 @@ def _parse_line(line: str, where: str, number: int, previous_frame: int, last_fr
     if mode != "tap" and not binding.hold:
         raise TesseraError(where, f"{binding.key} acts once per press; `{mode}` is only for held keys (W A S D Q E)")
     return ScriptEvent(frame, binding, mode, number)
+
+
+def _parse_size(rest: list[str], where: str) -> tuple[int, int]:
+    from argparse import ArgumentTypeError
+
+    from tessera.commands.args import size
+
+    if len(rest) != 1:
+        raise TesseraError(where, "resize needs a size, e.g. `resize 640x360`")
+    try:
+        return size(rest[0])
+    except ArgumentTypeError as exc:
+        raise TesseraError(where, str(exc)) from None
 
 
 def load_script(path: str | os.PathLike, last_frame: int | None = None) -> list[ScriptEvent]:

@@ -37,6 +37,7 @@ def msaa_levels(max_samples: int) -> list[int]:
 class ViewerState:
     settings: object  # tessera.renderer.RenderSettings (frozen; replaced, never mutated)
     camera: CameraController
+    scene: object = None  # the live Scene: the panel edits its light in place (the renderer reads it per frame)
     msaa: int = 4
     max_samples: int = 8
     vsync: bool = True
@@ -46,6 +47,8 @@ class ViewerState:
     lods: list = field(default_factory=list)
     screenshot_requested: bool = False
     reload_requested: bool = False
+    reload_poll_due: bool = False  # the periodic check for edited shader files
+    resize_to: tuple | None = None  # a scripted window resize (tests the resize path)
     quit_requested: bool = False
     messages: deque = field(default_factory=lambda: deque(maxlen=8))
 
