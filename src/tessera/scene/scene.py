@@ -130,3 +130,4 @@ class Scene:
     objects: list[SceneObject] = field(default_factory=list)
     shadows: ShadowSettings = field(default_factory=ShadowSettings)
     font: Path | None = None  # the bitmap-font atlas (baked); None = text pass disabled
+    font_metrics: Path | None = None  # its glyph metrics (JSON, tessera.font/1), beside the atlas
