@@ -1,0 +1,89 @@
+"""Model files (FBX, glTF 2.0, OBJ) -> one validated `Mesh` per file.
+
+All mesh nodes of a file are merged with their world transforms applied, in the convention of
+`tessera.scene.mesh` (+Y up, metres, CCW front faces, bottom-left UV origin). There is one
+SubMesh per (mesh part, material); materials carry texture references as the file states them
+(embedded images as ``embedded:<name>``). Missing normals and tangents are generated, missing
+UVs are zeros. Model files are untrusted: anything wrong ends in TesseraError(file, reason).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from tessera.assets.models.common import LoadedModel, assemble
+from tessera.assets.validate import DEFAULT_BUDGET, MeshBudget
+from tessera.errors import TesseraError
+from tessera.scene.mesh import Mesh
+
+MODEL_SUFFIXES = (".fbx", ".gltf", ".glb", ".obj")
+
+
+def load_model(path: str | os.PathLike, *, max_vertices: int = DEFAULT_BUDGET.max_vertices,
+               max_triangles: int = DEFAULT_BUDGET.max_triangles) -> Mesh:
+    """Load any supported model file as one Mesh (always validated)."""
+    budget = MeshBudget(max_vertices, max_triangles, DEFAULT_BUDGET.max_bytes)
+    path = Path(path)
+    model = read_model(path, budget)
+    return assemble(model, str(path), budget)
+
+
+def inspect_model(path: str | os.PathLike) -> dict:
+    """What `tessera inspect` shows for a model: counts and bounds of the loaded mesh, the
+    attributes the *file* holds (before generation), materials and texture references."""
+    path = Path(path)
+    model = read_model(path, DEFAULT_BUDGET)
+    mesh = assemble(model, str(path), DEFAULT_BUDGET)
+    low, high = mesh.bounds()
+    return {
+        "format": _format_of(path, _read_bytes(path, DEFAULT_BUDGET)[:64]),
+        "meshes": model.source_meshes,
+        "submeshes": len(mesh.submeshes),
+        "vertices": mesh.vertex_count,
+        "triangles": mesh.triangle_count,
+        "bounds": [[float(v) for v in low], [float(v) for v in high]],
+        "attributes": model.attributes.as_dict(),
+        "material_count": len(mesh.materials),
+        "materials": [m.name for m in mesh.materials],
+        "textures": list(model.textures),
+        **model.details,
+    }
+
+
+def read_model(path: Path, budget: MeshBudget) -> LoadedModel:
+    """Parse a model file into parts (not yet merged or validated)."""
+    from tessera.assets.models import fbx, gltf, obj  # imported here: ufbx is only needed for FBX
+
+    data = _read_bytes(path, budget)
+    kind = _format_of(path, data[:64])
+    loaders = {"fbx": fbx.load_fbx, "gltf": gltf.load_gltf, "glb": gltf.load_gltf, "obj": obj.load_obj}
+    with np.errstate(all="ignore"):  # overflow to inf is caught by the finiteness checks
+        return loaders[kind](path, data, budget)
+
+
+def _read_bytes(path: Path, budget: MeshBudget) -> bytes:
+    try:
+        size = path.stat().st_size
+        budget.check_bytes(str(path), size, "file")
+        return path.read_bytes()
+    except OSError as error:
+        raise TesseraError(path, f"cannot read model file ({error.strerror or error})") from None
+
+
+def _format_of(path: Path, head: bytes) -> str:
+    """By content first (a misnamed file still loads), then by suffix."""
+    from tessera.assets.models.fbx_document import BINARY_MAGIC
+
+    if head.startswith(b"glTF"):
+        return "glb"
+    if head.startswith(BINARY_MAGIC):
+        return "fbx"
+    suffix = path.suffix.lower()
+    if suffix in MODEL_SUFFIXES:
+        return suffix[1:]
+    if head.lstrip().startswith(b"; FBX"):
+        return "fbx"
+    raise TesseraError(path, f"unknown model format '{suffix}' (supported: {', '.join(MODEL_SUFFIXES)})")

@@ -1,0 +1,217 @@
+"""What every model format shares: parts in our convention, transforms, welding, merging.
+
+A loader turns its file into `Part`s (one per mesh part and material) already triangulated,
+places each with its node's 4x4 world matrix (`transform_part`), and hands them to
+`assemble`, which fills in missing attributes and merges them into one validated `Mesh`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tessera.assets.validate import MeshBudget, validate_mesh
+from tessera.errors import TesseraError
+from tessera.scene.mesh import MaterialRef, Mesh, SubMesh
+from tessera.scene.mesh_ops import generate_normals, generate_tangents
+
+
+@dataclass
+class Part:
+    """Triangles of one mesh part with one material; attributes None where the file has none."""
+
+    name: str
+    positions: np.ndarray  # (V, 3) float64
+    indices: np.ndarray  # (3T,) int64
+    normals: np.ndarray | None = None  # (V, 3)
+    uvs: np.ndarray | None = None  # (V, 2), bottom-left origin
+    tangents: np.ndarray | None = None  # (V, 4), w = handedness
+    material: int = 0
+
+
+@dataclass
+class Attributes:
+    """Which attributes the *file* provides (before any are generated), for `inspect`."""
+
+    normals: bool = False
+    uvs: bool = False
+    tangents: bool = False
+
+    def add(self, part: Part) -> None:
+        self.normals |= part.normals is not None
+        self.uvs |= part.uvs is not None
+        self.tangents |= part.tangents is not None
+
+    def as_dict(self) -> dict:
+        return {"normals": self.normals, "uvs": self.uvs, "tangents": self.tangents}
+
+
+@dataclass
+class LoadedModel:
+    """A loader's result before it becomes a Mesh: also what `inspect_model` reports."""
+
+    name: str
+    parts: list[Part]
+    materials: list[MaterialRef]
+    source_meshes: int
+    attributes: Attributes = field(default_factory=Attributes)
+    textures: list[str] = field(default_factory=list)
+    details: dict = field(default_factory=dict)
+
+
+def transform_part(part: Part, matrix: np.ndarray) -> Part:
+    """Place a part with a 4x4 matrix (column vectors): normals by the inverse-transpose,
+    tangents by the matrix; a mirroring matrix also flips winding and handedness so front
+    faces stay counter-clockwise and bitangent = w * cross(N, T) still holds."""
+    linear = np.asarray(matrix, np.float64)[:3, :3]
+    offset = np.asarray(matrix, np.float64)[:3, 3]
+    det = float(np.linalg.det(linear))
+    if not np.isfinite(det) or abs(det) < 1e-300:
+        return _degenerate(part, matrix)
+    positions = part.positions @ linear.T + offset
+    normals = tangents = None
+    if part.normals is not None:
+        normals = _unit(part.normals @ np.linalg.inv(linear))  # (M^-T n) as rows
+    if part.tangents is not None:
+        xyz = _unit(part.tangents[:, :3] @ linear.T)
+        w = part.tangents[:, 3:4] * (1.0 if det > 0 else -1.0)
+        tangents = np.hstack([xyz, w])
+    indices = part.indices if det > 0 else part.indices.reshape(-1, 3)[:, ::-1].ravel()
+    return Part(part.name, positions, indices, normals, part.uvs, tangents, part.material)
+
+
+def _degenerate(part: Part, matrix: np.ndarray) -> Part:
+    """A zero scale collapses the part; keep it (it is legal) but with no stored normals."""
+    linear = np.asarray(matrix, np.float64)
+    positions = part.positions @ linear[:3, :3].T + linear[:3, 3]
+    return Part(part.name, positions, part.indices, None, part.uvs, None, part.material)
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    length = np.linalg.norm(v, axis=1, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(length > 1e-30, v / np.where(length > 1e-30, length, 1.0), v)
+
+
+def weld(columns: list[np.ndarray]) -> tuple[list[np.ndarray], np.ndarray]:
+    """Merge corners whose attributes are all equal; returns the unique rows (in order of first
+    use, so output is deterministic and close to the file's order) and each corner's index."""
+    table = np.hstack([np.asarray(c, np.float64).reshape(len(c), -1) for c in columns])
+    if len(table) == 0:
+        return [c[:0] for c in columns], np.zeros(0, np.int64)
+    table = np.where(table == 0.0, 0.0, table)  # -0.0 and 0.0 are the same vertex
+    _, first, inverse = np.unique(table, axis=0, return_index=True, return_inverse=True)
+    order = np.argsort(first)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    keep = first[order]
+    return [np.asarray(c)[keep] for c in columns], rank[inverse.ravel()]
+
+
+def assemble(model: LoadedModel, source: str, budget: MeshBudget) -> Mesh:
+    """Complete each part's attributes and merge all parts into one validated Mesh."""
+    total_vertices = sum(len(p.positions) for p in model.parts)
+    total_triangles = sum(len(p.indices) // 3 for p in model.parts)
+    budget.check_counts(source, total_vertices, total_triangles)
+    arrays: dict[str, list[np.ndarray]] = {"positions": [], "normals": [], "uvs": [], "tangents": [], "indices": []}
+    submeshes = []
+    base = first = 0
+    for part in model.parts:
+        _check_part(part, source)
+        completed = _complete(part)
+        for key, value in zip(("positions", "normals", "uvs", "tangents"), completed):
+            arrays[key].append(value.astype(np.float32))
+        arrays["indices"].append((part.indices + base).astype(np.uint32))
+        submeshes.append(SubMesh(first, len(part.indices), part.material))
+        base += len(part.positions)
+        first += len(part.indices)
+    widths = {"positions": 3, "normals": 3, "uvs": 2, "tangents": 4}
+    merged = {k: (np.concatenate(v) if v else np.zeros((0, widths[k]), np.float32)) for k, v in arrays.items()
+              if k != "indices"}
+    indices = np.concatenate(arrays["indices"]) if arrays["indices"] else np.zeros(0, np.uint32)
+    materials = model.materials or [MaterialRef(name="default")]
+    mesh = Mesh(model.name, merged["positions"], merged["normals"], merged["uvs"], merged["tangents"],
+                indices, submeshes or [SubMesh(0, 0, 0)], materials)
+    return validate_mesh(mesh, source, budget)
+
+
+def _check_part(part: Part, source: str) -> None:
+    """Catch what would break attribute generation before it runs (validate re-checks the end)."""
+    count = len(part.positions)
+    if len(part.indices) % 3:
+        raise TesseraError(source, f"{part.name}: {len(part.indices)} indices is not a whole number of triangles")
+    if len(part.indices) and (part.indices.min() < 0 or part.indices.max() >= count):
+        bad = int(np.argmax((part.indices < 0) | (part.indices >= count)))
+        raise TesseraError(source, f"{part.name}: index {int(part.indices[bad])} out of range ({count} vertices) "
+                                   f"in triangle {bad // 3}")
+    for name in ("positions", "normals", "uvs", "tangents"):
+        array = getattr(part, name)
+        if array is not None and not np.isfinite(array).all():
+            row = int(np.argmin(np.isfinite(array).all(axis=1)))
+            raise TesseraError(source, f"{part.name}: non-finite value in {name} of vertex {row}")
+
+
+def _complete(part: Part) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    positions = part.positions
+    indices = part.indices.astype(np.int64)
+    normals = part.normals if part.normals is not None else generate_normals(positions, indices)
+    normals = _unit_or_up(normals)
+    uvs = part.uvs if part.uvs is not None else np.zeros((len(positions), 2))
+    tangents = part.tangents
+    if tangents is None:
+        tangents = generate_tangents(positions, normals, uvs, indices)
+    return positions, normals, uvs, tangents
+
+
+def _unit_or_up(normals: np.ndarray) -> np.ndarray:
+    """Unit normals; a zero normal in a file becomes +Y rather than NaN."""
+    normals = np.asarray(normals, np.float64)
+    length = np.linalg.norm(normals, axis=1, keepdims=True)
+    ok = length[:, 0] > 1e-30
+    out = np.tile([0.0, 1.0, 0.0], (len(normals), 1))
+    out[ok] = normals[ok] / length[ok]
+    return out
+
+
+def trs_matrix(translation, rotation_xyzw, scale) -> np.ndarray:
+    """4x4 from translation, unit quaternion (x, y, z, w) and scale: T * R * S."""
+    x, y, z, w = (float(v) for v in rotation_xyzw)
+    norm = (x * x + y * y + z * z + w * w) ** 0.5
+    if not np.isfinite(norm) or norm < 1e-12:
+        x, y, z, w = 0.0, 0.0, 0.0, 1.0
+    else:
+        x, y, z, w = x / norm, y / norm, z / norm, w / norm
+    rot = np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+    matrix = np.eye(4)
+    matrix[:3, :3] = rot * np.asarray(scale, np.float64)[None, :]
+    matrix[:3, 3] = np.asarray(translation, np.float64)
+    return matrix
+
+
+def fan_triangles(starts: np.ndarray, sizes: np.ndarray) -> np.ndarray:
+    """Corner numbers of a fan triangulation (0, i, i+1) of polygons given as runs of corners.
+    Polygons with fewer than three corners are dropped (points and lines draw nothing)."""
+    starts = np.asarray(starts, np.int64)
+    sizes = np.asarray(sizes, np.int64)
+    keep = sizes >= 3
+    starts, sizes = starts[keep], sizes[keep]
+    per_polygon = sizes - 2
+    total = int(per_polygon.sum())
+    if total == 0:
+        return np.zeros(0, np.int64)
+    polygon = np.repeat(np.arange(len(starts)), per_polygon)
+    step = np.arange(total) - np.repeat(np.cumsum(per_polygon) - per_polygon, per_polygon)
+    first = starts[polygon]
+    return np.stack([first, first + step + 1, first + step + 2], axis=1).ravel()
+
+
+def fan_polygon_of_triangle(sizes: np.ndarray) -> np.ndarray:
+    """Which polygon each triangle of `fan_triangles` came from (same dropping rule)."""
+    sizes = np.asarray(sizes, np.int64)
+    polygons = np.nonzero(sizes >= 3)[0]
+    return np.repeat(polygons, sizes[polygons] - 2)

@@ -1,0 +1,454 @@
+"""glTF 2.0 (.gltf with external or data-URI buffers, .glb) via pygltflib.
+
+pygltflib only turns the JSON into objects; it checks nothing, so every index, offset, count
+and stride is checked here before a byte is read: an accessor must lie inside its buffer view,
+the view inside its buffer, the buffer inside the data actually present. The node graph must
+be a forest (no cycles, one parent per node). glTF is already +Y up, metres and
+counter-clockwise; only the UV origin differs (top-left), so v becomes 1 - v.
+"""
+
+from __future__ import annotations
+
+import base64
+import binascii
+import json
+import struct
+import urllib.parse
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pygltflib
+
+from tessera.assets.models.common import Attributes, LoadedModel, Part, transform_part, trs_matrix
+from tessera.assets.validate import MeshBudget
+from tessera.errors import TesseraError
+from tessera.scene.mesh import MaterialRef
+
+GLB_MAGIC = b"glTF"
+CHUNK_JSON = 0x4E4F534A
+CHUNK_BIN = 0x004E4942
+COMPONENT_DTYPES = {5120: np.dtype("i1"), 5121: np.dtype("u1"), 5122: np.dtype("<i2"),
+                    5123: np.dtype("<u2"), 5125: np.dtype("<u4"), 5126: np.dtype("<f4")}
+NORMALIZE_DIVISOR = {5120: 127.0, 5121: 255.0, 5122: 32767.0, 5123: 65535.0}
+TYPE_WIDTHS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}
+# Extensions that change nothing we read (materials, texture look) or that we read anyway
+# (quantization is just more component types). Anything else that is *required* is refused.
+HARMLESS_EXTENSIONS = {"KHR_mesh_quantization", "KHR_texture_transform", "KHR_materials_emissive_strength",
+                       "KHR_materials_unlit", "KHR_materials_ior", "KHR_materials_specular",
+                       "KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_clearcoat",
+                       "KHR_materials_sheen", "KHR_materials_variants", "KHR_lights_punctual"}
+MODE_TRIANGLES, MODE_STRIP, MODE_FAN = 4, 5, 6
+
+
+def _get(obj, name, default=None):
+    """A field of a pygltflib object, or of a dict where pygltflib left one unconverted."""
+    value = obj.get(name, default) if isinstance(obj, dict) else getattr(obj, name, default)
+    return default if value is None else value
+
+
+class _Document:
+    """The parsed JSON plus lazily fetched buffers, with checked access to everything."""
+
+    def __init__(self, path: Path, data: bytes, budget: MeshBudget):
+        self.path, self.source, self.budget = path, str(path), budget
+        json_bytes, self.glb_bin = _split_glb(data, self.source) if data[:4] == GLB_MAGIC else (data, None)
+        self.gltf = _parse_json(json_bytes, self.source)
+        self.buffers: dict[int, bytes] = {}
+
+    def fail(self, reason: str):
+        raise TesseraError(self.source, reason)
+
+    def items(self, name: str) -> list:
+        value = _get(self.gltf, name, [])
+        if not isinstance(value, list):
+            self.fail(f"'{name}' is not a list")
+        return value
+
+    def index(self, value, collection: str, what: str) -> int:
+        count = len(self.items(collection))
+        if not _is_int(value) or not 0 <= value < count:
+            self.fail(f"{what}: {collection} index {value!r} out of range ({count} {collection})")
+        return int(value)
+
+    def integer(self, value, what: str, low: int = 0, high: int = 2**53) -> int:
+        if not _is_int(value) or not low <= value <= high:
+            self.fail(f"{what}: {value!r} is not an integer in {low}..{high}")
+        return int(value)
+
+    def buffer(self, number: int) -> bytes:
+        if number not in self.buffers:
+            self.buffers[number] = self._fetch_buffer(number)
+        return self.buffers[number]
+
+    def _fetch_buffer(self, number: int) -> bytes:
+        buffer = self.items("buffers")[number]
+        declared = self.integer(_get(buffer, "byteLength"), f"buffer {number} byteLength", 1)
+        self.budget.check_bytes(self.source, declared, f"buffer {number}")
+        uri = _get(buffer, "uri")
+        if uri is None:
+            if number != 0 or self.glb_bin is None:
+                self.fail(f"buffer {number} has no uri and there is no GLB binary chunk for it")
+            data = self.glb_bin
+        elif not isinstance(uri, str):
+            self.fail(f"buffer {number} uri is not a string")
+        elif uri.startswith("data:"):
+            data = _decode_data_uri(uri, self.source, f"buffer {number}")
+        else:
+            data = self._read_relative(uri, f"buffer {number}")
+        if len(data) < declared:
+            self.fail(f"buffer {number} declares {declared} bytes but has {len(data)}")
+        return data
+
+    def _read_relative(self, uri: str, what: str) -> bytes:
+        relative = urllib.parse.unquote(uri)
+        if "://" in relative or relative.startswith(("/", "\\")) or (len(relative) > 1 and relative[1] == ":"):
+            self.fail(f"{what}: only relative file uris are allowed, not {uri!r}")
+        target = self.path.parent / relative
+        try:
+            size = target.stat().st_size
+            self.budget.check_bytes(self.source, size, f"{what} file {relative!r}")
+            return target.read_bytes()
+        except OSError as error:
+            self.fail(f"{what}: cannot read {relative!r} ({error.strerror or error})")
+
+    def accessor(self, number, what: str, widths: tuple[int, ...]) -> np.ndarray:
+        """Accessor `number` as float64 (or int64 for index-like data) of shape (count, width)."""
+        number = self.index(number, "accessors", what)
+        accessor = self.items("accessors")[number]
+        label = f"accessor {number} ({what})"
+        kind = _get(accessor, "type")
+        if kind not in TYPE_WIDTHS or TYPE_WIDTHS[kind] not in widths:
+            self.fail(f"{label}: type {kind!r} where {' or '.join(_type_names(widths))} is needed")
+        width = TYPE_WIDTHS[kind]
+        component = _get(accessor, "componentType")
+        if component not in COMPONENT_DTYPES:
+            self.fail(f"{label}: unknown componentType {component!r}")
+        count = self.integer(_get(accessor, "count"), f"{label} count", 1)
+        dtype = COMPONENT_DTYPES[component]
+        self.budget.check_bytes(self.source, count * width * 8, label)
+        if _get(accessor, "bufferView") is None:
+            values = np.zeros((count, width), dtype)
+        else:
+            values = self._view_elements(accessor, label, count, width, dtype)
+        sparse = _get(accessor, "sparse")
+        if sparse is not None:
+            values = self._apply_sparse(sparse, values, label, width, dtype)
+        return _to_numbers(values, component, bool(_get(accessor, "normalized", False)))
+
+    def _view_elements(self, accessor, label, count, width, dtype, view_key="bufferView", offset_key="byteOffset"):
+        view_number = self.index(_get(accessor, view_key), "bufferViews", label)
+        view = self.items("bufferViews")[view_number]
+        buffer_number = self.index(_get(view, "buffer"), "buffers", f"bufferView {view_number}")
+        view_offset = self.integer(_get(view, "byteOffset", 0), f"bufferView {view_number} byteOffset")
+        view_length = self.integer(_get(view, "byteLength"), f"bufferView {view_number} byteLength", 1)
+        element = width * dtype.itemsize
+        stride = self.integer(_get(view, "byteStride", element), f"bufferView {view_number} byteStride", 1, 252)
+        if stride < element:
+            self.fail(f"{label}: byteStride {stride} is smaller than an element ({element} bytes)")
+        offset = self.integer(_get(accessor, offset_key, 0), f"{label} byteOffset")
+        end = offset + stride * (count - 1) + element
+        if end > view_length:
+            self.fail(f"{label}: needs {end} bytes but bufferView {view_number} has {view_length}")
+        data = self.buffer(buffer_number)
+        if view_offset + view_length > len(data):
+            self.fail(f"bufferView {view_number}: bytes {view_offset}..{view_offset + view_length} "
+                      f"are past the end of buffer {buffer_number} ({len(data)} bytes)")
+        array = np.ndarray((count, width), dtype, buffer=data, offset=view_offset + offset,
+                           strides=(stride, dtype.itemsize))
+        return array.copy()
+
+    def _apply_sparse(self, sparse, values, label, width, dtype) -> np.ndarray:
+        count = self.integer(_get(sparse, "count"), f"{label} sparse count", 1, len(values))
+        indices_info, values_info = _get(sparse, "indices"), _get(sparse, "values")
+        if indices_info is None or values_info is None:
+            self.fail(f"{label}: sparse needs indices and values")
+        index_type = _get(indices_info, "componentType")
+        if index_type not in (5121, 5123, 5125):
+            self.fail(f"{label}: sparse index componentType {index_type!r} is not unsigned")
+        where = self._view_elements(indices_info, f"{label} sparse indices", count, 1,
+                                    COMPONENT_DTYPES[index_type]).astype(np.int64).ravel()
+        if (where >= len(values)).any():
+            self.fail(f"{label}: sparse index {int(where.max())} out of range ({len(values)} elements)")
+        replacement = self._view_elements(values_info, f"{label} sparse values", count, width, dtype)
+        values = values.copy()
+        values[where] = replacement
+        return values
+
+
+def _type_names(widths):
+    return [name for name, w in TYPE_WIDTHS.items() if w in widths]
+
+
+def _is_int(value) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+
+
+def _to_numbers(values: np.ndarray, component: int, normalized: bool) -> np.ndarray:
+    if component == 5126:
+        return values.astype(np.float64)
+    if normalized:
+        return np.maximum(values.astype(np.float64) / NORMALIZE_DIVISOR.get(component, 1.0), -1.0)
+    return values.astype(np.int64) if component in (5121, 5123, 5125) else values.astype(np.float64)
+
+
+def _split_glb(data: bytes, source: str) -> tuple[bytes, bytes | None]:
+    """The JSON and BIN chunks of a GLB container, every length checked against the data."""
+    if len(data) < 20:
+        raise TesseraError(source, f"GLB file too short ({len(data)} bytes)")
+    _, version, length = struct.unpack_from("<4sII", data, 0)
+    if version != 2:
+        raise TesseraError(source, f"GLB version {version} is not supported (only 2)")
+    if length > len(data) or length < 20:
+        raise TesseraError(source, f"GLB header says {length} bytes but the file has {len(data)}")
+    chunks, position = [], 12
+    while position + 8 <= length:
+        chunk_length, chunk_type = struct.unpack_from("<II", data, position)
+        start, end = position + 8, position + 8 + chunk_length
+        if end > length:
+            raise TesseraError(source, f"GLB chunk at byte {position} runs past the end of the file")
+        chunks.append((chunk_type, data[start:end]))
+        position = end + (-end % 4)
+    if not chunks or chunks[0][0] != CHUNK_JSON:
+        raise TesseraError(source, "GLB file does not start with a JSON chunk")
+    binary = next((chunk for kind, chunk in chunks[1:] if kind == CHUNK_BIN), None)
+    return chunks[0][1], binary
+
+
+def _parse_json(json_bytes: bytes, source: str):
+    try:
+        text = json_bytes.decode("utf-8-sig")
+        document = json.loads(text)
+    except (UnicodeDecodeError, ValueError, RecursionError) as error:
+        raise TesseraError(source, f"not valid glTF JSON ({type(error).__name__}: {error})") from None
+    if not isinstance(document, dict):
+        raise TesseraError(source, "glTF JSON is not an object")
+    asset = document.get("asset")
+    version = asset.get("version") if isinstance(asset, dict) else None
+    if not isinstance(version, str) or not version.startswith("2."):
+        raise TesseraError(source, f"not a glTF 2.0 file (asset.version {version!r})")
+    required = document.get("extensionsRequired", [])
+    if not isinstance(required, list):
+        raise TesseraError(source, "extensionsRequired is not a list")
+    unknown = [str(e) for e in required if e not in HARMLESS_EXTENSIONS]
+    if unknown:
+        raise TesseraError(source, f"requires unsupported glTF extension {', '.join(unknown)}")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # dataclasses_json warns about every optional uri
+            return pygltflib.GLTF2.from_dict(document)
+    except Exception as error:  # the library's boundary: its failures are the file's fault
+        raise TesseraError(source, f"malformed glTF ({type(error).__name__}: {error})") from None
+
+
+def _decode_data_uri(uri: str, source: str, what: str) -> bytes:
+    header, comma, payload = uri.partition(",")
+    if not comma or not header.endswith(";base64"):
+        raise TesseraError(source, f"{what}: data uri is not base64")
+    try:
+        return base64.b64decode(payload, validate=True)
+    except (binascii.Error, ValueError):
+        raise TesseraError(source, f"{what}: bad base64 in data uri") from None
+
+
+def load_gltf(path: Path, data: bytes, budget: MeshBudget) -> LoadedModel:
+    document = _Document(path, data, budget)
+    materials, textures = _materials(document)
+    meshes = document.items("meshes")
+    model = LoadedModel(path.stem, [], materials, source_meshes=len(meshes), textures=textures)
+    default_material = None
+    totals = [0, 0]
+    cache: dict[int, list[Part]] = {}
+    for node_number, world in _mesh_nodes(document):
+        mesh_number = document.index(_get(document.items("nodes")[node_number], "mesh"), "meshes",
+                                     f"node {node_number}")
+        if mesh_number not in cache:
+            cache[mesh_number] = _mesh_parts(document, mesh_number, model.attributes)
+        for part in cache[mesh_number]:
+            totals[0] += len(part.positions)
+            totals[1] += len(part.indices) // 3
+            budget.check_counts(document.source, *totals)
+            if part.material < 0:
+                if default_material is None:
+                    default_material = len(materials)
+                    materials.append(MaterialRef(name="default"))
+                part = Part(part.name, part.positions, part.indices, part.normals, part.uvs, part.tangents,
+                            default_material)
+            model.parts.append(transform_part(part, world))
+    return model
+
+
+def _mesh_nodes(document: _Document):
+    """(node, world matrix) for every node with a mesh in the scene, refusing cycles and
+    nodes with two parents (glTF requires a forest; a DAG could also blow up the work)."""
+    nodes = document.items("nodes")
+    roots = _scene_roots(document)
+    parent_of: dict[int, int] = {}
+    stack = [(root, np.eye(4), None) for root in reversed(roots)]
+    seen: set[int] = set()
+    while stack:
+        number, parent_world, parent = stack.pop()
+        if number in seen:
+            why = "cycle" if parent is not None and _is_ancestor(number, parent, parent_of) else "second parent"
+            document.fail(f"node graph: node {number} is reached twice ({why} via node {parent})")
+        seen.add(number)
+        if parent is not None:
+            parent_of[number] = parent
+        node = nodes[number]
+        world = parent_world @ _local_matrix(document, node, number)
+        if _get(node, "mesh") is not None:
+            yield number, world
+        children = _get(node, "children", [])
+        if not isinstance(children, list):
+            document.fail(f"node {number}: children is not a list")
+        for child in reversed(children):
+            stack.append((document.index(child, "nodes", f"node {number} child"), world, number))
+
+
+def _is_ancestor(candidate: int, node: int, parent_of: dict[int, int]) -> bool:
+    steps = 0
+    while node is not None and steps <= len(parent_of) + 1:
+        if node == candidate:
+            return True
+        node, steps = parent_of.get(node), steps + 1
+    return False
+
+
+def _scene_roots(document: _Document) -> list[int]:
+    scenes = document.items("scenes")
+    if scenes:
+        chosen = _get(document.gltf, "scene", 0)
+        number = document.index(chosen, "scenes", "scene")
+        roots = _get(scenes[number], "nodes", [])
+        if not isinstance(roots, list):
+            document.fail(f"scene {number}: nodes is not a list")
+        return [document.index(r, "nodes", f"scene {number}") for r in roots]
+    nodes = document.items("nodes")
+    children = set()
+    for node in nodes:
+        kids = _get(node, "children", [])
+        if isinstance(kids, list):
+            children.update(k for k in kids if _is_int(k))
+    return [n for n in range(len(nodes)) if n not in children]
+
+
+def _local_matrix(document: _Document, node, number: int) -> np.ndarray:
+    matrix = _get(node, "matrix")
+    if matrix is not None:
+        values = _numbers(document, matrix, 16, f"node {number} matrix")
+        return values.reshape(4, 4).T  # glTF stores column-major
+    translation = _numbers(document, _get(node, "translation", [0, 0, 0]), 3, f"node {number} translation")
+    rotation = _numbers(document, _get(node, "rotation", [0, 0, 0, 1]), 4, f"node {number} rotation")
+    scale = _numbers(document, _get(node, "scale", [1, 1, 1]), 3, f"node {number} scale")
+    return trs_matrix(translation, rotation, scale)
+
+
+def _numbers(document: _Document, values, count: int, what: str) -> np.ndarray:
+    if not isinstance(values, list) or len(values) != count or \
+            not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+        document.fail(f"{what}: expected {count} numbers")
+    array = np.array(values, np.float64)
+    if not np.isfinite(array).all():
+        document.fail(f"{what}: non-finite number")
+    return array
+
+
+def _mesh_parts(document: _Document, mesh_number: int, attributes: Attributes) -> list[Part]:
+    mesh = document.items("meshes")[mesh_number]
+    primitives = _get(mesh, "primitives", [])
+    if not isinstance(primitives, list):
+        document.fail(f"mesh {mesh_number}: primitives is not a list")
+    name = _get(mesh, "name", f"mesh{mesh_number}")
+    parts = []
+    for number, primitive in enumerate(primitives):
+        part = _primitive_part(document, primitive, f"{name}[{number}]" if len(primitives) > 1 else str(name),
+                               f"mesh {mesh_number} primitive {number}")
+        if part is not None:
+            attributes.add(part)
+            parts.append(part)
+    return parts
+
+
+def _primitive_part(document: _Document, primitive, name: str, label: str) -> Part | None:
+    mode = _get(primitive, "mode", MODE_TRIANGLES)
+    if mode not in (0, 1, 2, 3, MODE_TRIANGLES, MODE_STRIP, MODE_FAN):
+        document.fail(f"{label}: unknown mode {mode!r}")
+    attrs = _get(primitive, "attributes")
+    if mode < MODE_TRIANGLES or attrs is None or _get(attrs, "POSITION") is None:
+        return None  # points and lines draw no surface
+    positions = document.accessor(_get(attrs, "POSITION"), f"{label} POSITION", (3,))
+    count = len(positions)
+    normals = _optional(document, attrs, "NORMAL", (3,), count, label)
+    tangents = _optional(document, attrs, "TANGENT", (4,), count, label)
+    uvs = _optional(document, attrs, "TEXCOORD_0", (2,), count, label)
+    if uvs is not None:
+        uvs = np.column_stack([uvs[:, 0], 1.0 - uvs[:, 1]])
+    if _get(primitive, "indices") is not None:
+        indices = document.accessor(_get(primitive, "indices"), f"{label} indices", (1,)).ravel()
+        if indices.dtype.kind == "f":
+            document.fail(f"{label}: indices accessor holds floats")
+    else:
+        indices = np.arange(count, dtype=np.int64)
+    indices = _triangle_list(indices.astype(np.int64), mode)
+    material = _get(primitive, "material")
+    material = -1 if material is None else document.index(material, "materials", label)
+    return Part(name, positions, indices, normals, uvs, tangents, material)
+
+
+def _optional(document, attrs, key, widths, count, label):
+    number = _get(attrs, key)
+    if number is None:
+        return None
+    values = document.accessor(number, f"{label} {key}", widths)
+    if len(values) != count:
+        document.fail(f"{label}: {key} has {len(values)} elements but POSITION has {count}")
+    return values
+
+
+def _triangle_list(indices: np.ndarray, mode: int) -> np.ndarray:
+    """Strips and fans become plain triangles (strip winding alternates, so odd ones swap)."""
+    if mode == MODE_TRIANGLES:
+        return indices[: len(indices) - len(indices) % 3]
+    if len(indices) < 3:
+        return np.zeros(0, np.int64)
+    i = np.arange(len(indices) - 2)
+    if mode == MODE_FAN:
+        return np.stack([np.full_like(i, indices[0]), indices[i + 1], indices[i + 2]], axis=1).ravel()
+    even = (i % 2) == 0
+    a = np.where(even, indices[i], indices[i + 1])
+    b = np.where(even, indices[i + 1], indices[i])
+    return np.stack([a, b, indices[i + 2]], axis=1).ravel()
+
+
+def _materials(document: _Document) -> tuple[list[MaterialRef], list[str]]:
+    materials, references = [], []
+    for number, material in enumerate(document.items("materials")):
+        pbr = _get(material, "pbrMetallicRoughness")
+        albedo = _texture_reference(document, _get(pbr, "baseColorTexture") if pbr is not None else None)
+        normal = _texture_reference(document, _get(material, "normalTexture"))
+        factor = _get(pbr, "baseColorFactor", [1, 1, 1, 1]) if pbr is not None else [1, 1, 1, 1]
+        colour = (1.0, 1.0, 1.0)
+        if isinstance(factor, list) and len(factor) >= 3 and all(isinstance(v, (int, float)) for v in factor[:3]):
+            colour = tuple(float(v) for v in factor[:3])
+        name = _get(material, "name", f"material{number}")
+        materials.append(MaterialRef(name=str(name), albedo=albedo, normal=normal, base_color=colour))
+        references += [r for r in (albedo, normal) if r and r not in references]
+    return materials, references
+
+
+def _texture_reference(document: _Document, info) -> str | None:
+    """The image a texture slot names: its uri as written, or 'embedded:<name>' for images
+    stored in a buffer view or data uri."""
+    if info is None:
+        return None
+    texture_number = document.index(_get(info, "index"), "textures", "material texture")
+    source = _get(document.items("textures")[texture_number], "source")
+    if source is None:
+        return None
+    image_number = document.index(source, "images", f"texture {texture_number}")
+    image = document.items("images")[image_number]
+    uri = _get(image, "uri")
+    if isinstance(uri, str) and not uri.startswith("data:"):
+        return urllib.parse.unquote(uri)
+    name = _get(image, "name")
+    return f"embedded:{name if isinstance(name, str) and name else f'image{image_number}'}"

@@ -1,0 +1,1 @@
+"""Atheris fuzz targets for the parsers of untrusted files."""
