@@ -29,6 +29,7 @@ MAX_ANISOTROPY = 16.0
 DDS_SUFFIXES = (".dds",)
 
 _GL_TEXTURE_2D = 0x0DE1
+_GL_TEXTURE0 = 0x84C0
 _GL_TEXTURE_BINDING_2D = 0x8069
 _GL_TEXTURE_BASE_LEVEL = 0x813C
 _GL_TEXTURE_MAX_LEVEL = 0x813D
@@ -109,8 +110,11 @@ def _check_supported(glcontext, name: str, fmt: PixelFormat, width: int, height:
 
 
 def _upload_compressed(glcontext, name: str, fmt: PixelFormat, sizes, levels) -> OwnedTexture:
-    """One glCompressedTexImage2D per level; the previous 2D binding is restored afterwards."""
+    """One glCompressedTexImage2D per level, bound on moderngl's scratch unit
+    (ctx.default_texture_unit, where moderngl itself binds to write), so the units passes use
+    keep their textures; that unit's previous binding is restored."""
     GL = glcontext.GL
+    GL.glActiveTexture(_GL_TEXTURE0 + glcontext.ctx.default_texture_unit)
     previous = int(GL.glGetIntegerv(_GL_TEXTURE_BINDING_2D))
     glo = int(GL.glGenTextures(1))
     GL.glBindTexture(_GL_TEXTURE_2D, glo)
