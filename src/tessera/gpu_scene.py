@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import glm
+from pyglm import glm
 import moderngl
 import numpy as np
 
@@ -106,7 +106,13 @@ class DefaultTextures:
 
 
 class TextureCache:
-    """Loads each texture file once per scene (several objects share the brick maps)."""
+    """Loads each texture file once per scene (several objects share the brick maps).
+
+    Every map is sampled as stored (no sRGB decode): like the thesis, tessera lights in the
+    values the files hold and writes the result without gamma, so an unlit texture shows as
+    authored and the analytic tests can predict pixel values. Normal and height maps must be
+    read raw in any case.
+    """
 
     def __init__(self, glcontext):
         self.glcontext = glcontext
@@ -117,7 +123,7 @@ class TextureCache:
         if key not in self._textures:
             from tessera.gl.textures import load_texture
 
-            self._textures[key] = load_texture(self.glcontext, path)
+            self._textures[key] = load_texture(self.glcontext, path, srgb=False)
         return self._textures[key]
 
     def release(self) -> None:

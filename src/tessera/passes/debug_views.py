@@ -10,7 +10,7 @@
 
 from __future__ import annotations
 
-import glm
+from pyglm import glm
 import moderngl
 
 from tessera.gl.debug import pass_group
@@ -53,7 +53,7 @@ class DebugViews:
             camera = frame.camera
             low, high = gpu_scene.bounds()
             uniforms = {"u_view_proj": camera.view_proj, "u_eye": camera.eye,
-                        "u_tbn_length": 0.01 * glm.length(high - low)}
+                        "u_tbn_length": 0.03 * glm.length(high - low)}
             uniforms.update(displacement.lod_uniforms(frame.lod, frame.lod_view, frame.gl_max_level))
             uniforms.update(displacement.cull_uniforms(camera.view_proj, camera.eye, True, 0.0))
             ctx.depth_func = "<="

@@ -14,7 +14,7 @@ import math
 import re
 from dataclasses import dataclass
 
-import glm
+from pyglm import glm
 
 from tessera.errors import TesseraError
 
@@ -71,6 +71,18 @@ def vertices_per_patch(level: float) -> int:
     n = max(1, math.ceil(level))
     rings = sum(3 * k for k in range(n, 0, -2))
     return rings + (1 if n % 2 == 0 else 0)
+
+
+def triangles_per_patch(level: float) -> int:
+    """Triangles of one triangle patch with all levels = `level` (equal spacing): between
+    concentric rings of a and a-2 segments per side lie 3(2a-2) triangles; the innermost ring
+    closes with 6 triangles around a centre point (a = 2) or is one triangle (a = 1)."""
+    n = max(1, math.ceil(level))
+    total = 0
+    while n > 2:
+        total += 3 * (n + n - 2)
+        n -= 2
+    return total + (6 if n == 2 else 1)
 
 
 def patches_per_draw(policy: LodPolicy, gl_max_level: int, software: bool) -> int | None:

@@ -1,0 +1,83 @@
+"""Values the renderer must hit exactly (within rounding), computed by hand, not by golden images."""
+
+import math
+
+from pyglm import glm
+import numpy as np
+import pytest
+
+from scenes import render, write_textures
+from tessera.renderer import RenderSettings
+from tessera.scene.scene import Ambient, Camera, DirectionalLight, Material, Scene, SceneObject, Transform
+
+TOP_DOWN = Camera(mode="fixed", position=(0.0, 10.0, 0.0), target=(0.0, 0.0, 0.0), fov_deg=40.0)
+
+
+def lambert_scene(direction, albedo=0.5, ambient=0.2, extra_objects=()):
+    return Scene(path=None, camera=TOP_DOWN, ambient=Ambient(intensity=ambient), sun=DirectionalLight(direction=direction),
+                 objects=[SceneObject("floor", primitive="plane", primitive_args={"size": 40.0},
+                                      material=Material(albedo_color=(albedo,) * 3)), *extra_objects])
+
+
+def pixel_of(world, size, camera=TOP_DOWN):
+    from tessera.passes.frame import CameraView
+
+    view = CameraView.look_at(glm.vec3(*camera.position), glm.vec3(*camera.target), camera.fov_deg,
+                              size[0] / size[1], camera.near, camera.far)
+    clip = view.view_proj * glm.vec4(*world, 1.0)
+    ndc = glm.vec3(clip) / clip.w
+    return int((1 - (ndc.y * 0.5 + 0.5)) * size[1]), int((ndc.x * 0.5 + 0.5) * size[0])
+
+
+@pytest.mark.parametrize("angle_deg", [0.0, 30.0, 60.0, 85.0])
+def test_lit_flat_plane_has_the_exact_lambert_value(gl, no_gl_errors, angle_deg):
+    a = math.radians(angle_deg)
+    direction = (math.sin(a), -math.cos(a), 0.0)
+    image = render(gl, lambert_scene(direction), RenderSettings(techniques=frozenset({"lighting"}), msaa=0))
+    expected = 255 * 0.5 * (0.2 + math.cos(a))  # k_a I_a + k_d I_l max(N.L, 0), times the albedo
+    assert np.abs(image[20:70, 40:120].astype(float) - expected).max() <= 1.0
+
+
+def test_light_from_below_leaves_only_ambient(gl, no_gl_errors):
+    image = render(gl, lambert_scene((0.0, 1.0, 0.0)), RenderSettings(techniques=frozenset({"lighting"}), msaa=0))
+    assert np.abs(image[20:70, 40:120].astype(float) - 255 * 0.5 * 0.2).max() <= 1.0
+
+
+def test_occluder_shadow_falls_where_the_light_says(gl, no_gl_errors):
+    # A unit box floating at y in [1, 2] above the origin; the sun travels +x and down at 45 deg,
+    # so its shadow on the floor covers x in [0.5, 2.5], z in [-0.5, 0.5].
+    box = SceneObject("box", primitive="box", transform=Transform(translation=(0.0, 1.5, 0.0)),
+                      material=Material(albedo_color=(0.9, 0.2, 0.2)))
+    scene = lambert_scene((1.0, -1.0, 0.0), extra_objects=[box])
+    settings = RenderSettings(techniques=frozenset({"lighting", "shadows"}), msaa=0, pcf=False)
+    size = (320, 180)
+    image = render(gl, scene, settings, size=size).astype(float)
+    lit = 255 * 0.5 * (0.2 + math.sqrt(0.5))
+    shadowed = 255 * 0.5 * (0.2 + math.sqrt(0.5) * 0.25)  # diffuse darkened by the seed's factor
+    for world in [(1.5, 0.0, 0.0), (2.3, 0.0, 0.3), (1.0, 0.0, -0.35)]:
+        y, x = pixel_of(world, size)
+        assert abs(image[y, x].mean() - shadowed) <= 2.0, f"{world} should be in shadow"
+    for world in [(2.8, 0.0, 0.0), (1.5, 0.0, 0.8), (1.5, 0.0, -0.8), (-1.5, 0.0, 0.0)]:
+        y, x = pixel_of(world, size)
+        assert abs(image[y, x].mean() - lit) <= 2.0, f"{world} should be lit"
+
+
+def test_displacement_moves_the_silhouette_by_the_projected_height(gl, no_gl_errors, tmp_path):
+    white = write_textures(tmp_path)["white"]  # height 1.0 everywhere
+    camera = Camera(mode="fixed", position=(0.0, 1.0, 6.0), target=(0.0, 0.0, 0.0), fov_deg=40.0)
+    size = (160, 120)
+
+    def top_row(displacement):
+        plane = SceneObject("plane", primitive="plane", primitive_args={"size": 2.0, "divisions": 2},
+                            material=Material(height=white, displacement=displacement, albedo_color=(0, 0, 0)))
+        scene = Scene(path=None, camera=camera, sun=None, objects=[plane])
+        image = render(gl, scene, RenderSettings(techniques=frozenset({"displacement"}), lod="fixed:2", msaa=0), size=size)
+        column = image[:, size[0] // 2].sum(axis=1)
+        return int(np.argmax(column < 30))  # first black row from the top: the far edge
+
+    flat, raised = top_row(0.0), top_row(0.5)
+    expected_flat = pixel_of((0.0, 0.0, -1.0), size, camera)[0]
+    expected_raised = pixel_of((0.0, 0.5, -1.0), size, camera)[0]
+    assert abs(flat - expected_flat) <= 1
+    assert abs(raised - expected_raised) <= 1
+    assert expected_flat - expected_raised >= 8  # the test can tell displacement from none
