@@ -1,0 +1,280 @@
+"""`tessera bench`: time configurations of the techniques, write JSON/CSV, print a table."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from datetime import datetime, timezone
+from pathlib import Path
+
+from tessera.commands.args import add_render_arguments
+
+HELP = "benchmark technique configurations (vsync off, warm-up, measured run) and write JSON/CSV"
+DESCRIPTION = """Benchmark the scene with subsets of displacement, lighting, shadows and normal maps.
+
+Per configuration: programs are compiled and assets uploaded first, then a warm-up (default 1 s,
+at least one frame), then a measured run of --duration seconds or --frames frames while the
+camera orbits (in real time by default, or --orbit-step seconds per frame). Vsync is off and the
+text overlay is off. On a software rasterizer (llvmpipe) passes are timed with the CPU clock
+around glFinish ("cpu-finish"); on hardware with GPU timer queries read without stalling
+("gpu-timer"). Results: a table on stdout, --out JSON (schema tessera.bench/1), --csv.
+
+  tessera bench --configs seed --duration 2 --size 640x360 --out r.json
+  tessera bench --configs all --out all.json --csv all.csv
+  tessera bench --configs base,displacement+lighting --frames 300 --orbit-step 0.02
+"""
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds, not {text!r}") from None
+    if not value > 0 or value != value or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, not {text!r}")
+    return value
+
+
+def _non_negative_float(text: str) -> float:
+    value = _positive_float(text) if text.strip() not in ("0", "0.0") else 0.0
+    return value
+
+
+def _positive_int(text: str) -> int:
+    if not text.isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"must be a whole number of frames >= 1, not {text!r}")
+    return int(text)
+
+
+def add_arguments(parser) -> None:
+    add_render_arguments(parser)
+    parser.add_argument("--configs", default="seed", metavar="LIST",
+                        help="all (16 subsets), seed (the thesis' 4 regimes, default), or e.g. base,displacement+lighting")
+    parser.add_argument("--duration", type=_positive_float, default=10.0, metavar="S",
+                        help="measured seconds per configuration (default 10)")
+    parser.add_argument("--frames", type=_positive_int, default=None, metavar="N",
+                        help="measure N frames per configuration instead of --duration")
+    parser.add_argument("--warmup", type=_non_negative_float, default=1.0, metavar="S",
+                        help="warm-up seconds per configuration before measuring (default 1; at least one frame)")
+    parser.add_argument("--orbit-step", type=_positive_float, default=None, metavar="S",
+                        help="advance the camera orbit S seconds per frame (default: with wall time, as the thesis)")
+    parser.add_argument("--timing", choices=("auto", "cpu-finish", "gpu-timer"), default="auto",
+                        help="auto (default): cpu-finish on software rasterizers, gpu-timer on hardware")
+    parser.add_argument("--window", action="store_true", help="measure in a window (needs a display) instead of headless")
+    parser.add_argument("--out", metavar="FILE.json", help="write the results as JSON (schema tessera.bench/1)")
+    parser.add_argument("--csv", metavar="FILE.csv", help="write one CSV row per configuration")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def run(args) -> int:
+    from tessera.bench.matrix import parse_configs
+    from tessera.bench.runner import BenchPlan
+    from tessera.errors import TesseraError
+
+    if args.techniques != "all":
+        raise TesseraError("--techniques", "tessera bench chooses techniques per configuration; use --configs")
+    configs = parse_configs(args.configs)
+    for path in (args.out, args.csv):
+        _check_writable(path)
+    plan = BenchPlan(configs, duration_s=None if args.frames else args.duration, frames=args.frames,
+                     warmup_s=args.warmup, orbit_step_s=args.orbit_step)
+    document = measure(args, plan)
+    _write_outputs(args, document)
+    _print_table(document)
+    errors = document["gl_debug"]["errors"]
+    if errors:
+        raise TesseraError("OpenGL", f"{errors} KHR_debug error(s) during the benchmark; the numbers are suspect"
+                           + (" (results written)" if args.out or args.csv else ""))
+    return 0
+
+
+def _check_writable(path: str | None) -> None:
+    """Refuse a bad output path before a long run, not after it."""
+    from tessera.errors import TesseraError
+
+    if not path:
+        return
+    target = Path(path)
+    folder = target.parent if str(target.parent) else Path(".")
+    if target.is_dir():
+        raise TesseraError(target, "is a folder; give a file name")
+    if not folder.is_dir():
+        raise TesseraError(target, f"cannot write: folder {folder} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise TesseraError(target, f"cannot write: folder {folder} is not writable")
+
+
+def measure(args, plan, *, progress: bool | None = None) -> dict:
+    """Run the plan on a fresh context (headless or a window) and return the result document."""
+    from tessera import __version__
+    from tessera.bench.device import device_info
+    from tessera.bench.runner import Hooks, run_benchmark
+    from tessera.bench.schema import build_document
+    from tessera.commands.args import scene_from_args, settings_from_args
+    from tessera.gl.timing import choose_timer
+    from tessera.renderer import Renderer
+
+    base_settings = settings_from_args(args)
+    scene = scene_from_args(args)
+    surface = _Surface.open(args, base_settings.msaa)
+    glcontext = surface.glcontext
+    renderer = timer = None
+    try:
+        first = plan.configs[0].techniques
+        renderer = Renderer(glcontext, scene, base_settings.with_changes(techniques=first))  # compiles + uploads
+        timer = choose_timer(glcontext, args.timing)
+
+        def apply_config(config):
+            renderer.settings = base_settings.with_changes(techniques=config.techniques)  # compiles what is new
+
+        def draw(t):
+            renderer.render(surface.fbo, surface.size, t, timer=timer)
+
+        show = (not args.quiet) if progress is None else progress
+        with _ProgressBar(plan, enabled=show) as bar:
+            hooks = Hooks(apply_config=apply_config, draw=draw, present=surface.present,
+                          debug_counts=glcontext.debug.counts, progress=bar.update)
+            results = run_benchmark(plan, hooks, timer)
+        settings = {
+            "size": list(surface.size), "duration_s": plan.duration_s, "frames": plan.frames,
+            "warmup_s": plan.warmup_s, "vsync": False, "lod": base_settings.lod, "shadow_lod": base_settings.shadow_lod,
+            "normals": base_settings.normals, "msaa": surface.samples, "view": base_settings.view,
+            "shadow_map_size": base_settings.shadow_map_size, "pcf": base_settings.pcf, "timing": timer.method,
+            "window": bool(args.window), "orbit": plan.orbit, "scene": args.scene or "default",
+            "configs": [c.name for c in plan.configs],
+        }
+        return build_document(tessera_version=__version__, created=datetime.now(timezone.utc).isoformat(timespec="seconds"),
+                              device=device_info(glcontext.caps, glcontext.kind), settings=settings,
+                              results=results, gl_debug=glcontext.debug.counts())
+    finally:
+        if timer is not None:
+            timer.release()
+        if renderer is not None:
+            renderer.release()
+        surface.close()
+
+
+class _Surface:
+    """Where frames go: an offscreen target on a headless context, or a window's back buffer."""
+
+    def __init__(self, glcontext, fbo, size, samples, present, close):
+        self.glcontext, self.fbo, self.size, self.samples = glcontext, fbo, tuple(size), samples
+        self.present, self._close = present, close
+
+    @classmethod
+    def open(cls, args, msaa: int) -> "_Surface":
+        if args.window:
+            return cls._window(args, msaa)
+        from tessera.gl.context import create_headless
+        from tessera.gl.targets import OffscreenTarget
+
+        glcontext = create_headless(debug=True)
+        target = OffscreenTarget(glcontext.ctx, args.size, msaa, name="bench")
+
+        def close():
+            glcontext.ctx.detect_framebuffer(0).use()  # moderngl must not keep the released target bound
+            target.release()
+            glcontext.release()
+
+        return cls(glcontext, target.fbo, target.size, target.samples, lambda: None, close)
+
+    @classmethod
+    def _window(cls, args, msaa: int) -> "_Surface":
+        from tessera.errors import TesseraError
+        from tessera.gl.window import Window
+
+        window = Window(args.size[0], args.size[1], "tessera bench", msaa=msaa, vsync=False)
+        ctx = window.context.ctx
+
+        def present():
+            window.swap_and_poll()
+            if window.should_close():
+                raise TesseraError("bench", "the window was closed before the benchmark finished")
+
+        size = window.framebuffer_size()  # may differ from --size on HiDPI screens or tiling WMs
+        return cls(window.context, ctx.screen, size, msaa, present, window.close)
+
+    def close(self) -> None:
+        self._close()
+
+
+class _ProgressBar:
+    """A rich progress bar on stderr: configuration, phase, and the time left."""
+
+    def __init__(self, plan, enabled: bool):
+        self.plan = plan
+        self.enabled = enabled
+        self.progress = None
+        per_config = plan.warmup_s + (plan.duration_s or 0.0)
+        self.timed = plan.frames is None  # with --frames the total time is unknown up front
+        self.per_config = per_config if self.timed else 1.0
+
+    def __enter__(self):
+        if self.enabled:
+            from rich.console import Console
+            from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+            self.progress = Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.percentage:>3.0f}%"),
+                                     TimeRemainingColumn(), console=Console(stderr=True), transient=True)
+            self.progress.__enter__()
+            self.task = self.progress.add_task("starting", total=self.per_config * len(self.plan.configs))
+        return self
+
+    def update(self, index, config, phase, fraction) -> None:
+        if self.progress is None:
+            return
+        if self.timed:
+            warm = self.plan.warmup_s
+            done = warm * fraction if phase == "warm-up" else warm + self.plan.duration_s * fraction
+        else:
+            done = 0.0 if phase == "warm-up" else fraction
+        description = f"[{index + 1}/{len(self.plan.configs)}] {config.name} ({phase})"
+        self.progress.update(self.task, completed=index * self.per_config + done, description=description)
+
+    def __exit__(self, *exc):
+        if self.progress is not None:
+            self.progress.__exit__(*exc)
+        return False
+
+
+def _write_outputs(args, document: dict) -> None:
+    from tessera.bench.schema import dumps, to_csv, validate_bench_json
+    from tessera.io import write_text
+
+    validate_bench_json(document, "benchmark result")  # what we write, others can read
+    if args.out:
+        write_text(args.out, dumps(document))
+    if args.csv:
+        write_text(args.csv, to_csv(document))
+
+
+TIMING_EXPLAINED = {
+    "cpu-finish": "CPU clock around glFinish per pass (software rasterizer: timer queries miss vertex/tessellation work)",
+    "gpu-timer": "GPU timer queries per pass, read frames later without stalling",
+}
+
+
+def _print_table(document: dict) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    settings, device = document["settings"], document["device"]
+    run = f"{settings['frames']} frames" if settings["frames"] else f"{settings['duration_s']:g} s"
+    title = (f"{device['renderer']} — {'x'.join(map(str, settings['size']))}, {run} per configuration after "
+             f"{settings['warmup_s']:g} s warm-up, vsync off, LOD {settings['lod']}, MSAA {settings['msaa']}, "
+             f"{'window' if settings['window'] else 'headless'}")
+    table = Table(title=title, caption=f"times in ms; timing: {settings['timing']} = {TIMING_EXPLAINED[settings['timing']]}; "
+                                       "host = frame time not spent waiting for the GPU; prims = primitives per frame, main pass")
+    for header in ("config", "frames", "FPS", "1% low", "p50", "p95", "p99", "shadow", "main", "overlay",
+                   "prims", "×base", "host"):
+        table.add_column(header, justify="left" if header == "config" else "right", no_wrap=True)
+    for r in document["results"]:
+        f, p = r["frame_ms"], r["passes_ms"]
+        cost = "—" if r["relative_cost"] is None else f"{r['relative_cost']:.2f}"
+        table.add_row(r["config"], str(r["frames"]), f"{r['fps']:.1f}", f"{r['low1_fps']:.1f}", f"{f['p50']:.2f}",
+                      f"{f['p95']:.2f}", f"{f['p99']:.2f}", f"{p['shadow']:.2f}", f"{p['main']:.2f}",
+                      f"{p['overlay']:.2f}", f"{r['primitives']:,}", cost, f"{r['host_ms']:.2f}")
+    console = Console()
+    if not console.is_terminal:  # a pipe or file: don't squeeze the table into 80 columns
+        console = Console(width=160)
+    console.print(table)

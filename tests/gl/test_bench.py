@@ -1,0 +1,77 @@
+"""`tessera bench` end to end on the real Renderer (llvmpipe), kept tiny: 160x90, a few frames.
+
+Run in a subprocess: the command makes and releases its own GL context, which must not
+disturb the session context the other GL tests share."""
+
+import csv
+import json
+import subprocess
+import sys
+
+import pytest
+
+from tessera.bench.matrix import BENCH_TECHNIQUES
+from tessera.bench.schema import FRAME_MS_KEYS, PASS_NAMES, validate_bench_json
+
+FRAMES = 3
+CONFIGS = "base,displacement+lighting,lighting+shadows"
+
+
+def bench(*extra, timeout=240):
+    return subprocess.run([sys.executable, "-m", "tessera", "bench", "--size", "160x90", "--warmup", "0",
+                           "--quiet", *extra], capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("bench")
+    out, table = folder / "r.json", folder / "r.csv"
+    done = bench("--configs", CONFIGS, "--frames", str(FRAMES), "--lod", "fixed:4", "--msaa", "0",
+                 "--out", str(out), "--csv", str(table))
+    assert done.returncode == 0, done.stderr
+    return json.loads(out.read_text()), list(csv.DictReader(table.open())), done.stdout
+
+
+def test_json_is_valid_and_every_field_is_filled(run):
+    document, _, _ = run
+    validate_bench_json(document, "r.json")
+    assert document["settings"]["timing"] == "cpu-finish"  # llvmpipe: CPU clock around glFinish
+    assert document["settings"]["vsync"] is False and document["settings"]["size"] == [160, 90]
+    assert document["settings"]["frames"] == FRAMES and document["settings"]["duration_s"] is None
+    assert document["device"]["software"] is True and "llvmpipe" in document["device"]["renderer"]
+    assert document["gl_debug"]["errors"] == 0
+    assert [r["config"] for r in document["results"]] == CONFIGS.split(",")
+    for result in document["results"]:
+        assert result["frames"] == FRAMES and result["timing"] == "cpu-finish"
+        assert all(result["frame_ms"][k] > 0 for k in FRAME_MS_KEYS if k != "std")
+        assert set(result["passes_ms"]) >= set(PASS_NAMES)
+        assert result["passes_ms"]["main"] > 0 and result["primitives"] > 0
+        assert result["relative_cost"] is not None and result["gl_debug"]["errors"] == 0
+        assert 0 <= result["host_ms"] <= result["frame_ms"]["mean"]
+        # fps and the frame times come from the same clock
+        assert result["fps"] == pytest.approx(1000.0 / result["frame_ms"]["mean"], rel=1e-6)
+
+
+def test_techniques_show_in_the_measurements(run):
+    results = {r["config"]: r for r in run[0]["results"]}
+    assert results["base"]["relative_cost"] == 1.0
+    # fixed:4 tessellation turns each displaced triangle into 16; only displaced materials are
+    # tessellated and culled patches emit nothing, so the whole scene grows less than that.
+    assert results["displacement+lighting"]["primitives"] > 1.5 * results["base"]["primitives"]
+    assert results["lighting+shadows"]["passes_ms"]["shadow"] > 10 * results["base"]["passes_ms"]["shadow"]
+    assert results["lighting+shadows"]["primitives_by_pass"]["shadow"] > 0
+
+
+def test_csv_and_table_carry_the_same_results(run):
+    document, rows, stdout = run
+    assert [row["config"] for row in rows] == CONFIGS.split(",")
+    for row, result in zip(rows, document["results"]):
+        assert float(row["fps"]) == pytest.approx(result["fps"], rel=1e-4)
+        assert row["config"] in stdout
+    assert "cpu-finish" in stdout and document["device"]["renderer"] in stdout
+
+
+def test_bench_matrix_names_the_renderer_techniques():
+    from tessera.renderer import TECHNIQUES
+
+    assert set(TECHNIQUES) == set(BENCH_TECHNIQUES) | {"text"}

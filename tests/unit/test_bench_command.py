@@ -1,0 +1,28 @@
+"""`tessera bench` refuses bad arguments in one line, exit 2, before any GL work or long run."""
+
+import pytest
+
+from tessera.cli import main
+
+
+@pytest.mark.parametrize("extra, words", [
+    (["--configs", "lighting+bloom"], "--configs: unknown technique 'bloom'"),
+    (["--configs", "base,,lighting"], "empty configuration"),
+    (["--techniques", "lighting"], "use --configs"),
+    (["--out", "{tmp}/missing/r.json"], "folder {tmp}/missing does not exist"),
+    (["--csv", "{tmp}"], "is a folder"),
+])
+def test_refused_in_one_line(tmp_path, capsys, extra, words):
+    extra = [e.format(tmp=tmp_path) for e in extra]
+    assert main(["bench", "--quiet", *extra]) == 2
+    err = capsys.readouterr().err
+    assert words.format(tmp=tmp_path) in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+@pytest.mark.parametrize("extra", [["--frames", "0"], ["--duration", "-1"], ["--duration", "nan"],
+                                   ["--warmup", "x"], ["--size", "0x10"], ["--timing", "stopwatch"]])
+def test_bad_numbers_are_usage_errors(capsys, extra):
+    with pytest.raises(SystemExit) as caught:
+        main(["bench", *extra])
+    assert caught.value.code == 2
+    assert "error:" in capsys.readouterr().err
