@@ -274,7 +274,5 @@ def _print_table(document: dict) -> None:
         table.add_row(r["config"], str(r["frames"]), f"{r['fps']:.1f}", f"{r['low1_fps']:.1f}", f"{f['p50']:.2f}",
                       f"{f['p95']:.2f}", f"{f['p99']:.2f}", f"{p['shadow']:.2f}", f"{p['main']:.2f}",
                       f"{p['overlay']:.2f}", f"{r['primitives']:,}", cost, f"{r['host_ms']:.2f}")
-    console = Console()
-    if not console.is_terminal:  # a pipe or file: don't squeeze the table into 80 columns
-        console = Console(width=160)
-    console.print(table)
+    # Never squeeze the numbers into an 80-column terminal or pipe: a wrapped line beats "34…".
+    Console(width=max(150, Console().width)).print(table)
