@@ -1,0 +1,79 @@
+"""`tessera inspect` on scenes (in process): the default scene's report, and the table output."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from tessera.cli import main
+from tessera.commands.inspect import inspect_file, inspect_scene
+
+
+@pytest.fixture(scope="module")
+def default_scene(tmp_path_factory) -> Path:
+    from tessera.assets.bake import bake
+
+    return bake(out_dir=tmp_path_factory.mktemp("inspect") / "baked", progress=False)
+
+
+def test_bake_then_inspect_every_referenced_file_loads_and_columns_are_fbx(default_scene, capsys):
+    assert main(["bake", "--out", str(default_scene.parent)]) == 0
+    assert capsys.readouterr().out.strip() == str(default_scene)
+    assert main(["inspect", str(default_scene), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["all_files_load"] and all(f["ok"] for f in report["files"])
+    by_path = {f["path"]: f for f in report["files"]}
+    column = by_path["column.fbx"]
+    assert column["role"] == "model" and sorted(column["used_by"]) == ["column_ne", "column_nw", "column_se", "column_sw"]
+    from tessera.assets.bake.default_scene import column_mesh
+
+    reference = column_mesh()
+    assert column["detail"] == f"{reference.vertex_count} vertices, {reference.triangle_count} triangles"
+    assert by_path["floor_height.dds"]["detail"] == "R16 512x512, 10 levels"
+    assert by_path["font.json"]["detail"].startswith("95 glyphs")
+    assert [o["source"] for o in report["objects"]].count("column.fbx") == 4
+    assert report["lights"][0]["type"] == "sun" and report["lights"][0]["casts_shadows"]
+
+
+def test_table_output_names_objects_and_file_status(default_scene, capsys):
+    assert main(["inspect", str(default_scene)]) == 0
+    out = capsys.readouterr().out
+    assert "8 objects" in out and "referenced files: 13 of 13 load" in out and "column.fbx" in out
+
+
+def test_missing_reference_is_reported_per_file(tmp_path, capsys):
+    (tmp_path / "ok.png").write_bytes(_tiny_png())
+    scene = tmp_path / "s.toml"
+    scene.write_text('format = "tessera.scene/1"\n[[object]]\nprimitive = "plane"\n[object.material]\n'
+                     'albedo = "ok.png"\nnormal = "gone.dds"\n')
+    report = inspect_scene(scene)
+    status = {f["path"]: f["ok"] for f in report["files"]}
+    assert status == {"ok.png": True, "gone.dds": False} and not report["all_files_load"]
+    assert main(["inspect", str(scene)]) == 2
+    captured = capsys.readouterr()
+    assert "1 of 2 referenced files do not load" in captured.err and "gone.dds" in captured.err
+    assert "referenced files: 1 of 2 load" in captured.out
+
+
+def test_image_and_dds_dispatch(tmp_path):
+    from tessera.assets.dds import write_dds
+    import numpy as np
+
+    (tmp_path / "a.png").write_bytes(_tiny_png())
+    write_dds(tmp_path / "b.dds", np.zeros((16, 16), np.uint16), "R16")
+    assert inspect_file(tmp_path / "a.png")["summary"]["width"] == 4
+    summary = inspect_file(tmp_path / "b.dds")["summary"]
+    assert (summary["format"], summary["levels"]) == ("R16", 5)
+
+
+def _tiny_png() -> bytes:
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    buffer = io.BytesIO()
+    Image.fromarray(np.full((4, 4, 3), 200, np.uint8)).save(buffer, format="PNG")
+    return buffer.getvalue()
