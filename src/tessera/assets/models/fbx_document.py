@@ -228,6 +228,8 @@ class _AsciiReader:
 
     def read(self) -> tuple[int, list[FbxNode]]:
         roots = self.nodes(0)
+        if self.token()[0] is not None:
+            self.document.fail(f"unexpected '}}' at offset {self.position - 1}")
         header = next((n for n in roots if n.name == "FBXHeaderExtension"), None)
         version_node = header.child("FBXVersion") if header else None
         if version_node is None or not version_node.props or not isinstance(version_node.props[0], (int, float)):

@@ -11,10 +11,10 @@ from __future__ import annotations
 
 import base64
 import binascii
+import dataclasses
 import json
 import struct
 import urllib.parse
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -233,12 +233,34 @@ def _parse_json(json_bytes: bytes, source: str):
     unknown = [str(e) for e in required if e not in HARMLESS_EXTENSIONS]
     if unknown:
         raise TesseraError(source, f"requires unsupported glTF extension {', '.join(unknown)}")
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # dataclasses_json warns about every optional uri
-            return pygltflib.GLTF2.from_dict(document)
-    except Exception as error:  # the library's boundary: its failures are the file's fault
-        raise TesseraError(source, f"malformed glTF ({type(error).__name__}: {error})") from None
+    return _typed_document(document, source)
+
+
+# The collections we read, as pygltflib's dataclasses. They are built directly rather than
+# with GLTF2.from_dict: its dataclasses_json decoding costs about half a millisecond per
+# element (20,000 nodes take 20 s), an easy way for an untrusted file to hang us. Nested
+# values (primitives, texture infos, sparse) stay plain JSON; `_get` reads both.
+_COLLECTIONS = {"accessors": pygltflib.Accessor, "bufferViews": pygltflib.BufferView,
+                "buffers": pygltflib.Buffer, "meshes": pygltflib.Mesh, "nodes": pygltflib.Node,
+                "scenes": pygltflib.Scene, "materials": pygltflib.Material,
+                "textures": pygltflib.Texture, "images": pygltflib.Image}
+
+
+def _typed_document(document: dict, source: str) -> pygltflib.GLTF2:
+    gltf = pygltflib.GLTF2()
+    gltf.scene = document.get("scene")
+    for key, cls in _COLLECTIONS.items():
+        items = document.get(key, [])
+        if not isinstance(items, list):
+            raise TesseraError(source, f"'{key}' is not a list")
+        names = {f.name for f in dataclasses.fields(cls)}
+        typed = []
+        for number, item in enumerate(items):
+            if not isinstance(item, dict):
+                raise TesseraError(source, f"{key}[{number}] is not an object")
+            typed.append(cls(**{k: v for k, v in item.items() if k in names}))
+        setattr(gltf, key, typed)
+    return gltf
 
 
 def _decode_data_uri(uri: str, source: str, what: str) -> bytes:
