@@ -275,4 +275,4 @@ def _print_table(document: dict) -> None:
                       f"{f['p95']:.2f}", f"{f['p99']:.2f}", f"{p['shadow']:.2f}", f"{p['main']:.2f}",
                       f"{p['overlay']:.2f}", f"{r['primitives']:,}", cost, f"{r['host_ms']:.2f}")
     # Never squeeze the numbers into an 80-column terminal or pipe: a wrapped line beats "34…".
-    Console(width=max(150, Console().width)).print(table)
+    Console(width=max(200, Console().width)).print(table)
