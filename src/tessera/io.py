@@ -16,6 +16,18 @@ import numpy as np
 from tessera.errors import TesseraError
 
 
+def check_writable(path: str | os.PathLike) -> None:
+    """Fail early, with the reason, when `path` cannot be written (missing folder, no permission)."""
+    path = Path(path)
+    directory = path.parent if str(path.parent) else Path(".")
+    if not directory.is_dir():
+        raise TesseraError(path, f"cannot write: folder {directory} does not exist")
+    if not os.access(directory, os.W_OK | os.X_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise TesseraError(path, "cannot write: permission denied")
+    if path.is_dir():
+        raise TesseraError(path, "cannot write: it is a folder")
+
+
 def atomic_write(path: str | os.PathLike, data: bytes) -> Path:
     path = Path(path)
     directory = path.parent if str(path.parent) else Path(".")
@@ -30,6 +42,7 @@ def atomic_write(path: str | os.PathLike, data: bytes) -> Path:
             handle.write(data)
             handle.flush()
             os.fsync(handle.fileno())
+        os.chmod(tmp_name, _final_mode(path))  # mkstemp makes 0600; give the file a normal mode
         os.replace(tmp_name, path)
     except OSError as exc:
         _remove_quietly(tmp_name)
@@ -38,6 +51,16 @@ def atomic_write(path: str | os.PathLike, data: bytes) -> Path:
         _remove_quietly(tmp_name)
         raise
     return path
+
+
+def _final_mode(path: Path) -> int:
+    """The mode the file would get from a plain open(): kept if it exists, else 0666 - umask."""
+    try:
+        return path.stat().st_mode & 0o777
+    except OSError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask
 
 
 def _remove_quietly(name: str) -> None:

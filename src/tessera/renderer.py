@@ -13,7 +13,7 @@ from contextlib import nullcontext
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-import glm
+from pyglm import glm
 
 from tessera.errors import TesseraError
 from tessera.gl.debug import pass_group
@@ -108,7 +108,7 @@ class Renderer:
             return None
         from tessera.passes.text import TextPass
 
-        return TextPass(self.glcontext, self.programs, self.scene.font)
+        return TextPass(self.glcontext, self.programs, self.scene.font, getattr(self.scene, "font_metrics", None))
 
     @property
     def settings(self) -> RenderSettings:

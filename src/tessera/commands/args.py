@@ -39,18 +39,25 @@ def add_render_arguments(parser, *, default_size: str = "1280x720") -> None:
                         help="normals after displacement: gs (geometry shader face normals) or height (height-map derivatives)")
     parser.add_argument("--size", type=size, default=size(default_size), metavar="WxH", help=f"image size (default {default_size})")
     parser.add_argument("--msaa", type=msaa, default=4, metavar="N", help="multisampling: 0, 2, 4, 8 (default 4)")
-    parser.add_argument("--shadow-map-size", type=int, default=2048, metavar="N", help="shadow map resolution (default 2048)")
+    parser.add_argument("--shadow-map-size", type=int, default=None, metavar="N",
+                        help="shadow map resolution (default: the scene file's, 2048 if it says none)")
     parser.add_argument("--no-pcf", action="store_true", help="single shadow-map lookup instead of PCF")
 
 
-def settings_from_args(args):
+def settings_from_args(args, scene=None):
+    """RenderSettings from the flags; shadow settings the flags leave open come from the scene."""
+    from tessera.errors import TesseraError
     from tessera.renderer import RenderSettings, parse_techniques
+    from tessera.scene.scene import ShadowSettings
 
-    if not 16 <= args.shadow_map_size <= 16384:
-        raise argparse.ArgumentTypeError("--shadow-map-size must be within 16..16384")
+    shadows = scene.shadows if scene is not None else ShadowSettings()
+    map_size = args.shadow_map_size or shadows.map_size
+    if not 16 <= map_size <= 16384:
+        raise TesseraError("--shadow-map-size", f"{map_size} is outside 16..16384")
     return RenderSettings(techniques=parse_techniques(args.techniques), view=args.view, lod=args.lod,
                           shadow_lod=args.shadow_lod, normals=args.normals, msaa=args.msaa,
-                          shadow_map_size=args.shadow_map_size, pcf=not args.no_pcf)
+                          shadow_map_size=map_size, shadow_bias=shadows.depth_bias, shadow_slope_bias=shadows.slope_bias,
+                          shadow_darkening=shadows.darkening, pcf=shadows.pcf and not args.no_pcf)
 
 
 def scene_from_args(args):

@@ -16,24 +16,27 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    path = render_to_png(args, Path(args.out))
-    print(f"wrote {path} ({args.size[0]}x{args.size[1]})")
+    path, renderer_name = render_to_png(args, Path(args.out))
+    print(f"wrote {path} ({args.size[0]}x{args.size[1]}, rendered by {renderer_name})")
     return 0
 
 
-def render_to_png(args, out: Path) -> Path:
+def render_to_png(args, out: Path) -> tuple[Path, str]:
+    """Render one frame as the flags say; returns the PNG's path and the GL renderer's name."""
     from tessera.commands.args import scene_from_args, settings_from_args
     from tessera.errors import TesseraError
     from tessera.gl.context import create_headless
     from tessera.gl.targets import OffscreenTarget
-    from tessera.io import write_png
+    from tessera.io import check_writable, write_png
     from tessera.renderer import Renderer
 
     if out.suffix.lower() != ".png":
         raise TesseraError(out, "the output must be a .png file")
-    settings = settings_from_args(args)
+    check_writable(out)  # before minutes of rendering, not after
     scene = scene_from_args(args)
+    settings = settings_from_args(args, scene)
     glcontext = create_headless()
+    renderer_name = glcontext.caps.renderer
     try:
         renderer = Renderer(glcontext, scene, settings)
         target = OffscreenTarget(glcontext.ctx, args.size, settings.msaa)
@@ -46,4 +49,4 @@ def render_to_png(args, out: Path) -> Path:
         renderer.release()
     finally:
         glcontext.release()
-    return write_png(out, pixels)
+    return write_png(out, pixels), renderer_name

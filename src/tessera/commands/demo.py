@@ -1,0 +1,45 @@
+"""`tessera demo`: the viewer with every technique on, or a headless render without a display."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from tessera.commands.args import add_render_arguments
+
+HELP = "open the viewer with all techniques (headless render to tessera-demo.png without a display)"
+DEMO_PNG = "tessera-demo.png"
+
+
+def add_arguments(parser) -> None:
+    add_render_arguments(parser)
+    parser.add_argument("--time", type=float, default=3.0, metavar="T", help="orbit time of the headless image (default 3)")
+    parser.add_argument("--out", default=DEMO_PNG, metavar="FILE.png", help=f"headless image (default {DEMO_PNG})")
+    parser.add_argument("--headless", action="store_true", help="render the PNG even when a display exists")
+
+
+def run(args) -> int:
+    from tessera.gl.window import display_available
+
+    if display_available() and not args.headless:
+        from tessera.viewer.app import run_viewer
+
+        return run_viewer(_viewer_args(args))
+    from tessera.commands.render import render_to_png
+
+    print("no display: rendering one frame headless instead of opening the viewer")
+    path, renderer_name = render_to_png(args, Path(args.out))
+    print(f"wrote {path.resolve()} ({args.size[0]}x{args.size[1]}, techniques {args.techniques}, rendered by {renderer_name})")
+    return 0
+
+
+def _viewer_args(args):
+    """The viewer's own defaults for what `demo` does not set (its flags are a superset)."""
+    import argparse
+
+    from tessera.commands import view
+
+    parser = argparse.ArgumentParser()
+    view.add_arguments(parser)
+    defaults = vars(parser.parse_args([]))
+    defaults.update({k: v for k, v in vars(args).items() if k in defaults})
+    return argparse.Namespace(**defaults)
