@@ -18,6 +18,7 @@ import logging
 import signal
 import sys
 import time
+import zlib
 from pathlib import Path
 
 from tessera.errors import TesseraError
@@ -92,6 +93,7 @@ class Viewer:
         self.target = None
         self.shader_errors: list[str] = []
         self.stop_signal = False
+        self._scene_crc = 0
         self._tapped: list[str] = []
         self._drag_from: tuple[float, float] | None = None
         self._look = [0.0, 0.0]
@@ -188,12 +190,9 @@ class Viewer:
     def _reload_shaders(self, manual: bool) -> None:
         errors = list(self.renderer.reload_shaders() or [])
         if errors != self.shader_errors:
-            if errors:
-                for error in errors:
-                    if error not in self.shader_errors:
-                        log.error("shader error (last good program keeps drawing): %s", error)
-            else:
-                self._note("shaders rebuilt without errors")
+            # The program library has logged each failure with its file:line already.
+            self._note(f"{len(errors)} shader program(s) failing; the last good ones keep drawing"
+                       if errors else "shaders rebuilt without errors")
         elif manual:
             self._note("shaders reloaded" + (f"; {len(errors)} still failing" if errors else ""))
         self.shader_errors = errors
@@ -272,6 +271,8 @@ class Viewer:
         self.renderer.render(self.target.fbo, self.target.size, camera.orbit.t, timer=self.timer, hud=hud,
                              camera=self._camera_view(size))
         self.target.resolve()
+        if self.log_frames:  # the scene alone, before the panel or an error banner covers part of it
+            self._scene_crc = zlib.crc32(self._window_image().tobytes())
         self.target.resolve_fbo.use()
         self.ctx.viewport = (0, 0, *size)
         self.panel.draw(self.state, self.stats, self._panel_info())
@@ -306,10 +307,15 @@ class Viewer:
                 self.stats.primitives = sum(record.primitives.values())
 
     def _log_frame(self, frame: int) -> None:
+        """One line per frame for scripted runs. `scene=` and `window=` are CRCs of the rendered
+        scene and of the window image (scene plus panel/banner), so a test can tell that frames keep
+        coming and what changed, e.g. that a broken shader edit leaves the scene as it was."""
         settings = self.state.settings
+        window = zlib.crc32(self._window_image().tobytes())
         print(f"tessera: frame {frame} {self.stats.latest_ms():.1f} ms view={settings.view} "
               f"techniques={','.join(sorted(settings.techniques)) or 'none'} lod={settings.lod} "
-              f"shader_errors={len(self.shader_errors)}", file=sys.stderr, flush=True)
+              f"shader_errors={len(self.shader_errors)} scene={self._scene_crc:08x} window={window:08x}",
+              file=sys.stderr, flush=True)
 
     # --- screenshots -------------------------------------------------------------------------
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-import glm
+from pyglm import glm
 
 WORLD_UP = glm.vec3(0.0, 1.0, 0.0)
 PITCH_LIMIT = math.radians(89.0)  # looking straight up/down would make "right" undefined

@@ -59,8 +59,10 @@ class Panel:
 
     def _settings_window(self, state: ViewerState, stats: FrameStats, info: dict) -> None:
         imgui = self.imgui
+        display = imgui.get_io().display_size
+        width = min(PANEL_WIDTH, max(120.0, display.x * 0.6))  # a small window keeps a view of the scene
         imgui.set_next_window_pos(imgui.ImVec2(8, 8), imgui.Cond_.first_use_ever)
-        imgui.set_next_window_size(imgui.ImVec2(PANEL_WIDTH, 0), imgui.Cond_.first_use_ever)
+        imgui.set_next_window_size(imgui.ImVec2(width, max(60.0, display.y - 16)), imgui.Cond_.first_use_ever)
         imgui.set_next_window_bg_alpha(0.85)
         expanded, _ = imgui.begin("tessera (F1 hides, F2 keys)", None)
         if expanded:
