@@ -24,7 +24,7 @@ from tessera.io import write_png
 class Tolerance:
     channel_tolerance: int = 2
     max_differing_share: float = 0.002
-    max_mean_error: float = 0.5
+    max_mean_error: float = 1.0  # a +-1 shift over the whole image is still within llvmpipe noise
     reason: str = "default: llvmpipe differs by +-1 per channel across CPU instruction sets"
 
 

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 log = logging.getLogger("tessera.gl")
 
 _GL_DEBUG_TYPE_ERROR = 0x824C
+_GL_DEBUG_SOURCE_SHADER_COMPILER = 0x8248
 _GL_DEBUG_SEVERITY_HIGH = 0x9146
 _GL_DEBUG_SEVERITY_MEDIUM = 0x9147
 _GL_DEBUG_SEVERITY_LOW = 0x9148
@@ -55,7 +56,7 @@ class DebugLog:
 
         @GL.GLDEBUGPROC
         def on_message(source, type_, id_, severity, length, message, user):
-            self.record(type_, severity, _as_text(message, length))
+            self.record(type_, severity, _as_text(message, length), source)
 
         self._callback = on_message  # keep the ctypes thunk alive as long as the context
         GL.glEnable(GL.GL_DEBUG_OUTPUT)
@@ -63,7 +64,12 @@ class DebugLog:
         GL.glDebugMessageCallback(on_message, None)
         return True
 
-    def record(self, type_: int, severity: int, text: str) -> None:
+    def record(self, type_: int, severity: int, text: str, source: int = 0) -> None:
+        if source == _GL_DEBUG_SOURCE_SHADER_COMPILER:
+            # The shader pipeline reports these with the real file and line; counting them as
+            # GL errors too would blame the driver for the user's shader.
+            log.debug("GL shader compiler: %s", text)
+            return
         if type_ == _GL_DEBUG_TYPE_ERROR:
             self.errors += 1
             self.recent.append(("error", text))

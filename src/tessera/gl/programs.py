@@ -227,9 +227,10 @@ class ProgramLibrary:
         try:
             program = self.ctx.program(**{stage: src.text for stage, src in sources.items()})
         except Exception as exc:  # moderngl.Error carries the driver's log
-            messages = map_driver_log(str(exc), sources)
+            messages = list(dict.fromkeys(map_driver_log(str(exc), sources)))  # drivers repeat themselves
             # Each message already starts with its `file:line:`; the first is the one to fix.
-            raise TesseraError(None if messages else shader.name, "; ".join(messages) or str(exc)) from None
+            shown = "; ".join(messages[:3]) + (f" (+{len(messages) - 3} more)" if len(messages) > 3 else "")
+            raise TesseraError(None if messages else shader.name, shown or str(exc)) from None
         return program, dependencies
 
     def _label(self, shader: ShaderProgram) -> None:
