@@ -34,6 +34,7 @@ GL_RGBA = 0x1908
 GL_RED = 0x1903
 GL_UNSIGNED_BYTE = 0x1401
 GL_UNSIGNED_SHORT = 0x1403
+GL_FLOAT = 0x1406
 
 
 # ---- GL helpers -------------------------------------------------------------------------------
@@ -272,6 +273,26 @@ def test_r16_keeps_sixteen_bits_at_every_level(gl, no_gl_errors, tmp_path):
         texture.release()
 
 
+@pytest.mark.parametrize("dxgi, dtype, channels, gl_format", [
+    (41, np.float32, 1, GL_RED), (2, np.float32, 4, GL_RGBA), (10, np.float16, 4, GL_RGBA),
+])
+def test_float_formats_keep_their_values(gl, no_gl_errors, dxgi, dtype, channels, gl_format):
+    width, height = 5, 3
+    values = (np.arange(width * height * channels, dtype=np.float32).reshape(height, width, channels) - 7.25) * 1.5
+    header = bytearray(148)
+    header[0:4] = b"DDS "
+    struct.pack_into("<7I", header, 4, 124, 0x100F, height, width, 0, 0, 1)
+    struct.pack_into("<II4s", header, 76, 32, 0x4, b"DX10")
+    struct.pack_into("<5I", header, 128, dxgi, 3, 0, 1, 0)
+    tex = parse_dds(bytes(header) + values.astype(dtype).tobytes(), "f.dds")
+    texture = upload_dds(gl, tex)
+    try:
+        got = get_tex_image(gl, texture, 0, width, height, gl_format, GL_FLOAT, channels, np.float32)
+        np.testing.assert_array_equal(got, values.astype(dtype).astype(np.float32))
+    finally:
+        texture.release()
+
+
 # ---- channel layouts via the sampler ----------------------------------------------------------
 
 def masked_dds(pf_flags, bits, masks, texels: bytes, width, height):
@@ -398,3 +419,14 @@ def test_load_texture_dispatches_on_the_extension(gl, no_gl_errors, tmp_path, sa
         grey.release()
     with pytest.raises(TesseraError, match="no such file"):
         load_texture(gl, tmp_path / "missing.dds")
+
+
+def test_data_the_driver_refuses_is_a_clean_error(gl, tmp_path):
+    """Only reachable by building a DDSTexture by hand (the parser sizes every level), but the
+    upload must still fail cleanly: a GL error becomes a TesseraError."""
+    tex = bc1_texture(tmp_path, (8, 8))
+    tex.levels[0][0] = tex.levels[0][0][:-8]  # one 4x4 block short
+    before = gl.debug.errors
+    with pytest.raises(TesseraError, match=r"t\.dds: the driver refused the BC1 data \(GL error 0x501\)"):
+        upload_dds(gl, tex)
+    assert gl.debug.errors > before  # KHR_debug saw it too

@@ -39,6 +39,7 @@ def _check_invariants(texture) -> None:
 
 def main(argv: list[str] | None = None) -> None:
     import atheris
+    import numpy  # noqa: F401 - imported first so only our parser is instrumented
 
     with atheris.instrument_imports():
         import tessera.assets.dds  # noqa: F401 - instrumented for coverage feedback

@@ -114,6 +114,7 @@ def _upload_compressed(glcontext, name: str, fmt: PixelFormat, sizes, levels) ->
     (ctx.default_texture_unit, where moderngl itself binds to write), so the units passes use
     keep their textures; that unit's previous binding is restored."""
     GL = glcontext.GL
+    _clear_gl_errors(GL)  # so a failure below is this upload's, not an earlier call's
     GL.glActiveTexture(_GL_TEXTURE0 + glcontext.ctx.default_texture_unit)
     previous = int(GL.glGetIntegerv(_GL_TEXTURE_BINDING_2D))
     glo = int(GL.glGenTextures(1))
@@ -135,6 +136,13 @@ def _upload_compressed(glcontext, name: str, fmt: PixelFormat, sizes, levels) ->
     texture.__class__ = OwnedTexture
     texture._gl = GL
     return texture
+
+
+def _clear_gl_errors(GL) -> None:
+    """Earlier errors were already reported through KHR_debug; glGetError keeps a few flags."""
+    for _ in range(8):
+        if GL.glGetError() == _GL_NO_ERROR:
+            return
 
 
 def _upload_uncompressed(ctx: moderngl.Context, fmt: PixelFormat, sizes, levels) -> moderngl.Texture:
