@@ -6,7 +6,7 @@ variant, so every pass sets what it knows and this helper skips what the program
 
 from __future__ import annotations
 
-import glm
+from pyglm import glm
 import numpy as np
 
 _GLM_TYPES = (glm.mat4, glm.mat3, glm.vec2, glm.vec3, glm.vec4)

@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import glm
+from pyglm import glm
 
 from tessera.passes.displacement import LodPolicy, LodView
 

@@ -8,7 +8,7 @@ the geometry the lit image is made of.
 
 from __future__ import annotations
 
-import glm
+from pyglm import glm
 
 from tessera.gpu_scene import DrawPass
 from tessera.passes import displacement, normalmap

@@ -14,7 +14,7 @@ policy of its own, measured against shadow-map texels, to study how much detail 
 
 from __future__ import annotations
 
-import glm
+from pyglm import glm
 
 from tessera.gl.debug import label, pass_group
 from tessera.gl.targets import unbind_framebuffers

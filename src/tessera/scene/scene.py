@@ -9,7 +9,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import glm
+from pyglm import glm
 
 
 @dataclass
