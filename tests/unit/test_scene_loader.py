@@ -242,3 +242,16 @@ def test_orbit_camera_eye_height_and_radius_are_what_the_file_says(folder):
         eye, target = scene.camera.at(t)
         assert math.isclose(eye.y, 3.0, abs_tol=1e-5)
         assert math.isclose(math.hypot(eye.x - target.x, eye.z - target.z), 5.0, rel_tol=1e-5)
+
+
+def test_every_key_the_loader_accepts_is_documented():
+    from tessera.scene import loader
+
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "scene-format.md").read_text()
+    keys = set(loader.TOP_LEVEL_KEYS + loader.CAMERA_KEYS + loader.OBJECT_KEYS + loader.TRANSFORM_KEYS
+               + loader.MATERIAL_KEYS + loader.AMBIENT_KEYS + loader.SUN_KEYS + loader.POINT_LIGHT_KEYS
+               + loader.SPOT_LIGHT_KEYS + loader.SHADOW_KEYS + loader.FONT_KEYS)
+    for primitive in ("plane", "box", "sphere", "column"):
+        keys |= set(loader.primitive_parameters(primitive))
+    missing = sorted(k for k in keys if f"`{k}`" not in doc)
+    assert not missing, f"docs/scene-format.md does not document {missing}"

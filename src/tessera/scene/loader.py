@@ -39,6 +39,12 @@ SHADOW_MAP_SIZES = tuple(2 ** k for k in range(6, 15))  # 64 .. 16384
 TOP_LEVEL_KEYS = ("format", "camera", "ambient", "sun", "point_light", "spot_light", "shadows", "font", "object")
 CAMERA_KEYS = ("mode", "target", "radius", "height", "period_s", "position", "fov_deg", "near", "far")
 ORBIT_ONLY_KEYS = ("radius", "height", "period_s")
+AMBIENT_KEYS = ("color", "intensity")
+SUN_KEYS = ("direction", "color", "intensity", "casts_shadows")
+POINT_LIGHT_KEYS = ("position", "color", "intensity", "range", "casts_shadows")
+SPOT_LIGHT_KEYS = ("position", "direction", "color", "intensity", "range", "inner_deg", "outer_deg", "casts_shadows")
+SHADOW_KEYS = ("map_size", "darkening", "depth_bias", "slope_bias", "pcf")
+FONT_KEYS = ("atlas", "metrics")
 OBJECT_KEYS = ("name", "model", "primitive", "args", "transform", "material", "casts_shadows")
 TRANSFORM_KEYS = ("translation", "rotation_deg", "scale")
 MATERIAL_KEYS = ("albedo", "height", "normal", "albedo_color", "ambient_k", "diffuse_k", "displacement", "tiling",
@@ -315,13 +321,13 @@ def _read_camera(t: _Table) -> Camera:
 
 
 def _read_ambient(t: _Table) -> Ambient:
-    t.only(("color", "intensity"))
+    t.only(AMBIENT_KEYS)
     d = Ambient()
     return Ambient(color=t.color("color", d.color), intensity=t.number("intensity", d.intensity, low=0.0))
 
 
 def _read_sun(t: _Table) -> DirectionalLight:
-    t.only(("direction", "color", "intensity", "casts_shadows"))
+    t.only(SUN_KEYS)
     d = DirectionalLight()
     return DirectionalLight(direction=t.direction("direction", d.direction), color=t.color("color", d.color),
                             intensity=t.number("intensity", d.intensity, low=0.0),
@@ -329,7 +335,7 @@ def _read_sun(t: _Table) -> DirectionalLight:
 
 
 def _read_point_light(t: _Table) -> PointLight:
-    t.only(("position", "color", "intensity", "range", "casts_shadows"))
+    t.only(POINT_LIGHT_KEYS)
     d = PointLight()
     return PointLight(position=t.vector("position", d.position, 3), color=t.color("color", d.color),
                       intensity=t.number("intensity", d.intensity, low=0.0),
@@ -338,7 +344,7 @@ def _read_point_light(t: _Table) -> PointLight:
 
 
 def _read_spot_light(t: _Table) -> SpotLight:
-    t.only(("position", "direction", "color", "intensity", "range", "inner_deg", "outer_deg", "casts_shadows"))
+    t.only(SPOT_LIGHT_KEYS)
     d = SpotLight()
     light = SpotLight(position=t.vector("position", d.position, 3), direction=t.direction("direction", d.direction),
                       color=t.color("color", d.color), intensity=t.number("intensity", d.intensity, low=0.0),
@@ -352,7 +358,7 @@ def _read_spot_light(t: _Table) -> SpotLight:
 
 
 def _read_shadows(t: _Table) -> ShadowSettings:
-    t.only(("map_size", "darkening", "depth_bias", "slope_bias", "pcf"))
+    t.only(SHADOW_KEYS)
     d = ShadowSettings()
     size = t.integer("map_size", d.map_size, SHADOW_MAP_SIZES[0], SHADOW_MAP_SIZES[-1])
     if size not in SHADOW_MAP_SIZES:
@@ -367,8 +373,8 @@ def _read_font(top: _Table) -> tuple[Path | None, Path | None]:
     if not top.has("font"):
         return None, None
     t = top.table("font")
-    t.only(("atlas", "metrics"))
-    for key in ("atlas", "metrics"):
+    t.only(FONT_KEYS)
+    for key in FONT_KEYS:
         if not t.has(key):
             raise t.fail(key, "required in [font]")
     return t.file("atlas", FONT_SUFFIXES), t.file("metrics", METRICS_SUFFIXES)
@@ -506,5 +512,10 @@ def _fields(obj: Any) -> list[tuple[str, Any]]:
 
 def _toml_string(text: str) -> str:
     escaped = text.replace("\\", "\\\\").replace('"', '\\"')
-    escaped = "".join(c if c.isprintable() else f"\\u{ord(c):04x}" for c in escaped)
+    escaped = "".join(c if c.isprintable() else _toml_escape(c) for c in escaped)
     return f'"{escaped}"'
+
+
+def _toml_escape(char: str) -> str:
+    code = ord(char)
+    return f"\\u{code:04x}" if code <= 0xFFFF else f"\\U{code:08x}"
