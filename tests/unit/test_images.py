@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import io
 import struct
 import time
 import zlib
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from PIL import Image
 
 from tessera.assets.images import MAX_PIXELS, inspect_image, load_image, mip_chain
@@ -136,3 +139,24 @@ def test_missing_file_and_folder(tmp_path):
         load_image(tmp_path / "none.png")
     with pytest.raises(TesseraError, match="is not a file"):
         load_image(tmp_path)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(fmt=st.sampled_from(["PNG", "TGA", "JPEG"]),
+       writes=st.lists(st.tuples(st.integers(0, 2000), st.integers(0, 255)), min_size=1, max_size=6),
+       keep=st.integers(0, 4000))
+def test_mutated_images_only_raise_tessera_errors(tmp_path, fmt, writes, keep):
+    buffer = io.BytesIO()
+    Image.fromarray(pattern(24, 24), "RGBA").convert("RGB" if fmt == "JPEG" else "RGBA").save(buffer, format=fmt)
+    data = bytearray(buffer.getvalue())
+    for position, value in writes:
+        if position < len(data):
+            data[position] = value
+    path = tmp_path / f"m.{fmt.lower()}"
+    path.write_bytes(bytes(data[:keep]))
+    try:
+        image = load_image(path)
+    except TesseraError as error:
+        assert str(error).startswith("m."), error
+    else:
+        assert image.levels[0].dtype == np.uint8 and image.levels[0].shape[2] == 4

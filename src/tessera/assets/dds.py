@@ -163,7 +163,8 @@ FOURCC_REFUSED = {
     b"YUY2": "YUY2 (YUV 4:2:2)", b"UYVY": "UYVY (YUV 4:2:2)",
 }
 
-# DXGI_FORMAT codes (DX10 header). Typeless block formats are read as UNORM, as DirectXTex does.
+# DXGI_FORMAT codes (DX10 header). A TYPELESS code is read as its UNORM variant: the file does
+# not say which view was meant, and UNORM is what tools writing TYPELESS mostly mean.
 DXGI_FORMATS = {
     2: "RGBA32F", 10: "RGBA16F", 11: "RGBA16", 16: "RG32F", 27: "RGBA8", 28: "RGBA8",
     29: "RGBA8_SRGB", 34: "RG16F", 35: "RG16", 41: "R32F", 48: "RG8", 49: "RG8", 54: "R16F",
