@@ -563,6 +563,72 @@ def test_ascii_fbx_uv_index_out_of_range_is_an_error(tmp_path):
         load_model(path)
 
 
+FBX_61_QUAD = """; FBX 6.1.0 project file
+; ----------------------------------------------------
+
+FBXHeaderExtension:  {
+	FBXHeaderVersion: 1003
+	FBXVersion: 6100
+}
+
+Definitions:  {
+	Version: 100
+	Count: 2
+	ObjectType: "Model" {
+		Count: 1
+	}
+}
+
+Objects:  {
+	Model: "Model::quad", "Mesh" {
+		Version: 232
+		Properties60:  {
+			Property: "Lcl Translation", "Lcl Translation", "A+",1,2,3
+			Property: "Lcl Rotation", "Lcl Rotation", "A+",0,0,0
+			Property: "Lcl Scaling", "Lcl Scaling", "A+",1,1,1
+		}
+		MultiLayer: 0
+		MultiTake: 1
+		Shading: Y
+		Culling: "CullingOff"
+		Vertices: 0,0,0,1,0,0,1,1,0
+,0,1,0
+		PolygonVertexIndex: 0,1,2,-4
+		GeometryVersion: 124
+		LayerElementUV: 0 {
+			Version: 101
+			Name: "UVTex"
+			MappingInformationType: "ByPolygonVertex"
+			ReferenceInformationType: "IndexToDirect"
+			UV: 0,0,1,0,1,1,0,1
+			UVIndex: 3,2,1,0
+		}
+		Layer: 0 {
+			Version: 100
+			LayerElement:  {
+				Type: "LayerElementUV"
+				TypedIndex: 0
+			}
+		}
+	}
+}
+
+Connections:  {
+	Connect: "OO", "Model::quad", "Model::Scene"
+}
+"""
+
+
+def test_ascii_fbx_6_1_with_geometry_inside_the_model(tmp_path):
+    """FBX 6.x keeps the geometry in the Model record, names objects instead of ids and has
+    no axis settings (so the FBX default, centimetres with Y up, applies)."""
+    mesh = load_model(_write(tmp_path, "quad61.fbx", FBX_61_QUAD))
+    np.testing.assert_allclose(mesh.positions, (np.array(QUAD_FBX["vertices"]) + [1, 2, 3]) * 0.01, atol=1e-8)
+    np.testing.assert_allclose(mesh.uvs, [[0, 1], [1, 1], [1, 0], [0, 0]])  # UVIndex 3, 2, 1, 0
+    assert mesh.indices.tolist() == [0, 1, 2, 0, 2, 3]
+    assert inspect_model(tmp_path / "quad61.fbx")["fbx_version"] == 6100
+
+
 def test_unknown_suffix_is_refused(tmp_path):
     with pytest.raises(TesseraError, match=r"unknown model format '\.stl'"):
         load_model(_write(tmp_path, "thing.stl", "solid x\n"))

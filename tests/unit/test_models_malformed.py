@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import random
 import signal
 import struct
@@ -111,6 +112,14 @@ def test_absurd_counts_written_over_real_files(name, testdata, damaged):
         load_or_clean_error(damaged(name, bytes(corrupted), f"absurd{trial}"))
 
 
+def test_devices_and_pipes_are_refused_not_read(tmp_path):
+    fifo = tmp_path / "pipe.obj"
+    os.mkfifo(fifo)
+    for path in (fifo, "/dev/zero"):
+        with time_bound(SECONDS_PER_FILE), pytest.raises(TesseraError, match="is not a regular file"):
+            load_model(path)
+
+
 def test_wrong_magic_and_empty_files(tmp_path):
     for name, data in [("empty.fbx", b""), ("text.fbx", b"hello world"), ("zero.glb", bytes(64)),
                        ("junk.gltf", b"\x89PNG\r\n"), ("empty.obj", b""), ("nul.obj", b"v 0 0 0\x00\n")]:
@@ -207,7 +216,8 @@ GLTF_CASES = {
     "version 1": (lambda d: d["asset"].update(version="1.0"), r"not a glTF 2\.0 file"),
     "absolute uri": (lambda d: d["buffers"][0].update(uri="/etc/passwd"), r"only relative file uris"),
     "web uri": (lambda d: d["buffers"][0].update(uri="https://example.com/x.bin"), r"only relative file uris"),
-    "missing file": (lambda d: d["buffers"][0].update(uri="gone.bin"), r"cannot read 'gone\.bin'"),
+    "missing file": (lambda d: d["buffers"][0].update(uri="gone.bin"), r"cannot read buffer 0 file 'gone\.bin' \(No such file"),
+    "device uri": (lambda d: d["buffers"][0].update(uri="../" * 30 + "dev/zero"), r"is not a regular file"),
     "bad base64": (lambda d: d["buffers"][0].update(uri="data:application/octet-stream;base64,@@@"),
                    r"bad base64"),
     "bad mode": (lambda d: d["meshes"][0]["primitives"][0].update(mode=42), r"unknown mode 42"),

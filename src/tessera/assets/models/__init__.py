@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tessera.assets.models.common import LoadedModel, assemble
+from tessera.assets.models.common import LoadedModel, assemble, read_regular_file
 from tessera.assets.validate import DEFAULT_BUDGET, MeshBudget
 from tessera.errors import TesseraError
 from tessera.scene.mesh import Mesh
@@ -65,12 +65,7 @@ def read_model(path: Path, budget: MeshBudget) -> LoadedModel:
 
 
 def _read_bytes(path: Path, budget: MeshBudget) -> bytes:
-    try:
-        size = path.stat().st_size
-        budget.check_bytes(str(path), size, "file")
-        return path.read_bytes()
-    except OSError as error:
-        raise TesseraError(path, f"cannot read model file ({error.strerror or error})") from None
+    return read_regular_file(path, budget.max_bytes, str(path), "model file")
 
 
 def _format_of(path: Path, head: bytes) -> str:

@@ -7,7 +7,10 @@ places each with its node's 4x4 world matrix (`transform_part`), and hands them 
 
 from __future__ import annotations
 
+import os
+import stat
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -15,6 +18,26 @@ from tessera.assets.validate import MeshBudget, validate_mesh
 from tessera.errors import TesseraError
 from tessera.scene.mesh import MaterialRef, Mesh, SubMesh
 from tessera.scene.mesh_ops import generate_normals, generate_tangents
+
+
+def read_regular_file(path: Path, limit: int, source: str, what: str) -> bytes:
+    """Bytes of a plain file, at most `limit` of them. Devices and pipes are refused: a model
+    that names /dev/zero or a FIFO as its buffer must not make us read forever."""
+    try:
+        # O_NONBLOCK: opening a FIFO must not wait for a writer before we can refuse it.
+        descriptor = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with os.fdopen(descriptor, "rb") as handle:
+            info = os.fstat(handle.fileno())
+            if not stat.S_ISREG(info.st_mode):
+                raise TesseraError(source, f"{what} {str(path)!r} is not a regular file")
+            if info.st_size > limit:
+                raise TesseraError(source, f"{what} of {info.st_size} bytes is over the limit of {limit}")
+            data = handle.read(limit + 1)
+    except OSError as error:
+        raise TesseraError(source, f"cannot read {what} ({error.strerror or error})") from None
+    if len(data) > limit:
+        raise TesseraError(source, f"{what} is over the limit of {limit} bytes")
+    return data
 
 
 @dataclass

@@ -20,7 +20,8 @@ from pathlib import Path
 import numpy as np
 import pygltflib
 
-from tessera.assets.models.common import Attributes, LoadedModel, Part, transform_part, trs_matrix
+from tessera.assets.models.common import (Attributes, LoadedModel, Part, read_regular_file, transform_part,
+                                          trs_matrix)
 from tessera.assets.validate import MeshBudget
 from tessera.errors import TesseraError
 from tessera.scene.mesh import MaterialRef
@@ -104,13 +105,8 @@ class _Document:
         relative = urllib.parse.unquote(uri)
         if "://" in relative or relative.startswith(("/", "\\")) or (len(relative) > 1 and relative[1] == ":"):
             self.fail(f"{what}: only relative file uris are allowed, not {uri!r}")
-        target = self.path.parent / relative
-        try:
-            size = target.stat().st_size
-            self.budget.check_bytes(self.source, size, f"{what} file {relative!r}")
-            return target.read_bytes()
-        except OSError as error:
-            self.fail(f"{what}: cannot read {relative!r} ({error.strerror or error})")
+        return read_regular_file(self.path.parent / relative, self.budget.max_bytes, self.source,
+                                 f"{what} file {relative!r}")
 
     def accessor(self, number, what: str, widths: tuple[int, ...]) -> np.ndarray:
         """Accessor `number` as float64 (or int64 for index-like data) of shape (count, width)."""

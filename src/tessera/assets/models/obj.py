@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tessera.assets.models.common import Attributes, LoadedModel, Part, fan_triangles, weld
+from tessera.assets.models.common import Attributes, LoadedModel, Part, fan_triangles, read_regular_file, weld
 from tessera.assets.validate import MeshBudget
 from tessera.errors import TesseraError
 from tessera.scene.mesh import MaterialRef
@@ -140,6 +140,7 @@ def _part(builder: _Builder, group: str, faces: list, material: int) -> Part:
     return Part(group, positions, indices, normals, uvs, None, material)
 
 
+MAX_MTL_BYTES = 16 * 1024 * 1024
 _MAP_KEYS = {"map_kd": "albedo", "norm": "normal", "map_bump": "normal", "bump": "normal",
              "disp": "height", "map_disp": "height"}
 # Texture options and how many values follow each (-o/-s/-t take one to three numbers).
@@ -154,11 +155,10 @@ def _read_materials(obj_path: Path, libraries: list[str]) -> dict[str, MaterialR
     for library in libraries:
         mtl = obj_path.parent / library.replace("\\", "/")
         try:
-            if not mtl.is_file() or mtl.stat().st_size > 16 * 1024 * 1024:
-                continue
-            text = mtl.read_bytes().decode("utf-8", errors="replace")
-        except OSError:
-            continue
+            data = read_regular_file(mtl, MAX_MTL_BYTES, str(obj_path), "material library")
+        except TesseraError:
+            continue  # missing or unreadable: the materials keep their names
+        text = data.decode("utf-8", errors="replace")
         _parse_mtl(text, materials)
     return materials
 

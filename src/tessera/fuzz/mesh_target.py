@@ -1,0 +1,122 @@
+"""Atheris target for the model loaders and the mesh validator: only TesseraError may escape.
+
+The first byte picks the format (0 OBJ, 1 glTF JSON, 2 GLB, 3 FBX; taken modulo 4), the rest
+is the file. The loaders read paths (ufbx has no working in-memory loader in pyufbx 0.0.7),
+so each input is written to one scratch file in a private temporary folder. A load that
+succeeds is checked again against what validate_mesh promises.
+
+Run:  python -m tessera.fuzz.mesh_target --seeds CORPUS [TESTDATA]   (write seed inputs)
+      python -m tessera.fuzz.mesh_target -max_total_time=120 CORPUS  (libFuzzer flags pass through)
+"""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from tessera.errors import TesseraError
+
+SUFFIXES = (".obj", ".gltf", ".glb", ".fbx")
+# Small budgets keep one execution fast whatever counts a mutated header claims.
+FUZZ_MAX_VERTICES = 200_000
+FUZZ_MAX_TRIANGLES = 400_000
+
+_scratch = Path(tempfile.mkdtemp(prefix="tessera-mesh-fuzz-"))
+
+
+def fuzz_one(data: bytes) -> None:
+    from tessera.assets.models import load_model
+
+    if not data:
+        return
+    path = _scratch / f"input{SUFFIXES[data[0] % len(SUFFIXES)]}"
+    path.write_bytes(data[1:])
+    try:
+        mesh = load_model(path, max_vertices=FUZZ_MAX_VERTICES, max_triangles=FUZZ_MAX_TRIANGLES)
+    except TesseraError as error:
+        assert str(error).startswith(str(path)), str(error)
+        return
+    finally:
+        path.unlink(missing_ok=True)
+    _check_invariants(mesh)
+
+
+def _check_invariants(mesh) -> None:
+    """What a successful load promises the renderer (checked independently of validate)."""
+    count = mesh.vertex_count
+    assert count <= FUZZ_MAX_VERTICES and mesh.triangle_count <= FUZZ_MAX_TRIANGLES
+    for array, width in ((mesh.positions, 3), (mesh.normals, 3), (mesh.uvs, 2), (mesh.tangents, 4)):
+        assert array.dtype == np.float32 and array.shape == (count, width)
+        assert np.isfinite(array).all()
+    assert mesh.indices.dtype == np.uint32 and len(mesh.indices) % 3 == 0
+    assert len(mesh.indices) == 0 or int(mesh.indices.max()) < count
+    for sub in mesh.submeshes:
+        assert 0 <= sub.first <= sub.first + sub.count <= len(mesh.indices)
+        assert 0 <= sub.material < len(mesh.materials)
+
+
+def write_seeds(folder: Path, testdata: Path | None) -> int:
+    """Seed inputs: small files of each format, plus the real test files when given."""
+    folder.mkdir(parents=True, exist_ok=True)
+    seeds = {
+        "cube.obj": bytes([0]) + (b"v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nvt 0 0\nvt 1 1\nvn 0 0 -1\n"
+                                  b"o a\nusemtl m\nf 1/1/1 -1/2/1 3/1/1 2/2/1\nf -4 -3 -2\n"),
+        "quad.gltf": bytes([1]) + _tiny_gltf(),
+    }
+    if testdata is not None:
+        for relative in ("gltf/BoxTextured.glb", "fbx/box.fbx", "fbx/boxWithCompressedCTypeArray.FBX",
+                         "fbx/embedded_ascii_box.FBX", "fbx/spider.fbx"):
+            source = testdata / relative
+            if source.is_file():
+                seeds[source.name] = bytes([2 if source.suffix == ".glb" else 3]) + source.read_bytes()
+    for name, data in seeds.items():
+        (folder / name).write_bytes(data)
+    return len(seeds)
+
+
+def _tiny_gltf() -> bytes:
+    import base64
+    import json
+
+    positions = np.float32([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]).tobytes()
+    indices = np.uint16([0, 1, 2, 0, 2, 3]).tobytes()
+    blob = positions + indices
+    document = {
+        "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0, "translation": [1, 0, 0], "children": [1]}, {"mesh": 0, "scale": [-1, 1, 1]}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "buffers": [{"byteLength": len(blob),
+                     "uri": "data:application/octet-stream;base64," + base64.b64encode(blob).decode()}],
+        "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": len(positions)},
+                        {"buffer": 0, "byteOffset": len(positions), "byteLength": len(indices)}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3"},
+                      {"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"}],
+    }
+    return json.dumps(document).encode()
+
+
+def main(argv: list[str] | None = None) -> None:
+    argv = list(sys.argv if argv is None else argv)
+    if len(argv) >= 3 and argv[1] == "--seeds":
+        testdata = Path(argv[3]) if len(argv) > 3 else None
+        print(f"wrote {write_seeds(Path(argv[2]), testdata)} seeds to {argv[2]}")
+        return
+    import atheris
+
+    with atheris.instrument_imports():
+        import tessera.assets.models  # noqa: F401 - instrumented for coverage feedback
+        import tessera.assets.models.common  # noqa: F401
+        import tessera.assets.models.fbx  # noqa: F401
+        import tessera.assets.models.fbx_document  # noqa: F401
+        import tessera.assets.models.gltf  # noqa: F401
+        import tessera.assets.models.obj  # noqa: F401
+        import tessera.assets.validate  # noqa: F401
+    atheris.Setup(argv, fuzz_one)
+    atheris.Fuzz()
+
+
+if __name__ == "__main__":
+    main()
