@@ -64,6 +64,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--out", metavar="FILE.json", help="write the results as JSON (schema tessera.bench/1)")
     parser.add_argument("--csv", metavar="FILE.csv", help="write one CSV row per configuration")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--soak", type=_positive_float, default=None, metavar="SECONDS",
+                        help="instead of timing: orbit SECONDS with techniques toggled and the target resized "
+                             "periodically, and report memory, GL object counts and KHR_debug counts (schema tessera.soak/1)")
 
 
 def run(args) -> int:
@@ -73,6 +76,8 @@ def run(args) -> int:
 
     if args.techniques != "all":
         raise TesseraError("--techniques", "tessera bench chooses techniques per configuration; use --configs")
+    if args.soak is not None:
+        return run_soak(args)
     configs = parse_configs(args.configs)
     for path in (args.out, args.csv):
         _check_writable(path)
@@ -152,6 +157,63 @@ def measure(args, plan, *, progress: bool | None = None) -> dict:
         if renderer is not None:
             renderer.release()
         surface.close()
+
+
+def run_soak(args) -> int:
+    """`--soak`: headless; JSON to --out; exit 2 when KHR_debug reported errors."""
+    from tessera import __version__
+    from tessera.bench.device import device_info
+    from tessera.bench.schema import dumps
+    from tessera.bench.soak import SOAK_SCHEMA, SOAK_TECHNIQUES, Soak, SoakPlan
+    from tessera.commands.args import scene_from_args, settings_from_args
+    from tessera.errors import TesseraError
+    from tessera.gl.context import create_headless
+    from tessera.gl.targets import OffscreenTarget
+    from tessera.gl.timing import choose_timer
+    from tessera.io import write_text
+    from tessera.renderer import Renderer
+
+    if args.window:
+        raise TesseraError("--soak", "the soak runs headless (it resizes an offscreen target); drop --window")
+    _check_writable(args.out)
+    base_settings = settings_from_args(args)
+    scene = scene_from_args(args)
+    plan = SoakPlan(args.soak, tuple(args.size))
+    glcontext = create_headless(debug=True)
+    renderer = soak = timer = None
+    try:
+        renderer = Renderer(glcontext, scene, base_settings)
+        timer = choose_timer(glcontext, args.timing)
+        soak = Soak(plan, renderer, base_settings, lambda size: OffscreenTarget(glcontext.ctx, size, base_settings.msaa,
+                                                                                  name="soak"), glcontext, timer)
+        result = soak.run()
+        document = {"schema": SOAK_SCHEMA, "tessera_version": __version__,
+                    "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+                    "device": device_info(glcontext.caps, glcontext.kind),
+                    "settings": {"size": list(plan.size), "seconds": plan.seconds, "toggle_every_s": plan.toggle_every_s,
+                                 "resize_every_s": plan.resize_every_s, "sizes": [list(s) for s in plan.sizes()],
+                                 "lod": base_settings.lod, "msaa": base_settings.msaa, "timing": timer.method,
+                                 "technique_cycle": [sorted(t) for t in SOAK_TECHNIQUES]},
+                    **result}
+    finally:
+        if soak is not None:
+            soak.release()
+        if timer is not None:
+            timer.release()
+        if renderer is not None:
+            renderer.release()
+        glcontext.release()
+    if args.out:
+        write_text(args.out, dumps(document))
+    start, end = document["gl_objects"]["start"], document["gl_objects"]["end"]
+    grown = {k: end[k] - start[k] for k in start if end[k] != start[k]}
+    print(f"soak: {document['frames']} frames in {document['duration_s']:.1f} s, {document['toggles']} toggles, "
+          f"{document['resizes']} resizes; RSS {document['rss_start_mib']:.1f} -> {document['rss_end_mib']:.1f} MiB "
+          f"(max {document['rss_max_mib']:.1f}); GL objects {'unchanged' if not grown else grown}; "
+          f"KHR_debug errors {document['gl_debug']['errors']}, warnings {document['gl_debug']['warnings']}")
+    if document["gl_debug"]["errors"]:
+        raise TesseraError("OpenGL", f"{document['gl_debug']['errors']} KHR_debug error(s) during the soak")
+    return 0
 
 
 class _Surface:
