@@ -51,7 +51,7 @@ WALL_TEXTURE_M = 1.0  # one repeat of the brick texture: 8 courses of 12.5 cm, 4
 COLUMN_TEXTURE_M = 1.0
 FLOOR_DISPLACEMENT_M = 0.03  # height 1.0 in the height map = 3 cm up along the normal
 WALL_DISPLACEMENT_M = 0.025
-COLUMN_SPACING_M = 2.2
+COLUMN_SPACING_M = 2.6
 SUN_DIRECTION = (-0.45, -0.7, -0.55)  # the way the light travels
 
 TEXTURE_FORMATS = {"albedo": "BC7", "height": "R16", "normal": "BC5"}
@@ -161,7 +161,7 @@ def scene_description(folder: Path) -> Scene:
             translation=(x * COLUMN_SPACING_M, 0.0, z * COLUMN_SPACING_M))))
     return Scene(
         path=f / SCENE_FILE,
-        camera=Camera(mode="orbit", target=(0.0, 0.8, 0.0), radius=4.0, height=1.8, period_s=24.0, fov_deg=60.0,
+        camera=Camera(mode="orbit", target=(0.0, 1.3, 0.0), radius=2.2, height=1.6, period_s=24.0, fov_deg=60.0,
                       near=0.05, far=60.0),
         ambient=Ambient(color=(0.85, 0.9, 1.0), intensity=0.3),
         sun=DirectionalLight(direction=SUN_DIRECTION, color=(1.0, 0.96, 0.88), intensity=1.0, casts_shadows=True),
