@@ -2,7 +2,7 @@
 
 import math
 
-import glm
+from pyglm import glm
 import pytest
 
 from tessera.scene.scene import Camera

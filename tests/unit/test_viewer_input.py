@@ -27,7 +27,7 @@ class OrbitStub:
     mode, radius = "orbit", 8.0
 
     def at(self, t):
-        import glm
+        from pyglm import glm
         angle = 2 * math.pi * t / 20.0
         return glm.vec3(8 * math.sin(angle), 3, 8 * math.cos(angle)), glm.vec3(0, 1, 0)
 

@@ -289,9 +289,11 @@ class Viewer:
 
     def _hud(self) -> dict:
         fps, latest = self.stats.fps(), self.stats.latest_ms()
-        hud = {"timing": WALL_CLOCK}
+        hud = {"timing": WALL_CLOCK, "lines": [self.state.camera.describe()]}
         if fps is not None:
             hud.update(fps=fps, frame_ms=latest)
+        if self.shader_errors:
+            hud["lines"].append(f"{len(self.shader_errors)} shader program(s) failing: see the panel or log")
         return hud
 
     def _panel_info(self) -> dict:

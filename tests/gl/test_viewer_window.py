@@ -1,0 +1,344 @@
+"""Viewer GL tier: `tessera view` in a real window on Xvfb, driven by --frames/--script.
+
+The test starts its own Xvfb on a free display (Xvfb picks it: -displayfd), so nothing depends on
+the machine's display. One scripted run visits every debug view and toggles techniques, the
+camera and the panel, writing a screenshot (F12) per step; the tests below then check each
+screenshot against the others — views differ from the lit image in the way the view says,
+turning shadows off brightens the image, a reset camera gives back the first image exactly.
+Images are 320x180 at a fixed LOD with a small shadow map: llvmpipe is slow with tessellation.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+SIZE = (320, 180)
+FAST = ["--size", f"{SIZE[0]}x{SIZE[1]}", "--lod", "fixed:1", "--shadow-map-size", "512", "--msaa", "2"]
+SCENE_ARGS: list[str] = []  # the default scene
+
+
+@pytest.fixture(scope="module")
+def xvfb_env():
+    """Environment for subprocesses with DISPLAY pointing at a private Xvfb."""
+    read_fd, write_fd = os.pipe()
+    server = subprocess.Popen(["Xvfb", "-displayfd", str(write_fd), "-screen", "0", "1280x720x24", "-nolisten", "tcp"],
+                              pass_fds=(write_fd,), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    os.close(write_fd)
+    try:
+        with os.fdopen(read_fd) as pipe:
+            number = pipe.readline().strip()  # written once the server accepts connections
+        assert number.isdigit(), "Xvfb did not start (is the xvfb package installed?)"
+        env = {k: v for k, v in os.environ.items() if k != "WAYLAND_DISPLAY"}
+        env["DISPLAY"] = f":{number}"
+        yield env
+    finally:
+        server.terminate()
+        server.wait(timeout=10)
+
+
+def view(env, *args, timeout=120, cwd=None):
+    command = [sys.executable, "-m", "tessera", "view", *SCENE_ARGS, *args]
+    return subprocess.run(command, env=env, cwd=cwd, capture_output=True, text=True, timeout=timeout)
+
+
+def screenshot_paths(stdout: str) -> list[Path]:
+    return [Path(line.split(" ", 2)[2]) for line in stdout.splitlines() if line.startswith("tessera: screenshot ")]
+
+
+def load(path: Path) -> np.ndarray:
+    return np.asarray(Image.open(path).convert("RGB"), dtype=np.int16)
+
+
+def mean_diff(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.abs(a - b).mean())
+
+
+def share(mask: np.ndarray) -> float:
+    return float(mask.mean())
+
+
+# --- one scripted run, many checks -------------------------------------------------------------
+
+# (frame, keys pressed before it is drawn, name of the F12 screenshot taken after it)
+STEPS = [
+    (1, [], "lit"),
+    (2, ["F3"], "wireframe"),
+    (3, ["F4"], "wireframe-only"),
+    (4, ["6"], "normals"),
+    (5, ["7"], "tesslevel"),
+    (6, ["8"], "shadowmap"),
+    (7, ["9"], "tbn"),
+    (8, ["0", "3"], "no-shadows"),
+    (9, ["3", "1"], "no-displacement"),
+    (10, ["1", "C"], "free-start"),
+    (11, ["]"] * 16 + ["W down"], None),  # 1.25^16 = 35x the fly speed, then hold W for one frame
+    (12, ["W up"], "moved"),
+    (13, ["R"], "reset"),
+    (14, ["F1"], "panel"),
+    (15, ["F1", "resize 240x135"], None),
+    (17, [], "resized"),
+]
+FRAMES = 17
+
+
+def script_text() -> str:
+    lines = ["# written by test_viewer_window.py"]
+    for frame, keys, name in STEPS:
+        lines += [f"{frame} {key}" for key in keys]
+        if name:
+            lines.append(f"{frame} F12  # {name}")
+    return "\n".join(lines) + "\n"
+
+
+@pytest.fixture(scope="module")
+def scripted(xvfb_env, tmp_path_factory):
+    folder = tmp_path_factory.mktemp("viewer-scripted")
+    script = folder / "steps.txt"
+    script.write_text(script_text())
+    final = folder / "final.png"
+    # text off: the HUD's FPS digits change from run to run and would blur the comparisons.
+    result = view(xvfb_env, *FAST, "--techniques", "displacement,lighting,shadows,normalmap", "--paused",
+                  "--no-panel", "--frames", str(FRAMES), "--script", str(script), "--screenshot", str(final),
+                  "--screenshot-dir", str(folder), "--time", "3.0", timeout=240)
+    assert result.returncode == 0, result.stderr
+    paths = screenshot_paths(result.stdout)
+    names = [name for _, _, name in STEPS if name]
+    assert len(paths) == len(names) + 1, result.stdout  # one per F12, then --screenshot
+    assert paths[-1] == final
+    shots = {name: load(path) for name, path in zip(names, paths)}
+    return shots, load(final), result
+
+
+def test_lit_frame_is_a_picture_of_the_scene(scripted):
+    shots, _, _ = scripted
+    lit = shots["lit"]
+    assert lit.shape == (SIZE[1], SIZE[0], 3)
+    assert lit.std() > 20, "the lit frame is nearly uniform"
+
+
+@pytest.mark.parametrize("view_name", ["wireframe", "wireframe-only", "normals", "tesslevel", "shadowmap", "tbn"])
+def test_each_debug_view_changes_the_image(scripted, view_name):
+    shots, _, _ = scripted
+    assert mean_diff(shots[view_name], shots["lit"]) > 8.0, view_name
+
+
+def test_views_differ_from_each_other(scripted):
+    shots, _, _ = scripted
+    views = ["wireframe", "wireframe-only", "normals", "tesslevel", "shadowmap", "tbn"]
+    for i, a in enumerate(views):
+        for b in views[i + 1:]:
+            assert mean_diff(shots[a], shots[b]) > 4.0, (a, b)
+
+
+def test_wireframe_views_draw_lines_and_only_one_keeps_the_shading(scripted):
+    shots, _, _ = scripted
+    lit, over, alone = shots["lit"], shots["wireframe"], shots["wireframe-only"]
+    # Lines are WIRE_COLOR (0.1, 1.0, 0.3); alone they are blended with black only.
+    greenish = (over[..., 1] > 200) & (over[..., 0] < 60)
+    assert 0.02 < share(greenish) < 0.9, "wireframe over the shaded scene: some pixels are lines, not all"
+    assert share(over[..., 0] > 60) > 0.05, "wireframe over the shaded scene keeps the shading between lines"
+    assert share(alone[..., 0] > 35) < 0.005, "wireframe alone: nothing but lines on black"
+    assert share(alone[..., 1] > 128) > 0.05
+    assert share(lit[..., 0] > 60) > 0.2
+
+
+def test_shadowmap_view_is_grey(scripted):
+    shots, _, _ = scripted
+    image = shots["shadowmap"]
+    assert np.abs(image[..., 0] - image[..., 1]).max() <= 2 and np.abs(image[..., 1] - image[..., 2]).max() <= 2
+
+
+def test_turning_shadows_off_brightens_the_image(scripted):
+    shots, _, _ = scripted
+    brighter = shots["no-shadows"].mean() - shots["lit"].mean()
+    assert brighter > 1.0
+    assert (shots["no-shadows"] >= shots["lit"] - 3).all(), "removing shadows must never darken a pixel"
+
+
+def test_displacement_toggle_changes_the_image(scripted):
+    shots, _, _ = scripted
+    assert mean_diff(shots["no-displacement"], shots["lit"]) > 1.0
+
+
+def test_free_fly_starts_where_the_orbit_is_moves_and_reset_restores_the_first_frame(scripted):
+    shots, _, _ = scripted
+    assert mean_diff(shots["free-start"], shots["lit"]) < 0.5, "switching to free-fly must not move the camera"
+    assert mean_diff(shots["moved"], shots["lit"]) > 5.0
+    assert np.array_equal(shots["reset"], shots["lit"]), "R must return to the orbit at the start time"
+
+
+def test_panel_covers_the_top_left_and_nothing_else(scripted):
+    shots, _, _ = scripted
+    panel, lit = shots["panel"], shots["lit"]
+    assert mean_diff(panel[:60, :100], lit[:60, :100]) > 10.0
+    right = slice(SIZE[0] - 40, SIZE[0])
+    assert np.array_equal(panel[:, right], lit[:, right]) or mean_diff(panel[:, right], lit[:, right]) < 0.5
+
+
+def test_resize_and_final_screenshot(scripted):
+    shots, final, _ = scripted
+    assert shots["resized"].shape == (135, 240, 3)
+    assert np.array_equal(final, shots["resized"]), "--screenshot saves the last frame the window showed"
+
+
+def test_every_frame_was_logged_without_shader_errors(scripted):
+    _, _, result = scripted
+    assert "Traceback" not in result.stderr
+    assert "GL: " not in result.stderr, "KHR_debug reported a problem"
+
+
+# --- all techniques, unscripted ---------------------------------------------------------------
+
+def test_frames_and_screenshot_with_all_techniques_match_a_headless_render(xvfb_env, tmp_path):
+    """30 frames along the orbit, then the window's image: the same picture `tessera render`
+    makes at the time of the last frame (frame N is drawn at (N-1)/60 s), apart from the HUD,
+    whose FPS line only the viewer has (it sits in the top-left corner, so compare the bottom)."""
+    shot = tmp_path / "view.png"
+    result = view(xvfb_env, *FAST, "--techniques", "all", "--no-panel", "--frames", "30", "--screenshot", str(shot),
+                  timeout=240)
+    assert result.returncode == 0, result.stderr
+    assert screenshot_paths(result.stdout) == [shot]
+    headless = tmp_path / "render.png"
+    render = subprocess.run([sys.executable, "-m", "tessera", "render", *SCENE_ARGS, *FAST, "--techniques", "all",
+                             "--time", repr(29 / 60), "--out", str(headless)],
+                            env=xvfb_env, capture_output=True, text=True, timeout=120)
+    assert render.returncode == 0, render.stderr
+    window, alone = load(shot), load(headless)
+    assert window.shape == alone.shape == (SIZE[1], SIZE[0], 3)
+    bottom = slice(SIZE[1] // 2, SIZE[1])
+    differing = np.abs(window[bottom] - alone[bottom]).max(axis=2) > 8
+    assert share(differing) < 0.01 and mean_diff(window[bottom], alone[bottom]) < 1.0
+    start = subprocess.run([sys.executable, "-m", "tessera", "render", *SCENE_ARGS, *FAST, "--techniques", "all",
+                            "--time", "0", "--out", str(tmp_path / "t0.png")], env=xvfb_env, capture_output=True,
+                           text=True, timeout=120)
+    assert start.returncode == 0, start.stderr
+    assert mean_diff(window[bottom], load(tmp_path / "t0.png")[bottom]) > 2.0, "the orbit moved during the 30 frames"
+
+
+# --- hot reload --------------------------------------------------------------------------------
+
+class LineLog:
+    """Collects a subprocess's stderr lines (with arrival times) on a thread, so the test can wait
+    for a line while the viewer keeps running."""
+
+    def __init__(self, stream):
+        import threading
+
+        self.lines: list[tuple[float, str]] = []
+        self._cond = threading.Condition()
+        self._thread = threading.Thread(target=self._read, args=(stream,), daemon=True)
+        self._thread.start()
+
+    def _read(self, stream) -> None:
+        import time
+
+        for line in stream:
+            with self._cond:
+                self.lines.append((time.monotonic(), line.rstrip("\n")))
+                self._cond.notify_all()
+
+    def wait_for(self, predicate, timeout: float, start: int = 0) -> tuple[int, float, str]:
+        """The first line from index `start` that satisfies `predicate`: (index, time, text)."""
+        import time
+
+        deadline = time.monotonic() + timeout
+        with self._cond:
+            while True:
+                for index in range(start, len(self.lines)):
+                    if predicate(self.lines[index][1]):
+                        return (index, *self.lines[index])
+                remaining = deadline - time.monotonic()
+                if remaining <= 0 or not self._thread.is_alive() and start >= len(self.lines):
+                    text = "\n".join(line for _, line in self.lines[-20:])
+                    raise AssertionError(f"no matching line within {timeout} s; last lines:\n{text}")
+                self._cond.wait(min(remaining, 0.2))
+
+    def text(self) -> str:
+        return "\n".join(line for _, line in self.lines)
+
+
+def frame_fields(line: str) -> dict | None:
+    if not line.startswith("tessera: frame "):
+        return None
+    fields = dict(part.split("=", 1) for part in line.split() if "=" in part)
+    fields["frame"] = int(line.split()[2])
+    return fields
+
+
+def test_hot_reload_keeps_drawing_through_a_broken_edit_and_picks_up_the_fix(xvfb_env, tmp_path):
+    import shutil
+    import signal
+    import time
+
+    from tessera.gl.programs import SHADER_ROOT
+
+    shaders = tmp_path / "shaders"
+    shutil.copytree(SHADER_ROOT, shaders)
+    stage = shaders / "lighting" / "lit.frag"
+    good_source = stage.read_text()
+    env = dict(xvfb_env, TESSERA_SHADER_DIR=str(shaders))
+    final = tmp_path / "final.png"
+    command = [sys.executable, "-m", "tessera", "view", *SCENE_ARGS, *FAST, "--techniques", "lighting", "--paused",
+               "--no-panel", "--log-frames", "--frames", "5000", "--screenshot", str(final)]
+    viewer = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, bufsize=1)
+    try:
+        log = LineLog(viewer.stderr)
+        start, _, first = log.wait_for(lambda l: (frame_fields(l) or {}).get("frame") == 2, timeout=60)
+        good = frame_fields(first)
+
+        lines = good_source.splitlines()
+        broken = "\n".join([lines[0], "this line is not GLSL;", *lines[1:]]) + "\n"
+        edited_at = time.monotonic()
+        stage.write_text(broken)
+        index, seen_at, error = log.wait_for(lambda l: "lit.frag:2:" in l, timeout=30, start=start)
+        latency = seen_at - edited_at
+        assert str(stage) in error, error  # file:line of the user's copy, not the packaged shader
+        # It keeps drawing the scene with the last good program, the error banner on top.
+        after = index
+        for _ in range(3):
+            after, _, line = log.wait_for(lambda l: frame_fields(l) is not None, timeout=30, start=after + 1)
+            fields = frame_fields(line)
+            assert fields["shader_errors"] != "0" and fields["scene"] == good["scene"], line
+        assert fields["window"] != good["window"], "the error banner shows while the edit is broken"
+
+        stage.write_text(good_source)
+        fixed, _, line = log.wait_for(lambda l: (frame_fields(l) or {}).get("shader_errors") == "0",
+                                      timeout=30, start=after + 1)
+        assert frame_fields(line)["scene"] == good["scene"]
+        assert frame_fields(line)["window"] == good["window"], "the banner goes once the fix compiles"
+        viewer.send_signal(signal.SIGTERM)  # a clean stop: finish the frame, save --screenshot
+        assert viewer.wait(timeout=60) == 0, log.text()
+    finally:
+        if viewer.poll() is None:
+            viewer.kill()
+            viewer.wait()
+    assert final.is_file()
+    frames = [frame_fields(l)["frame"] for _, l in log.lines if frame_fields(l)]
+    assert frames == list(range(1, len(frames) + 1)), "every frame was drawn and logged, none skipped"
+    print(f"hot reload: broken edit reported {latency:.2f} s after the write")
+    assert latency < 5.0, f"the broken edit took {latency:.2f} s to show (the target is about a second)"
+
+
+# --- bad input stops before the window opens ---------------------------------------------------
+
+def test_bad_script_line_stops_with_file_and_line(xvfb_env, tmp_path):
+    script = tmp_path / "drive.txt"
+    script.write_text("1 F3\n2 F99\n")
+    result = view(xvfb_env, *FAST, "--frames", "5", "--script", str(script), timeout=60)
+    assert result.returncode == 2
+    assert result.stderr.strip() == f"tessera: {script}:2: unknown key or action 'F99' (see `tessera view --help`)"
+
+
+def test_unwritable_screenshot_path_stops_before_drawing(xvfb_env, tmp_path):
+    target = tmp_path / "missing-folder" / "shot.png"
+    result = view(xvfb_env, *FAST, "--frames", "1", "--screenshot", str(target), timeout=60)
+    assert result.returncode == 2
+    assert "does not exist" in result.stderr and len(result.stderr.strip().splitlines()) == 1
+    assert not target.parent.exists()
