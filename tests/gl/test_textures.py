@@ -89,6 +89,7 @@ def sampler(gl):
             framebuffers[width, height] = ctx.simple_framebuffer((width, height), components=4)
         fbo = framebuffers[width, height]
         fbo.use()
+        ctx.enable_only(moderngl.NOTHING)  # this draw's own state: no depth test left over from a renderer
         texture.use(0)
         program["tex"] = 0
         program["level"] = level
