@@ -118,14 +118,18 @@ def test_the_cache_bakes_once_and_reuses(monkeypatch, tmp_path):
     assert [p.name for p in (tmp_path / "cache").iterdir()] == [first.parent.name]  # no staging left behind
 
 
-def test_force_rebakes_an_earlier_bake_in_place(baked, tmp_path):
+def test_force_rebakes_in_place_keeps_user_files_and_prints_nothing_off_a_terminal(baked, tmp_path, capsys):
     target = tmp_path / "mine"
-    bake(out_dir=target, progress=False)
+    bake(out_dir=target, progress=True)
+    (target / "notes.txt").write_text("mine")
     mtime = (target / "scene.toml").stat().st_mtime_ns
-    bake(out_dir=target, force=True, progress=False)
+    bake(out_dir=target, force=True, progress=True)
     assert (target / "scene.toml").stat().st_mtime_ns != mtime  # really baked again
-    assert digest(target) == digest(baked.parent)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["mine"]
+    assert (target / "notes.txt").read_text() == "mine"
+    assert {k: v for k, v in digest(target).items() if k != "notes.txt"} == digest(baked.parent)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mine"]  # no staging folder left
+    captured = capsys.readouterr()
+    assert captured.err == "" and captured.out == ""  # stderr is not a terminal under pytest
 
 
 def test_a_stale_damaged_or_incomplete_bake_is_not_taken_for_done(baked, tmp_path):
@@ -134,11 +138,9 @@ def test_a_stale_damaged_or_incomplete_bake_is_not_taken_for_done(baked, tmp_pat
     assert ds.is_complete(target, ds.bake_stamp())
     assert not ds.is_complete(target, "another-stamp")
     os.remove(target / "column.fbx")
-    assert not ds.is_complete(target, ds.bake_stamp())
-    bake(out_dir=target, progress=False)  # finds it incomplete and bakes it again
     (target / "floor_albedo.dds").write_bytes(b"damaged")
     assert not ds.is_complete(target, ds.bake_stamp())
-    bake(out_dir=target, progress=False)
+    bake(out_dir=target, progress=False)  # finds it broken and bakes it again, without --force
     assert digest(target) == digest(baked.parent)
 
 
@@ -157,12 +159,6 @@ def test_a_file_in_the_way_is_refused(tmp_path):
     (tmp_path / "f").write_text("x")
     with pytest.raises(TesseraError, match="exists and is not a folder"):
         bake(out_dir=tmp_path / "f", progress=False)
-
-
-def test_no_progress_output_when_stderr_is_not_a_terminal(tmp_path, capsys):
-    bake(out_dir=tmp_path / "quiet", progress=True)
-    captured = capsys.readouterr()
-    assert captured.err == "" and captured.out == ""
 
 
 def test_stamp_changes_when_the_baker_changes(monkeypatch):

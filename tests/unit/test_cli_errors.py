@@ -115,6 +115,11 @@ MALFORMED = {
     "absurd-length.glb": lambda: glb(GLB_TRIANGLE, declared_length=0x7FFFFFF0),
     "bad-json.glb": lambda: glb(b"{not json"),
     "missing-buffer.glb": lambda: glb(GLB_TRIANGLE),  # declares 42 bytes of buffer, has no BIN chunk
+    "missing-buffer-file.gltf": lambda: json.dumps(dict(GLB_TRIANGLE, buffers=[{"byteLength": 42,
+                                                                            "uri": "nowhere.bin"}])).encode(),
+    "not-json.gltf": lambda: b"\x00\x01binary",
+    "truncated.jpg": lambda: b"\xff\xd8\xff\xe0\x00\x10JFIF\x00",
+    "garbage.tga": lambda: b"\x00\x00\x63" + b"\xff" * 15,
     "empty.obj": lambda: b"",
     "index-out-of-range.obj": lambda: b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n",
     "zero-index.obj": lambda: b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n",
@@ -142,6 +147,47 @@ def test_malformed_files_end_in_one_line_and_exit_2(tmp_path, name):
     assert elapsed < TIME_LIMIT_S
     assert hashlib.sha256(path.read_bytes()).hexdigest() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == [name]  # nothing written beside it
+
+
+def seeds(testdata: Path) -> dict[str, bytes]:
+    """One valid file per format, to be damaged in memory (the real files stay where they are)."""
+    return {"seed.dds": valid_dds(), "seed.png": valid_png(), "seed-ascii.fbx": valid_fbx(),
+            "seed-binary.fbx": (testdata / "fbx" / "box.fbx").read_bytes(),
+            "seed.glb": (testdata / "gltf" / "BoxTextured.glb").read_bytes(),
+            "seed.obj": b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3/1/1\n",
+            "seed.toml": b'format = "tessera.scene/1"\n[sun]\ndirection = [0, -1, 0]\n[[object]]\n'
+                         b'primitive = "box"\nargs = { size = [1, 2, 3] }\n'}
+
+
+@pytest.mark.parametrize("seed", ["seed.dds", "seed.png", "seed-ascii.fbx", "seed-binary.fbx", "seed.glb", "seed.obj",
+                                  "seed.toml"])
+def test_bit_flips_and_truncations_load_or_fail_in_one_line(testdata, tmp_path, capsys, seed):
+    """In process (same code path as the command, without an interpreter start per case)."""
+    from tessera.cli import main
+
+    data = seeds(testdata)[seed]
+    rng = np.random.default_rng(len(data))
+    path = tmp_path / seed
+    outcomes = set()
+    for case in range(60):
+        damaged = bytearray(data)
+        if case % 4 == 3:
+            damaged = damaged[:int(rng.integers(0, len(data)))]
+        else:
+            for _ in range(1 + case % 3):
+                position = int(rng.integers(0, len(data)))
+                damaged[position] ^= 1 << int(rng.integers(0, 8))
+        path.write_bytes(bytes(damaged))
+        code = main(["inspect", str(path), "--json"])
+        captured = capsys.readouterr()
+        assert code in (0, 2), (case, code)
+        if code == 2:
+            assert len(captured.err.splitlines()) == 1 and seed in captured.err, captured.err
+        else:
+            assert captured.err == "" and json.loads(captured.out)["file"] == str(path)
+        assert path.read_bytes() == bytes(damaged)
+        outcomes.add(code)
+    assert 2 in outcomes  # the damage did reach the checks
 
 
 def test_a_scene_whose_texture_is_broken_reports_it_and_exits_2(tmp_path):

@@ -9,8 +9,8 @@ Layout (metres, +Y up, the courtyard centred on the origin):
   camera   orbiting inside the walls, radius 4 m, eye 1.8 m up, once every 24 s
 
 Everything here is data for the scene file plus the generators of the files it references;
-`bake()` writes them into a temporary folder and renames that into place, so a bake is all
-or nothing. The output is deterministic: same code, same bytes. The folder name carries a
+`bake()` writes them into a temporary folder beside the target and renames that into place, so
+a bake is all or nothing (an existing folder is refreshed file by file, the manifest last). The output is deterministic: same code, same bytes. The folder name carries a
 stamp (BAKE_VERSION and a hash of the code that bakes) so a changed baker bakes afresh.
 """
 
@@ -252,8 +252,9 @@ def _version(distribution: str) -> str:
         return "unknown"
 
 
-def default_folder() -> Path:
-    return cache_dir() / f"default-scene-{BAKE_VERSION}-{bake_stamp()}"
+def default_folder(stamp: str | None = None) -> Path:
+    """Where the cache keeps the bake of this baker (absolute, so renames never meet a bare '.')."""
+    return Path(os.path.abspath(cache_dir())) / f"default-scene-{BAKE_VERSION}-{stamp or bake_stamp()}"
 
 
 def read_manifest(folder: Path) -> dict | None:
@@ -295,7 +296,7 @@ def bake(out_dir: str | os.PathLike | None = None, force: bool = False, progress
     neither empty nor an earlier bake is refused rather than overwritten.
     """
     stamp = bake_stamp()
-    target = Path(out_dir) if out_dir is not None else cache_dir() / f"default-scene-{BAKE_VERSION}-{stamp}"
+    target = Path(os.path.abspath(out_dir)) if out_dir is not None else default_folder(stamp)
     if not force and is_complete(target, stamp):
         return target / SCENE_FILE
     _check_target(target)
@@ -311,7 +312,7 @@ def bake(out_dir: str | os.PathLike | None = None, force: bool = False, progress
 def default_scene_path(bake_if_missing: bool = True) -> Path:
     """The baked default scene file; baked on first use (and after the baker changed)."""
     stamp = bake_stamp()
-    folder = cache_dir() / f"default-scene-{BAKE_VERSION}-{stamp}"
+    folder = default_folder(stamp)
     if is_complete(folder, stamp):
         return folder / SCENE_FILE
     if not bake_if_missing:
@@ -363,19 +364,27 @@ def _run_steps(folder: Path, stamp: str, progress: bool) -> None:
 
 
 def _install(staging: Path, target: Path, stamp: str) -> None:
-    """Rename the finished folder into place; an earlier bake there is moved aside, then removed."""
-    aside = target.with_name(f".{target.name}.old-{os.getpid()}") if target.exists() else None
+    """Put the finished bake in place.
+
+    A new folder is one rename: all or nothing. An existing one (empty, or an earlier bake) is
+    refreshed file by file, each replaced atomically, with the manifest removed first and
+    written last, so an interrupted refresh reads as incomplete and is baked again. Files an
+    earlier bake listed and this one does not are removed; anything else is left alone.
+    """
     try:
-        if aside is not None:
-            os.rename(target, aside)
-        os.rename(staging, target)
+        if not target.exists():
+            os.rename(staging, target)
+            return
+        old = read_manifest(target) or {}
+        (target / MANIFEST_FILE).unlink(missing_ok=True)
+        new_files = sorted(p.name for p in staging.iterdir() if p.name != MANIFEST_FILE)
+        for name in new_files:
+            os.replace(staging / name, target / name)
+        for name in old.get("files", {}):
+            if name not in new_files and "/" not in name and name != MANIFEST_FILE:
+                (target / name).unlink(missing_ok=True)
+        os.replace(staging / MANIFEST_FILE, target / MANIFEST_FILE)
     except OSError as exc:
-        if aside is not None and aside.exists() and not target.exists():
-            os.rename(aside, target)  # put the earlier bake back: never leave the user with less
-            aside = None
         if is_complete(target, stamp):  # another process installed the same bake first
             return
         raise TesseraError(target, f"cannot install the bake: {exc.strerror or exc}") from None
-    finally:
-        if aside is not None:
-            shutil.rmtree(aside, ignore_errors=True)
