@@ -119,17 +119,31 @@ def _unit(v: np.ndarray) -> np.ndarray:
 
 def weld(columns: list[np.ndarray]) -> tuple[list[np.ndarray], np.ndarray]:
     """Merge corners whose attributes are all equal; returns the unique rows (in order of first
-    use, so output is deterministic and close to the file's order) and each corner's index."""
+    use, so output is deterministic and close to the file's order) and each corner's index.
+
+    Rows are grouped by a 64-bit hash of their bits (sorting uint64 is ~20x faster than
+    np.unique(axis=0) on rows) and every row is then compared with its group's first row, so
+    a hash collision can never merge different vertices: it falls back to the exact sort."""
     table = np.hstack([np.asarray(c, np.float64).reshape(len(c), -1) for c in columns])
     if len(table) == 0:
         return [c[:0] for c in columns], np.zeros(0, np.int64)
-    table = np.where(table == 0.0, 0.0, table)  # -0.0 and 0.0 are the same vertex
-    _, first, inverse = np.unique(table, axis=0, return_index=True, return_inverse=True)
+    table = np.ascontiguousarray(np.where(table == 0.0, 0.0, table))  # -0.0 and 0.0: one vertex
+    bits = table.view(np.uint64)
+    digest = np.full(len(table), 0xCBF29CE484222325, np.uint64)
+    with np.errstate(over="ignore"):
+        for column in range(bits.shape[1]):
+            digest = (digest ^ bits[:, column]) * np.uint64(0x100000001B3)
+            digest ^= digest >> np.uint64(29)
+    _, first, inverse = np.unique(digest, return_index=True, return_inverse=True)
+    inverse = inverse.ravel()
+    if not np.array_equal(bits[first[inverse]], bits):
+        _, first, inverse = np.unique(table, axis=0, return_index=True, return_inverse=True)
+        inverse = inverse.ravel()
     order = np.argsort(first)
     rank = np.empty_like(order)
     rank[order] = np.arange(len(order))
     keep = first[order]
-    return [np.asarray(c)[keep] for c in columns], rank[inverse.ravel()]
+    return [np.asarray(c)[keep] for c in columns], rank[inverse]
 
 
 def assemble(model: LoadedModel, source: str, budget: MeshBudget) -> Mesh:

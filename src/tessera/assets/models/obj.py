@@ -19,73 +19,53 @@ from tessera.errors import TesseraError
 from tessera.scene.mesh import MaterialRef
 
 
+_WIDTHS = {"v": (3, 7, 3), "vt": (1, 3, 2), "vn": (3, 3, 3)}  # fields allowed, fields kept
+_CORNER_KINDS = (("vertex", "v"), ("texture", "vt"), ("normal", "vn"))
+
+
 class _Builder:
-    """Accumulates corners per (group, material) while the file is read line by line."""
+    """Collects the file's fields as strings while reading it line by line; `finish` converts
+    and checks them all at once with numpy (a per-value Python loop took 18 us per face)."""
 
     def __init__(self, source: str, budget: MeshBudget):
         self.source, self.budget = source, budget
-        self.positions: list[tuple[float, ...]] = []
-        self.uvs: list[tuple[float, ...]] = []
-        self.normals: list[tuple[float, ...]] = []
+        self.numbers: dict[str, list[str]] = {"v": [], "vt": [], "vn": []}
+        self.number_lines: dict[str, list[int]] = {"v": [], "vt": [], "vn": []}
+        self.corner_fields: list[str] = []
+        self.face_sizes: list[int] = []
+        self.face_lines: list[int] = []
+        self.face_parts: list[int] = []
+        self.face_counts: list[tuple[int, int, int]] = []  # v, vt, vn defined before the face
+        self.part_keys: dict[tuple[str, str], int] = {}
         self.group = "default"
         self.material = ""
-        self.parts: dict[tuple[str, str], list[list[tuple[int, int, int]]]] = {}
         self.mtllibs: list[str] = []
-        self.corner_total = 0
 
     def fail(self, line_number: int, reason: str):
         raise TesseraError(f"{self.source}:{line_number}", reason)
-
-    def floats(self, fields: list[str], line_number: int, least: int, most: int, keep: int) -> tuple:
-        if not least <= len(fields) <= most:
-            self.fail(line_number, f"expected {least} to {most} numbers, got {len(fields)}")
-        try:
-            values = tuple(float(f) for f in fields[:keep])
-        except ValueError:
-            self.fail(line_number, f"not a number in {' '.join(fields)!r}")
-        if not all(np.isfinite(values)):
-            self.fail(line_number, f"non-finite number in {' '.join(fields)!r}")
-        return values + (0.0,) * (keep - len(values))
-
-    def resolve(self, text: str, count: int, line_number: int, what: str) -> int:
-        try:
-            number = int(text)
-        except ValueError:
-            self.fail(line_number, f"bad {what} index {text!r}")
-        index = number - 1 if number > 0 else count + number
-        if number == 0 or not 0 <= index < count:
-            self.fail(line_number, f"{what} index {number} out of range ({count} defined)")
-        return index
-
-    def face(self, fields: list[str], line_number: int) -> None:
-        if len(fields) < 3:
-            self.fail(line_number, f"a face needs at least 3 corners, got {len(fields)}")
-        corners = []
-        for field in fields:
-            pieces = field.split("/")
-            if len(pieces) > 3 or not pieces[0]:
-                self.fail(line_number, f"bad face corner {field!r}")
-            v = self.resolve(pieces[0], len(self.positions), line_number, "vertex")
-            t = self.resolve(pieces[1], len(self.uvs), line_number, "texture") if len(pieces) > 1 and pieces[1] else -1
-            n = self.resolve(pieces[2], len(self.normals), line_number, "normal") if len(pieces) > 2 and pieces[2] else -1
-            corners.append((v, t, n))
-        self.corner_total += len(corners)
-        self.budget.check_counts(self.source, self.corner_total, self.corner_total)
-        self.parts.setdefault((self.group, self.material), []).append(corners)
 
     def line(self, text: str, line_number: int) -> None:
         fields = text.split()
         if not fields or fields[0].startswith("#"):
             return
         keyword, rest = fields[0], fields[1:]
-        if keyword == "v":
-            self.positions.append(self.floats(rest, line_number, 3, 7, 3))  # x y z [w | r g b]
-        elif keyword == "vt":
-            self.uvs.append(self.floats(rest, line_number, 1, 3, 2))
-        elif keyword == "vn":
-            self.normals.append(self.floats(rest, line_number, 3, 3, 3))
+        if keyword in _WIDTHS:
+            least, most, keep = _WIDTHS[keyword]
+            if not least <= len(rest) <= most:
+                self.fail(line_number, f"expected {least} to {most} numbers, got {len(rest)}")
+            self.numbers[keyword].extend((rest + ["0"])[:keep])
+            self.number_lines[keyword].append(line_number)
         elif keyword == "f":
-            self.face(rest, line_number)
+            if len(rest) < 3:
+                self.fail(line_number, f"a face needs at least 3 corners, got {len(rest)}")
+            self.corner_fields.extend(rest)
+            if len(self.corner_fields) > self.budget.max_vertices:
+                self.budget.check_counts(self.source, len(self.corner_fields), 0)
+            self.face_sizes.append(len(rest))
+            self.face_lines.append(line_number)
+            self.face_parts.append(self.part_keys.setdefault((self.group, self.material), len(self.part_keys)))
+            self.face_counts.append((len(self.number_lines["v"]), len(self.number_lines["vt"]),
+                                     len(self.number_lines["vn"])))
         elif keyword in ("o", "g"):
             self.group = " ".join(rest) or "default"
         elif keyword == "usemtl":
@@ -93,6 +73,59 @@ class _Builder:
         elif keyword == "mtllib":
             self.mtllibs.append(text.split(None, 1)[1].strip() if rest else "")
         # s, l, p, cstype, ... carry nothing we draw: ignored like other readers do.
+
+    def vectors(self, keyword: str) -> np.ndarray:
+        """All v / vt / vn values as float64 rows, refusing text and non-finite numbers."""
+        width = _WIDTHS[keyword][2]
+        strings = self.numbers[keyword]
+        try:
+            values = np.array(strings, dtype=np.float64)
+        except ValueError:
+            bad = next(i for i, text in enumerate(strings) if not _is_number(text))
+            self.fail(self.number_lines[keyword][bad // width], f"not a number: {strings[bad]!r}")
+        finite = np.isfinite(values)
+        if not finite.all():
+            bad = int(np.argmin(finite))
+            self.fail(self.number_lines[keyword][bad // width], f"non-finite number {strings[bad]!r}")
+        return values.reshape(-1, width)
+
+    def corners(self) -> np.ndarray:
+        """(C, 3) zero-based v, vt, vn of every face corner; -1 where a corner has no vt / vn."""
+        fields = self.corner_fields
+        if any("/" in f for f in fields):
+            pieces = [f.split("/") for f in fields]
+            for number, piece in enumerate(pieces):
+                if len(piece) > 3 or not piece[0]:
+                    self.fail(self._line_of_corner(number), f"bad face corner {fields[number]!r}")
+            columns = [[p[0] for p in pieces], [p[1] if len(p) > 1 else "" for p in pieces],
+                       [p[2] if len(p) > 2 else "" for p in pieces]]
+        else:
+            columns = [fields, [""] * len(fields), [""] * len(fields)]
+        counts = np.repeat(np.array(self.face_counts, np.int64).reshape(-1, 3), self.face_sizes, axis=0)
+        resolved = np.empty((len(fields), 3), np.int64)
+        for k, (what, _) in enumerate(_CORNER_KINDS):
+            resolved[:, k] = self._resolve(columns[k], counts[:, k], what)
+        return resolved
+
+    def _resolve(self, strings: list[str], counts: np.ndarray, what: str) -> np.ndarray:
+        present = np.array([bool(s) for s in strings]) if what != "vertex" else np.ones(len(strings), bool)
+        padded = [s or "0" for s in strings]
+        try:  # map(int) is ~10x faster than numpy's own string-to-integer conversion
+            raw = np.fromiter(map(int, padded), np.int64, len(padded))
+        except (ValueError, OverflowError):
+            bad = next(i for i, text in enumerate(padded) if not _is_int(text))
+            self.fail(self._line_of_corner(bad), f"bad {what} index {strings[bad]!r}")
+        index = np.where(raw > 0, raw - 1, counts + raw)
+        wrong = present & ((raw == 0) | (index < 0) | (index >= counts))
+        if wrong.any():
+            bad = int(np.argmax(wrong))
+            self.fail(self._line_of_corner(bad),
+                      f"{what} index {int(raw[bad])} out of range ({int(counts[bad])} defined)")
+        return np.where(present, index, -1)
+
+    def _line_of_corner(self, corner: int) -> int:
+        face = int(np.searchsorted(np.cumsum(self.face_sizes), corner, side="right"))
+        return self.face_lines[face]
 
 
 def load_obj(path: Path, data: bytes, budget: MeshBudget) -> LoadedModel:
@@ -103,41 +136,48 @@ def load_obj(path: Path, data: bytes, budget: MeshBudget) -> LoadedModel:
     builder = _Builder(source, budget)
     for line_number, line in enumerate(text.splitlines(), 1):
         builder.line(line, line_number)
-        if len(builder.positions) > budget.max_vertices:
-            budget.check_counts(source, len(builder.positions), 0)
-    if not builder.parts:
+    budget.check_counts(source, len(builder.number_lines["v"]), 0)
+    vectors = {keyword: builder.vectors(keyword) for keyword in _WIDTHS}
+    if not builder.face_sizes:
         raise TesseraError(source, "no faces in OBJ file")
-    material_names = sorted({material for _, material in builder.parts}, key=_first_use(builder))
+    corners = builder.corners()
+    part_keys = list(builder.part_keys)
+    material_names = list(dict.fromkeys(material for _, material in part_keys))
     library = _read_materials(path, builder.mtllibs)
     materials = [library.get(name, MaterialRef(name=name or "default")) for name in material_names]
-    model = LoadedModel(path.stem, [], materials, source_meshes=len({g for g, _ in builder.parts}))
-    for (group, material), faces in builder.parts.items():
-        part = _part(builder, group, faces, material_names.index(material))
+    model = LoadedModel(path.stem, [], materials, source_meshes=len({g for g, _ in part_keys}))
+    sizes = np.array(builder.face_sizes, np.int64)
+    face_parts = np.array(builder.face_parts, np.int64)
+    corner_parts = np.repeat(face_parts, sizes)
+    for number, (group, material) in enumerate(part_keys):
+        part = _part(vectors, group, corners[corner_parts == number], sizes[face_parts == number],
+                     material_names.index(material))
         model.attributes.add(part)
         model.parts.append(part)
     model.textures = sorted({t for m in materials for t in (m.albedo, m.normal, m.height) if t})
     return model
 
 
-def _first_use(builder: _Builder):
-    order = {key[1]: i for i, key in reversed(list(enumerate(builder.parts)))}
-    return lambda name: order[name]
-
-
-def _part(builder: _Builder, group: str, faces: list, material: int) -> Part:
-    sizes = np.array([len(f) for f in faces], np.int64)
-    corners = np.array([c for f in faces for c in f], np.int64).reshape(-1, 3)
+def _part(vectors: dict, group: str, corners: np.ndarray, sizes: np.ndarray, material: int) -> Part:
     starts = np.cumsum(sizes) - sizes
     has_uv = bool((corners[:, 1] >= 0).all())
     has_normal = bool((corners[:, 2] >= 0).all())
     keys = corners * np.array([1, int(has_uv), int(has_normal)]) - np.array([0, 1 - has_uv, 1 - has_normal])
     (unique_keys,), corner_to_vertex = weld([keys])
     unique_keys = unique_keys.astype(np.int64)
-    positions = np.asarray(builder.positions, np.float64)[unique_keys[:, 0]]
-    uvs = np.asarray(builder.uvs, np.float64)[unique_keys[:, 1]] if has_uv else None
-    normals = np.asarray(builder.normals, np.float64)[unique_keys[:, 2]] if has_normal else None
+    positions = vectors["v"][unique_keys[:, 0]]
+    uvs = vectors["vt"][unique_keys[:, 1]] if has_uv else None
+    normals = vectors["vn"][unique_keys[:, 2]] if has_normal else None
     indices = corner_to_vertex[fan_triangles(starts, sizes)]
     return Part(group, positions, indices, normals, uvs, None, material)
+
+
+def _is_int(text: str) -> bool:
+    try:
+        int(text)
+    except ValueError:
+        return False
+    return True
 
 
 MAX_MTL_BYTES = 16 * 1024 * 1024
