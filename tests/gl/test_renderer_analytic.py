@@ -81,3 +81,37 @@ def test_displacement_moves_the_silhouette_by_the_projected_height(gl, no_gl_err
     assert abs(flat - expected_flat) <= 1
     assert abs(raised - expected_raised) <= 1
     assert expected_flat - expected_raised >= 8  # the test can tell displacement from none
+
+
+def ramp_textures(folder, slope_per_unit, size=64):
+    """A height ramp rising along +v (up in the image) and the normal map of the same surface
+    (OpenGL style: green = +v), so normal mapping and displacement describe one slope."""
+    from PIL import Image
+
+    rows = np.linspace(1.0, 0.0, size)[:, None] * np.ones((1, size))  # row 0 = top = highest
+    Image.fromarray((rows * 65535).round().astype(np.uint16)).save(folder / "ramp-height.png")
+    n = np.array([0.0, -slope_per_unit, 1.0]) / math.hypot(1.0, slope_per_unit)
+    rgb = np.broadcast_to(np.round((n * 0.5 + 0.5) * 255), (size, size, 3)).astype(np.uint8)
+    Image.fromarray(rgb).save(folder / "ramp-normal.png")
+    return folder / "ramp-height.png", folder / "ramp-normal.png"
+
+
+@pytest.mark.parametrize("path", ["normalmap", "displacement-gs", "displacement-height"])
+def test_normal_map_and_displacement_agree_on_a_ramp(gl, no_gl_errors, tmp_path, path):
+    # A 4 m plane whose height rises 2 m towards -z (+v): slope 0.5, normal (0, 1, 0.5)/|.|.
+    size_m, rise = 4.0, 2.0
+    height, normal = ramp_textures(tmp_path, rise / size_m)
+    material = Material(albedo_color=(0.5, 0.5, 0.5), height=height if path != "normalmap" else None,
+                        normal=normal if path == "normalmap" else None, displacement=rise)
+    direction = glm.normalize(glm.vec3(0.0, -1.0, 1.0))  # travels towards +z, against the slope's face
+    camera = Camera(mode="fixed", position=(0.0, 12.0, 0.5), target=(0.0, 0.0, 0.0), fov_deg=20.0)
+    scene = Scene(path=None, camera=camera, ambient=Ambient(intensity=0.2), sun=DirectionalLight(direction=tuple(direction)),
+                  objects=[SceneObject("ramp", primitive="plane", primitive_args={"size": size_m, "divisions": 2}, material=material)])
+    techniques = {"lighting", "normalmap"} if path == "normalmap" else {"lighting", "displacement"}
+    settings = RenderSettings(techniques=frozenset(techniques), normals="height" if path.endswith("height") else "gs",
+                              lod="fixed:8", msaa=0)
+    image = render(gl, scene, settings, size=(160, 120)).astype(float)
+    n = glm.normalize(glm.vec3(0.0, 1.0, rise / size_m))
+    expected = 255 * 0.5 * (0.2 + max(glm.dot(n, -direction), 0.0))
+    center = image[50:70, 70:90].mean(axis=2)
+    assert abs(center.mean() - expected) <= 3.0, f"{path}: {center.mean():.1f}, expected {expected:.1f}"

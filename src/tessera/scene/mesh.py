@@ -1,8 +1,10 @@
 """The one mesh type every loader and primitive produces.
 
 Convention (all loaders convert to it): right-handed, +Y up, metres, counter-clockwise front
-faces, UV origin at the bottom-left (OpenGL), tangents with handedness in w so that
-bitangent = w * cross(normal, tangent).
+faces, UV origin at the bottom-left (OpenGL: v up, so image row 0 is v = 1), tangents with
+handedness in w so that bitangent = w * cross(normal, tangent). Textures are uploaded top row
+first; the shaders flip v once where they sample (shaders/common/image_uv.glsl). Normal maps are
+"OpenGL" style: green along +v.
 """
 
 from __future__ import annotations

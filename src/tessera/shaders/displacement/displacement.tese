@@ -8,6 +8,7 @@ layout(triangles, equal_spacing, ccw) in;
 
 #include "camera.glsl"
 #include "tess_lod.glsl"
+#include "image_uv.glsl"
 
 in ControlData {
     vec3 position;
@@ -46,7 +47,7 @@ void main() {
     precise vec2 uv = b.x * c_in[0].uv + b.y * c_in[1].uv + b.z * c_in[2].uv;
     vec3 normal = normalize(normal_sum);
 
-    float height = textureLod(u_height_map, uv, height_mip_level(position)).r;
+    float height = textureLod(u_height_map, image_uv(uv), height_mip_level(position)).r;
     position += normal * (height * u_displacement);
     gl_Position = u_view_proj * vec4(position, 1.0);
 

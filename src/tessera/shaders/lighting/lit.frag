@@ -3,6 +3,7 @@
 // the sun's shadow; or one of the debug encodings (normals, tessellation level, flat colour).
 #include "lighting.glsl"
 #include "debug_colors.glsl"
+#include "image_uv.glsl"
 #ifdef SHADOWS
 #include "shadow/lookup.glsl"
 #endif
@@ -47,7 +48,7 @@ void main() {
 #elif defined(VIEW_TESSLEVEL)
     out_color = vec4(heat(frag.tess_level, u_view_max_level), 1.0);
 #else
-    vec3 albedo = texture(u_albedo_map, frag.uv).rgb * u_albedo_color;
+    vec3 albedo = texture(u_albedo_map, image_uv(frag.uv)).rgb * u_albedo_color;
     float shadow = 1.0;  // factor on diffuse light: 1 lit, the seed's darkening in shadow
 #ifdef SHADOWS
     shadow = shadow_factor(frag.position, normal);

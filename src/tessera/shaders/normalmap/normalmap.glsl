@@ -1,10 +1,13 @@
 // Normal mapping: the map's RGB in [0,1] -> a tangent-space normal in [-1,1], taken to world
 // space by the TBN frame and used in place of the surface normal. z is rebuilt from x and y,
-// so two-channel maps (BC5/ATI2, RG8) and three-channel maps work alike.
+// so two-channel maps (BC5/ATI2, RG8) and three-channel maps work alike. Maps are "OpenGL"
+// style (green = +v = up in the image), matching the bitangent dP/dv.
+#include "image_uv.glsl"
+
 uniform sampler2D u_normal_map;
 
 vec3 apply_normal_map(vec2 uv, vec3 normal, vec3 tangent, vec3 bitangent) {
-    vec2 xy = texture(u_normal_map, uv).rg * 2.0 - 1.0;
+    vec2 xy = texture(u_normal_map, image_uv(uv)).rg * 2.0 - 1.0;
     vec3 n = vec3(xy, sqrt(max(1.0 - dot(xy, xy), 0.0)));
     mat3 tbn = mat3(normalize(tangent), normalize(bitangent), normal);
     return normalize(tbn * n);
