@@ -108,6 +108,11 @@ def test_wall_mesh_faces_point_outwards_and_uvs_are_metres(baked):
 
 def test_the_cache_bakes_once_and_reuses(monkeypatch, tmp_path):
     monkeypatch.setenv("TESSERA_CACHE", str(tmp_path / "cache"))
+    older = tmp_path / "cache" / "default-scene-0-0123456789abcdef"
+    older.mkdir(parents=True)
+    (older / ds.MANIFEST_FILE).write_text(json.dumps({"format": ds.MANIFEST_FORMAT, "stamp": "old", "files": {}}))
+    unrelated = tmp_path / "cache" / "default-scene-mine"
+    unrelated.mkdir()
     with pytest.raises(TesseraError, match="not baked yet; run `tessera bake`"):
         default_scene_path(bake_if_missing=False)
     first = default_scene_path()
@@ -115,7 +120,8 @@ def test_the_cache_bakes_once_and_reuses(monkeypatch, tmp_path):
     assert first.parent.name == f"default-scene-{ds.BAKE_VERSION}-{ds.bake_stamp()}"
     mtime = first.stat().st_mtime_ns
     assert default_scene_path(bake_if_missing=False) == first and first.stat().st_mtime_ns == mtime
-    assert [p.name for p in (tmp_path / "cache").iterdir()] == [first.parent.name]  # no staging left behind
+    # An earlier baker's bake is pruned, a folder that is not ours stays, no staging is left behind.
+    assert sorted(p.name for p in (tmp_path / "cache").iterdir()) == sorted([first.parent.name, unrelated.name])
 
 
 def test_force_rebakes_in_place_keeps_user_files_and_prints_nothing_off_a_terminal(baked, tmp_path, capsys):

@@ -306,6 +306,8 @@ def bake(out_dir: str | os.PathLike | None = None, force: bool = False, progress
         _install(staging, target, stamp)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
+    if out_dir is None:
+        _prune_older_bakes(target)
     return target / SCENE_FILE
 
 
@@ -318,6 +320,13 @@ def default_scene_path(bake_if_missing: bool = True) -> Path:
     if not bake_if_missing:
         raise TesseraError(folder / SCENE_FILE, "the default scene is not baked yet; run `tessera bake`")
     return bake(progress=True)
+
+
+def _prune_older_bakes(current: Path) -> None:
+    """Remove the cache's bakes by earlier bakers (a few MiB each); only folders that are ours."""
+    for folder in current.parent.glob("default-scene-*"):
+        if folder != current and folder.is_dir() and read_manifest(folder) is not None:
+            shutil.rmtree(folder, ignore_errors=True)
 
 
 def _check_target(target: Path) -> None:
