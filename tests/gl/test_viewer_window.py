@@ -20,7 +20,7 @@ import pytest
 from PIL import Image
 
 SIZE = (320, 180)
-FAST = ["--size", f"{SIZE[0]}x{SIZE[1]}", "--lod", "fixed:1", "--shadow-map-size", "512", "--msaa", "2"]
+FAST = ["--size", f"{SIZE[0]}x{SIZE[1]}", "--lod", "fixed:1", "--shadow-map-size", "512", "--msaa", "0"]
 SCENE_ARGS: list[str] = []  # the default scene
 
 
@@ -81,11 +81,13 @@ STEPS = [
     (11, ["]"] * 16 + ["W down"], None),  # 1.25^16 = 35x the fly speed, then hold W for one frame
     (12, ["W up"], "moved"),
     (13, ["R"], "reset"),
-    (14, ["F1"], "panel"),
-    (15, ["F1", "resize 240x135"], None),
-    (17, [], "resized"),
+    (14, ["F1"], "panel"),  # every panel section is open: this frame runs all of the panel's widgets
+    (15, ["F1", "F8", "F7"], "msaa"),  # MSAA off -> 2 (a new target; llvmpipe makes it 4), vsync off
+    (16, ["N"], "height-normals"),
+    (17, ["resize 240x135"], None),
+    (19, [], "resized"),
 ]
-FRAMES = 17
+FRAMES = 19
 
 
 def script_text() -> str:
@@ -174,12 +176,24 @@ def test_free_fly_starts_where_the_orbit_is_moves_and_reset_restores_the_first_f
     assert np.array_equal(shots["reset"], shots["lit"]), "R must return to the orbit at the start time"
 
 
-def test_panel_covers_the_top_left_and_nothing_else(scripted):
+def test_panel_covers_the_right_side_and_nothing_else(scripted):
+    """The panel sits at the right (the renderer's HUD owns the top-left corner)."""
     shots, _, _ = scripted
     panel, lit = shots["panel"], shots["lit"]
-    assert mean_diff(panel[:60, :100], lit[:60, :100]) > 10.0
-    right = slice(SIZE[0] - 40, SIZE[0])
-    assert np.array_equal(panel[:, right], lit[:, right]) or mean_diff(panel[:, right], lit[:, right]) < 0.5
+    assert mean_diff(panel[:60, -150:], lit[:60, -150:]) > 10.0
+    assert np.array_equal(panel[:, :100], lit[:, :100])
+
+
+def test_msaa_key_smooths_edges_only(scripted):
+    shots, _, _ = scripted
+    difference = np.abs(shots["msaa"] - shots["lit"]).max(axis=2)
+    assert difference.any(), "F8 must change the MSAA level of the target"
+    assert share(difference > 0) < 0.25 and mean_diff(shots["msaa"], shots["lit"]) < 2.0, "only edges change"
+
+
+def test_normals_key_switches_to_height_derivatives(scripted):
+    shots, _, _ = scripted
+    assert mean_diff(shots["height-normals"], shots["msaa"]) > 0.5
 
 
 def test_resize_and_final_screenshot(scripted):

@@ -19,6 +19,7 @@ PANEL_WIDTH = 340
 ERROR_RED = (1.0, 0.35, 0.3, 1.0)
 NOTE_GREY = (0.65, 0.65, 0.65, 1.0)
 SHADOW_MAP_SIZES = (512, 1024, 2048, 4096)
+SHADOW_LODS = ("seed", "fixed:1", "fixed:4", "fixed:16")  # the shadow pass' own tessellation, to measure
 
 
 class Panel:
@@ -61,7 +62,8 @@ class Panel:
         imgui = self.imgui
         display = imgui.get_io().display_size
         width = min(PANEL_WIDTH, max(120.0, display.x * 0.6))  # a small window keeps a view of the scene
-        imgui.set_next_window_pos(imgui.ImVec2(8, 8), imgui.Cond_.first_use_ever)
+        # On the right: the renderer's bitmap-font HUD owns the top-left corner.
+        imgui.set_next_window_pos(imgui.ImVec2(max(0.0, display.x - width - 8), 8), imgui.Cond_.first_use_ever)
         imgui.set_next_window_size(imgui.ImVec2(width, max(60.0, display.y - 16)), imgui.Cond_.first_use_ever)
         imgui.set_next_window_bg_alpha(0.85)
         expanded, _ = imgui.begin("tessera (F1 hides, F2 keys)", None)
@@ -80,7 +82,9 @@ class Panel:
 
     def _error_banner(self, errors: list[str]) -> None:
         imgui = self.imgui
-        imgui.set_next_window_pos(imgui.ImVec2(8, 8), imgui.Cond_.always)
+        display = imgui.get_io().display_size
+        imgui.set_next_window_pos(imgui.ImVec2(display.x - 8, 8), imgui.Cond_.always, imgui.ImVec2(1.0, 0.0))
+        imgui.set_next_window_size_constraints(imgui.ImVec2(0, 0), imgui.ImVec2(display.x - 16, display.y - 16))
         imgui.set_next_window_bg_alpha(0.85)
         flags = imgui.WindowFlags_.no_decoration | imgui.WindowFlags_.always_auto_resize
         imgui.begin("shader errors", None, flags)
@@ -90,8 +94,11 @@ class Panel:
 
     def _help_card(self, state: ViewerState) -> None:
         imgui = self.imgui
+        display = imgui.get_io().display_size
+        imgui.set_next_window_pos(imgui.ImVec2(display.x * 0.5, display.y * 0.5), imgui.Cond_.appearing,
+                                  imgui.ImVec2(0.5, 0.5))
         imgui.set_next_window_bg_alpha(0.9)
-        imgui.begin("keys", None, imgui.WindowFlags_.always_auto_resize)
+        imgui.begin("keys (F2 hides)", None, imgui.WindowFlags_.always_auto_resize)
         if imgui.begin_table("keys", 2):
             for key, text in keys.help_lines():
                 imgui.table_next_row()
@@ -111,17 +118,19 @@ class Panel:
         imgui.text(info.get("renderer", ""))
         fps, percentiles = stats.fps(), stats.percentiles()
         if fps is not None:
-            imgui.text(f"{fps:.1f} FPS   frame {stats.latest_ms():.1f} ms   ({WALL_CLOCK}, frame to frame)")
+            imgui.text(f"{fps:.1f} FPS   {stats.latest_ms():.1f} ms/frame")
+            imgui.text_colored(imgui.ImVec4(*NOTE_GREY), f"  frame to frame, {WALL_CLOCK}")
         if percentiles:
-            imgui.text("p50 {p50:.1f}  p95 {p95:.1f}  p99 {p99:.1f} ms over the last {n} frames"
-                       .format(n=len(stats.frame_ms), **percentiles))
+            imgui.text("p50 {p50:.1f}  p95 {p95:.1f}  p99 {p99:.1f} ms".format(**percentiles))
+            imgui.text_colored(imgui.ImVec4(*NOTE_GREY), f"  over the last {len(stats.frame_ms)} frames")
         history = stats.history_array()
-        if history.size and implot.begin_plot("frame time", imgui.ImVec2(-1, 110), implot.Flags_.no_legend | implot.Flags_.no_menus):
-            implot.setup_axes("frame", "ms", implot.AxisFlags_.no_tick_labels, implot.AxisFlags_.auto_fit)
+        flags = implot.Flags_.no_title | implot.Flags_.no_menus | implot.Flags_.no_box_select
+        if history.size and implot.begin_plot("frame time", imgui.ImVec2(-1, 120), flags):
+            implot.setup_axes("", "ms", implot.AxisFlags_.no_tick_labels, implot.AxisFlags_.auto_fit)
             implot.setup_axis_limits(implot.ImAxis_.x1, 0, float(stats.frame_ms.maxlen), implot.Cond_.always)
-            implot.plot_line("frame ms", history)
-            if percentiles:
-                implot.plot_inf_lines("p95", np.array([percentiles["p95"]], dtype=np.float64),
+            implot.plot_line("frame", history)
+            for name, value in (percentiles or {}).items():
+                implot.plot_inf_lines(name, np.array([value], dtype=np.float64),
                                       implot.Spec(flags=implot.InfLinesFlags_.horizontal))
             implot.end_plot()
         passes = stats.pass_means()
@@ -166,7 +175,7 @@ class Panel:
 
     def _tessellation(self, state: ViewerState) -> None:
         imgui = self.imgui
-        if not imgui.collapsing_header("Tessellation"):
+        if not imgui.collapsing_header("Tessellation", imgui.TreeNodeFlags_.default_open):
             return
         kinds = ["screen", "seed", "fixed"]
         lod = state.settings.lod
@@ -188,23 +197,24 @@ class Panel:
         if lod != state.settings.lod:
             state.update_settings(lod=lod)
             state.lods = [lod if lod_kind(l) == lod_kind(lod) else l for l in state.lods]
-        self._float_setting(state, "displacement_scale", "displacement factor", 0.0, 3.0)
+        self._float_setting(state, "displacement_scale", "displacement", 0.0, 3.0)
         normals = ["gs", "height"]
         labels = ["geometry shader", "height derivatives"]
         current = normals.index(state.settings.normals) if state.settings.normals in normals else 0
         changed, index = imgui.combo("normals (N)", current, labels)
         if changed:
             state.update_settings(normals=normals[index])
-        if hasattr(state.settings, "shadow_lod"):
-            same = state.settings.shadow_lod is None
-            changed, same = imgui.checkbox("shadow pass uses the same LOD", same)
-            if changed:
-                state.update_settings(shadow_lod=None if same else "fixed:4")
+        choices = [None, *SHADOW_LODS]
+        labels = ["as the camera sees", *SHADOW_LODS]
+        current = choices.index(state.settings.shadow_lod) if state.settings.shadow_lod in choices else 0
+        changed, index = imgui.combo("shadow LOD", current, labels)
+        if changed:
+            state.update_settings(shadow_lod=choices[index])
 
     def _lighting(self, state: ViewerState) -> None:
         """The scene's sun and ambient, edited in place: the renderer reads them every frame."""
         imgui = self.imgui
-        if not imgui.collapsing_header("Light"):
+        if not imgui.collapsing_header("Light", imgui.TreeNodeFlags_.default_open):
             return
         sun = getattr(state.scene, "sun", None)
         if sun is None:
@@ -227,7 +237,7 @@ class Panel:
 
     def _shadows(self, state: ViewerState) -> None:
         imgui = self.imgui
-        if not imgui.collapsing_header("Shadows"):
+        if not imgui.collapsing_header("Shadows", imgui.TreeNodeFlags_.default_open):
             return
         s = state.settings
         labels = [str(v) for v in SHADOW_MAP_SIZES]
@@ -237,7 +247,7 @@ class Panel:
             state.update_settings(shadow_map_size=SHADOW_MAP_SIZES[index])
         self._float_setting(state, "shadow_bias", "depth bias", 0.0, 0.01, "%.4f")
         self._float_setting(state, "shadow_slope_bias", "slope bias", 0.0, 8.0)
-        self._float_setting(state, "shadow_darkening", "diffuse kept in shadow", 0.0, 1.0)
+        self._float_setting(state, "shadow_darkening", "in shadow", 0.0, 1.0)
         changed, pcf = imgui.checkbox("PCF (sampler2DShadow)", s.pcf)
         if changed:
             state.update_settings(pcf=pcf)
@@ -270,7 +280,7 @@ class Panel:
 
     def _display(self, state: ViewerState) -> None:
         imgui = self.imgui
-        if not imgui.collapsing_header("Display"):
+        if not imgui.collapsing_header("Display", imgui.TreeNodeFlags_.default_open):
             return
         changed, vsync = imgui.checkbox("vsync (F7)", state.vsync)
         if changed:
