@@ -75,8 +75,13 @@ def _config_axis(axes, configs: list[str]) -> None:
     axes.grid(axis="y", alpha=0.3)
 
 
-def _fmt(value: float, digits: int = 1) -> str:
-    return "—" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:,.{digits}f}"
+def _fmt(value: float, digits: int | None = None) -> str:
+    """Numbers for the tables; by default 1 decimal, 2 below 10 and 3 below 1 (0.13 FPS is not 0.1)."""
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "—"
+    if digits is None:
+        digits = 3 if abs(value) < 1 else 2 if abs(value) < 10 else 1
+    return f"{value:,.{digits}f}"
 
 
 def _per_series_rows(series, configs, columns) -> list[list[str]]:
