@@ -41,7 +41,6 @@ def inspect_model(path: str | os.PathLike) -> dict:
     mesh = assemble(model, str(path), DEFAULT_BUDGET)
     low, high = mesh.bounds()
     return {
-        "format": _format_of(path, _read_bytes(path, DEFAULT_BUDGET)[:64]),
         "meshes": model.source_meshes,
         "submeshes": len(mesh.submeshes),
         "vertices": mesh.vertex_count,
@@ -63,7 +62,9 @@ def read_model(path: Path, budget: MeshBudget) -> LoadedModel:
     kind = _format_of(path, data[:64])
     loaders = {"fbx": fbx.load_fbx, "gltf": gltf.load_gltf, "glb": gltf.load_gltf, "obj": obj.load_obj}
     with np.errstate(all="ignore"), _collector_paused():  # overflow to inf is caught later
-        return loaders[kind](path, data, budget)
+        model = loaders[kind](path, data, budget)
+    model.details = {"format": kind, **model.details}
+    return model
 
 
 @contextmanager

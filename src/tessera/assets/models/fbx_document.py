@@ -97,7 +97,7 @@ class FbxDocument:
         if len(props) == 1 and isinstance(props[0], str) and props[0].startswith("*"):
             values = node.child("a")
             return self.array(values, what) if values is not None else np.zeros(0)
-        numbers = [p for p in props if not isinstance(p, str)]
+        numbers = [p for p in props if isinstance(p, (int, float)) and not isinstance(p, bool)]
         if len(numbers) != len(props):
             self.fail(f"{what}: expected numbers")
         return np.asarray(numbers, np.float64)

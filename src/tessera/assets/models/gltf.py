@@ -120,7 +120,11 @@ class _Document:
         component = _get(accessor, "componentType")
         if component not in COMPONENT_DTYPES:
             self.fail(f"{label}: unknown componentType {component!r}")
+        # Index accessors may hold three per triangle, attribute accessors one per vertex.
+        most = 3 * self.budget.max_triangles if width == 1 else self.budget.max_vertices
         count = self.integer(_get(accessor, "count"), f"{label} count", 1)
+        if count > most:
+            self.fail(f"{label}: count {count} is over the limit of {most}")
         dtype = COMPONENT_DTYPES[component]
         self.budget.check_bytes(self.source, count * width * 8, label)
         if _get(accessor, "bufferView") is None:
