@@ -1,7 +1,9 @@
 """Atheris target for the model loaders and the mesh validator: only TesseraError may escape.
 
-The first byte picks the format (0 OBJ, 1 glTF JSON, 2 GLB, 3 FBX; taken modulo 4), the rest
-is the file. The loaders read paths (ufbx has no working in-memory loader in pyufbx 0.0.7),
+An input that starts like a model file (binary or ASCII FBX, GLB, a JSON object) is that file,
+so real files serve as seeds as they are (`python -m tessera.fuzz` copies ../shared/testdata
+in); any other input's first byte picks the format (0 OBJ, 1 glTF JSON, 2 GLB, 3 FBX, modulo
+4) and the rest is the file. The loaders read paths (ufbx has no working in-memory loader in pyufbx 0.0.7),
 so each input is written to one scratch file in a private temporary folder. A load that
 succeeds is checked again against what validate_mesh promises.
 
@@ -32,8 +34,9 @@ def fuzz_one(data: bytes) -> None:
 
     if not data:
         return
-    path = _scratch / f"input{SUFFIXES[data[0] % len(SUFFIXES)]}"
-    path.write_bytes(data[1:])
+    suffix, body = _choose_format(data)
+    path = _scratch / f"input{suffix}"
+    path.write_bytes(body)
     try:
         mesh = load_model(path, max_vertices=FUZZ_MAX_VERTICES, max_triangles=FUZZ_MAX_TRIANGLES)
     except TesseraError as error:
@@ -42,6 +45,16 @@ def fuzz_one(data: bytes) -> None:
     finally:
         path.unlink(missing_ok=True)
     _check_invariants(mesh)
+
+
+_MAGIC_SUFFIXES = ((b"Kaydara FBX Binary", ".fbx"), (b"; FBX", ".fbx"), (b"glTF", ".glb"), (b"{", ".gltf"))
+
+
+def _choose_format(data: bytes) -> tuple[str, bytes]:
+    for magic, suffix in _MAGIC_SUFFIXES:
+        if data.startswith(magic):
+            return suffix, data
+    return SUFFIXES[data[0] % len(SUFFIXES)], data[1:]
 
 
 def _check_invariants(mesh) -> None:
@@ -64,14 +77,14 @@ def write_seeds(folder: Path, testdata: Path | None) -> int:
     seeds = {
         "cube.obj": bytes([0]) + (b"v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nvt 0 0\nvt 1 1\nvn 0 0 -1\n"
                                   b"o a\nusemtl m\nf 1/1/1 -1/2/1 3/1/1 2/2/1\nf -4 -3 -2\n"),
-        "quad.gltf": bytes([1]) + _tiny_gltf(),
+        "quad.gltf": _tiny_gltf(),
     }
     if testdata is not None:
         for relative in ("gltf/BoxTextured.glb", "fbx/box.fbx", "fbx/boxWithCompressedCTypeArray.FBX",
                          "fbx/embedded_ascii_box.FBX", "fbx/spider.fbx"):
             source = testdata / relative
             if source.is_file():
-                seeds[source.name] = bytes([2 if source.suffix == ".glb" else 3]) + source.read_bytes()
+                seeds[source.name] = source.read_bytes()  # recognised by their magic
     for name, data in seeds.items():
         (folder / name).write_bytes(data)
     return len(seeds)
