@@ -20,7 +20,7 @@ def test_refused_in_one_line(tmp_path, capsys, extra, words):
 
 
 @pytest.mark.parametrize("extra", [["--frames", "0"], ["--duration", "-1"], ["--duration", "nan"],
-                                   ["--warmup", "x"], ["--size", "0x10"], ["--timing", "stopwatch"]])
+                                   ["--warmup", "x"], ["--warmup", "-0.5"], ["--soak", "0"], ["--size", "0x10"], ["--timing", "stopwatch"]])
 def test_bad_numbers_are_usage_errors(capsys, extra):
     with pytest.raises(SystemExit) as caught:
         main(["bench", *extra])

@@ -25,19 +25,23 @@ around glFinish ("cpu-finish"); on hardware with GPU timer queries read without 
 """
 
 
-def _positive_float(text: str) -> float:
+def _seconds(text: str, *, allow_zero: bool) -> float:
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected seconds, not {text!r}") from None
-    if not value > 0 or value != value or value == float("inf"):
-        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, not {text!r}")
+    if not (value >= 0 if allow_zero else value > 0) or value == float("inf"):  # NaN fails both
+        raise argparse.ArgumentTypeError(f"must be a {'non-negative' if allow_zero else 'positive'} "
+                                         f"number of seconds, not {text!r}")
     return value
+
+
+def _positive_float(text: str) -> float:
+    return _seconds(text, allow_zero=False)
 
 
 def _non_negative_float(text: str) -> float:
-    value = _positive_float(text) if text.strip() not in ("0", "0.0") else 0.0
-    return value
+    return _seconds(text, allow_zero=True)
 
 
 def _positive_int(text: str) -> int:
@@ -48,6 +52,9 @@ def _positive_int(text: str) -> int:
 
 def add_arguments(parser) -> None:
     add_render_arguments(parser)
+    for action in parser._actions:  # the techniques come from --configs here
+        if action.dest == "techniques":
+            action.help = argparse.SUPPRESS
     parser.add_argument("--configs", default="seed", metavar="LIST",
                         help="all (16 subsets), seed (the thesis' 4 regimes, default), or e.g. base,displacement+lighting")
     parser.add_argument("--duration", type=_positive_float, default=10.0, metavar="S",
