@@ -643,3 +643,12 @@ def test_budget_is_enforced(tmp_path):
     path = _write(tmp_path, "cube.obj", CUBE_V + CUBE_F)
     with pytest.raises(TesseraError, match="over the limit of 5"):
         load_model(path, max_triangles=5)
+
+
+def test_obj_part_with_some_corners_lacking_uvs_drops_them(tmp_path):
+    text = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nf 1/1 2/2 3/3\nf 1 3 4\n"
+    path = _write(tmp_path, "mixed.obj", text)
+    mesh = load_model(path)
+    np.testing.assert_array_equal(mesh.uvs, np.zeros((4, 2)))
+    assert mesh.indices.tolist() == [0, 1, 2, 0, 2, 3]
+    assert inspect_model(path)["attributes"]["uvs"] is False
