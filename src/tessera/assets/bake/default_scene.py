@@ -20,7 +20,6 @@ import hashlib
 import json
 import os
 import shutil
-import sys
 import tempfile
 from pathlib import Path
 from typing import Callable
@@ -230,14 +229,13 @@ def bake_steps():
 
 def bake_stamp() -> str:
     """A hash of everything that decides the output bytes: our baking code and the libraries' versions."""
-    import etcpak  # noqa: F401  (its version decides BC7/BC5 bytes)
     import PIL
 
     package = Path(__file__).resolve().parent.parent.parent  # src/tessera
     sources = sorted((package / "assets" / "bake").glob("*.py")) + [
         package / "assets" / "dds.py", package / "assets" / "images.py", package / "scene" / "primitives.py",
         package / "scene" / "mesh_ops.py", package / "scene" / "loader.py", package / "io.py"]
-    digest = hashlib.sha256(f"{BAKE_VERSION} {np.__version__} {PIL.__version__} {_version('etcpak')}".encode())
+    digest = hashlib.sha256(f"{BAKE_VERSION} {np.__version__} {PIL.__version__} {_version('etcpak')}".encode())  # etcpak: BC7/BC5 bytes
     for source in sources:
         digest.update(source.name.encode() + b"\0" + source.read_bytes())
     return digest.hexdigest()[:16]
