@@ -235,7 +235,8 @@ def bake_stamp() -> str:
     sources = sorted((package / "assets" / "bake").glob("*.py")) + [
         package / "assets" / "dds.py", package / "assets" / "images.py", package / "scene" / "primitives.py",
         package / "scene" / "mesh_ops.py", package / "scene" / "loader.py", package / "io.py"]
-    digest = hashlib.sha256(f"{BAKE_VERSION} {np.__version__} {PIL.__version__} {_version('etcpak')}".encode())  # etcpak: BC7/BC5 bytes
+    versions = f"{BAKE_VERSION} {np.__version__} {PIL.__version__} {_version('etcpak')}"  # etcpak: BC7/BC5 bytes
+    digest = hashlib.sha256(versions.encode())
     for source in sources:
         digest.update(source.name.encode() + b"\0" + source.read_bytes())
     return digest.hexdigest()[:16]
