@@ -142,6 +142,9 @@ def measure(args, plan, *, progress: bool | None = None) -> dict:
         def draw(t):
             renderer.render(surface.fbo, surface.size, t, timer=timer)
 
+        for config in plan.configs:  # compile every configuration's programs now: a broken one fails
+            apply_config(config)     # before minutes of measuring, and no compile lands in a timing
+
         show = (not args.quiet) if progress is None else progress
         with _ProgressBar(plan, enabled=show) as bar:
             hooks = Hooks(apply_config=apply_config, draw=draw, present=surface.present,
