@@ -71,7 +71,8 @@ def test_csv_and_table_carry_the_same_results(run):
     assert "cpu-finish" in stdout and document["device"]["renderer"] in stdout
 
 
-def test_bench_matrix_names_the_renderer_techniques():
+def test_bench_matrix_uses_the_renderer_registry():
     from tessera.renderer import TECHNIQUES
 
-    assert set(TECHNIQUES) == set(BENCH_TECHNIQUES) | {"text"}
+    assert set(BENCH_TECHNIQUES) <= set(TECHNIQUES) and "text" not in BENCH_TECHNIQUES
+    assert len(BENCH_TECHNIQUES) == 4

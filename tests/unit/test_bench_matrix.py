@@ -44,3 +44,13 @@ def test_bad_lists_are_refused_in_one_line(text, words):
         parse_configs(text)
     message = caught.value.one_line()
     assert message.startswith("--configs: ") and words in message and "\n" not in message
+
+
+def test_explicit_lists_may_name_any_registered_technique_but_text():
+    from tessera.passes import TECHNIQUES
+
+    extra = [t for t in TECHNIQUES if t not in BENCH_TECHNIQUES and t != "text"]
+    for name in extra:
+        (config,) = parse_configs(f"{name}+lighting")
+        assert config.name == f"lighting+{name}" and config.techniques == {"lighting", name}
+    assert all(set(c.techniques) <= set(BENCH_TECHNIQUES) for c in all_configs() + seed_configs())

@@ -1,8 +1,10 @@
 """Benchmark configurations: subsets of the four measured techniques, named by their members.
 
-A configuration's name is its techniques joined by "+" in the canonical order below, so
-"lighting+displacement" and "displacement+lighting" are the same configuration, and the empty
-set is called "base" (the scene with none of the techniques; text is always off while timing).
+A configuration's name is its techniques joined by "+" in the registry's order
+(tessera.passes.TECHNIQUES), so "lighting+displacement" and "displacement+lighting" are the same
+configuration, and the empty set is called "base" (the scene with none of the techniques). Text
+is always off while timing. `all` and `seed` use the thesis' four techniques; an explicit list may
+name any other registered technique too (e.g. `lighting+specular`).
 """
 
 from __future__ import annotations
@@ -11,10 +13,10 @@ from dataclasses import dataclass
 from itertools import combinations
 
 from tessera.errors import TesseraError
+from tessera.passes import BENCH_TECHNIQUES, TECHNIQUES  # plain names: no GL is imported
 
-# The techniques a benchmark toggles, in canonical order. The renderer's TECHNIQUES adds "text",
-# which is never on while timing (tests/gl/test_bench.py checks the two lists agree).
-BENCH_TECHNIQUES = ("displacement", "lighting", "shadows", "normalmap")
+OVERLAY = "text"  # never on while timing
+TIMED_TECHNIQUES = tuple(t for t in TECHNIQUES if t != OVERLAY)
 BASE_NAME = "base"
 
 # The thesis' four regimes: the original scene; lighting + shadows + normal maps without
@@ -34,14 +36,14 @@ class Config:
 
     @property
     def ordered_techniques(self) -> list[str]:
-        return [t for t in BENCH_TECHNIQUES if t in self.techniques]
+        return [t for t in TIMED_TECHNIQUES if t in self.techniques]
 
 
 def config_of(techniques) -> Config:
     chosen = frozenset(techniques)
-    unknown = chosen - set(BENCH_TECHNIQUES)
+    unknown = chosen - set(TIMED_TECHNIQUES)
     assert not unknown, unknown
-    ordered = [t for t in BENCH_TECHNIQUES if t in chosen]
+    ordered = [t for t in TIMED_TECHNIQUES if t in chosen]
     return Config("+".join(ordered) if ordered else BASE_NAME, chosen)
 
 
@@ -76,12 +78,12 @@ def _parse_one(item: str) -> Config:
         return config_of(())
     names = [part.strip() for part in item.split("+")]
     for name in names:
-        if name == "text":
-            raise TesseraError("--configs", "'text' is always off while timing; choose from "
-                               + ", ".join(BENCH_TECHNIQUES))
-        if name not in BENCH_TECHNIQUES:
+        if name == OVERLAY:
+            raise TesseraError("--configs", f"'{OVERLAY}' is always off while timing; choose from "
+                               + ", ".join(TIMED_TECHNIQUES))
+        if name not in TIMED_TECHNIQUES:
             raise TesseraError("--configs", f"unknown technique {name!r} in {item!r}; use all, seed, "
-                               f"{BASE_NAME}, or techniques from {', '.join(BENCH_TECHNIQUES)} joined by '+'")
+                               f"{BASE_NAME}, or techniques from {', '.join(TIMED_TECHNIQUES)} joined by '+'")
     if len(set(names)) != len(names):
         raise TesseraError("--configs", f"technique repeated in {item!r}")
     return config_of(names)
