@@ -15,12 +15,12 @@ import os
 from pathlib import Path
 
 from tessera.errors import TesseraError
+from tessera.gl.timing import TIMING_METHODS  # plain strings; importing it loads no GL
 
 SCHEMA = "tessera.bench/1"
 SCHEMA_FAMILY = "tessera.bench/"
 PASS_NAMES = ("shadow", "main", "overlay")
 FRAME_MS_KEYS = ("mean", "std", "min", "max", "p50", "p95", "p99")
-TIMING_METHODS = ("cpu-finish", "gpu-timer")  # the same strings as tessera.gl.timing (a unit test checks)
 
 _NUMBER = (int, float)
 
