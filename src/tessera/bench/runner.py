@@ -71,9 +71,8 @@ class Runner:
         before = dict(self.hooks.debug_counts())  # a switch that warns is billed to its configuration
         self.hooks.apply_config(config)
         self._warm_up(index, config)
-        frame_ms, present_ms, first, seconds = self._measure(index, config)
-        records = {r.index: r for r in self.timer.drain() if r.index >= first}
-        records.update(self._measured_records)
+        frame_ms, present_ms, first, seconds, records = self._measure(index, config)
+        records.update((r.index, r) for r in self.timer.drain())  # results still in flight
         frames = [records[first + i] for i in range(len(frame_ms))]
         host_ms = [max(0.0, total - rec.wait_ms - present) for total, rec, present in zip(frame_ms, frames, present_ms)]
         after = self.hooks.debug_counts()
@@ -106,7 +105,7 @@ class Runner:
 
     def _measure(self, index: int, config: Config):
         plan = self.plan
-        self._measured_records = {}
+        records = {}
         first = self.timer.next_index
         frame_ms: list[float] = []
         present_ms: list[float] = []
@@ -116,11 +115,10 @@ class Runner:
             now = self.clock()
             frame_ms.append((now - previous) * 1000.0)
             previous = now
-            for record in self.timer.collect():
-                self._measured_records[record.index] = record
+            records.update((r.index, r) for r in self.timer.collect())
             done = len(frame_ms) / plan.frames if plan.frames else (now - start) / plan.duration_s
             self._report(index, config, "measure", done)
-        return frame_ms, present_ms, first, previous - start
+        return frame_ms, present_ms, first, previous - start, records
 
     def _done(self, frames: int, elapsed_s: float) -> bool:
         if self.plan.frames is not None:
