@@ -14,6 +14,7 @@ def test_device_info_fills_every_schema_field(monkeypatch):
     assert info["renderer"] == caps.renderer and info["software"] is True and info["context"] == "headless-egl"
     assert info["environment"] == {"LP_NUM_THREADS": "3"}
     assert info["packages"]["tessera"] != "not installed" and info["packages"]["moderngl"].count(".") >= 1
+    assert len(info["load_average"]) == 3
     assert info["cpu"] and info["os"] and info["python"].count(".") == 2 and info["cpu_count"] >= 1
 
 

@@ -25,6 +25,7 @@ def device_info(caps, context_kind: str) -> dict:
         "cpu": cpu_model(),
         "cpu_count": os.cpu_count() or 0,
         "cpu_governor": cpu_governor(),
+        "load_average": load_average(),
         "os": platform.platform(),
         "python": platform.python_version(),
         "packages": package_versions(),
@@ -42,6 +43,14 @@ def cpu_model() -> str:
     except OSError:
         pass
     return platform.processor() or platform.machine() or "unknown"
+
+
+def load_average() -> list[float] | None:
+    """1, 5 and 15 minute load averages when the run started: a busy machine explains noisy numbers."""
+    try:
+        return [round(v, 2) for v in os.getloadavg()]
+    except (OSError, AttributeError):
+        return None
 
 
 def cpu_governor() -> str | None:
