@@ -278,14 +278,13 @@ def test_glb_container_lies(tmp_path):
 
 
 def test_many_instances_are_bounded_by_the_budget(tmp_path):
-    """A node tree that instances one mesh a million times is refused, not built."""
-    writer = _quad_writer()
-    path = _gltf(tmp_path, writer, edit=lambda d: d["scenes"][0].update(nodes=[0] * 1))
+    """40,000 nodes instancing one 4-vertex mesh is refused once the budget is reached."""
+    path = _gltf(tmp_path, _quad_writer())
     document = json.loads(path.read_text())
-    document["nodes"] = [{"mesh": 0} for _ in range(200_000)]
-    document["scenes"][0]["nodes"] = list(range(200_000))
+    document["nodes"] = [{"mesh": 0} for _ in range(40_000)]
+    document["scenes"][0]["nodes"] = list(range(40_000))
     path.write_text(json.dumps(document))
-    with time_bound(SECONDS_PER_FILE * 4), pytest.raises(TesseraError, match="over the limit"):
+    with time_bound(SECONDS_PER_FILE), pytest.raises(TesseraError, match="100004 vertices is over the limit of 100000"):
         load_model(path, max_vertices=100_000)
 
 
