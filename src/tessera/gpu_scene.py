@@ -234,6 +234,8 @@ def object_uniforms(obj: GpuObject, displacement: float) -> dict:
         "u_albedo_color": glm.vec3(*material.albedo_color),
         "u_ambient_k": material.ambient_k,
         "u_diffuse_k": material.diffuse_k,
+        "u_specular_color": glm.vec3(*material.specular_color),
+        "u_shininess": material.shininess,
         "u_displacement": displacement,
         "u_cull_margin": abs(displacement),
         "u_height_texels_per_unit": obj.height_texels_per_unit,

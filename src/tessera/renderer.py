@@ -1,5 +1,9 @@
 """Orders the passes of a frame: shadow, main (lit or a debug view), overlay.
 
+The shadow section renders the sun's map and, with `pointlights`/`spotlights` on, the cube and
+perspective maps of the local lights that cast; the main pass is one geometry pass, followed by
+SSAO, blur and composite when `ao` is on (passes/ao.py).
+
 Every pass draws through `gpu_scene.draw_scene`, sets the GL state it needs itself, and runs
 inside its own KHR_debug group so a captured frame reads as its passes. The renderer compiles
 the programs a settings change needs as soon as the settings are set, so the first timed frame
@@ -19,11 +23,14 @@ from tessera.errors import TesseraError
 from tessera.gl.debug import pass_group
 from tessera.gl.programs import ProgramLibrary
 from tessera.gpu_scene import GpuScene, draw_scene
-from tessera.passes import NORMAL_PATHS, TECHNIQUES, VIEWS, lighting
+from tessera.passes import NORMAL_PATHS, TECHNIQUES, VIEWS, ao, lighting
+from tessera.passes.ao import AoPass
 from tessera.passes.debug_views import DebugViews
 from tessera.passes.displacement import LodPolicy, parse_lod
 from tessera.passes.frame import CameraView, Frame
+from tessera.passes.pointlights import MAX_POINT_LIGHTS, PointLights
 from tessera.passes.shadow import ShadowPass
+from tessera.passes.spotlights import MAX_SPOT_LIGHTS, SpotLights
 from tessera.scene.scene import Scene
 
 BACKGROUND = (0.55, 0.68, 0.85)  # a pale sky, so unlit silhouettes read against it
@@ -43,6 +50,10 @@ class RenderSettings:
     shadow_darkening: float = 0.25
     pcf: bool = True
     displacement_scale: float = 1.0
+    spot_shadow_map_size: int = 1024
+    point_shadow_map_size: int = 512  # per cube face
+    ao_radius: float = ao.DEFAULT_RADIUS  # world units
+    ao_intensity: float = ao.DEFAULT_INTENSITY
 
     def __post_init__(self):
         unknown = set(self.techniques) - set(TECHNIQUES)
@@ -52,6 +63,10 @@ class RenderSettings:
             raise TesseraError("--view", f"unknown view {self.view!r}; known: {', '.join(VIEWS)}")
         if self.normals not in NORMAL_PATHS:
             raise TesseraError("--normals", f"unknown normals path {self.normals!r}; known: {', '.join(NORMAL_PATHS)}")
+        if not (self.ao_radius > 0.0 and self.ao_radius <= 100.0):
+            raise TesseraError("--ao-radius", f"{self.ao_radius:g} is outside (0, 100] world units")
+        if not (0.0 <= self.ao_intensity <= 10.0):
+            raise TesseraError("--ao-intensity", f"{self.ao_intensity:g} is outside 0..10")
         parse_lod(self.lod)
         if self.shadow_lod is not None:
             parse_lod(self.shadow_lod)
@@ -100,6 +115,10 @@ class Renderer:
         self._settings = None
         initial = settings or RenderSettings()
         self.shadow = ShadowPass(self.ctx, self.programs, initial.shadow_map_size)
+        check_light_counts(scene)
+        self.point_lights = PointLights(glcontext, self.programs, scene)
+        self.spot_lights = SpotLights(glcontext, self.programs, scene)
+        self.ao = AoPass(self.ctx, self.programs)
         self.text = self._text_pass()
         self.settings = initial
 
@@ -130,6 +149,12 @@ class Renderer:
         if "shadows" in settings.techniques or settings.view == "shadowmap":
             self.shadow.fit(self.gpu_scene, self._sun_direction())
             self.shadow.draw_pass(frame, self.gpu_scene)
+        if "shadows" in settings.techniques:
+            for lights, name in ((self.point_lights, "pointlights"), (self.spot_lights, "spotlights")):
+                if name in settings.techniques:
+                    lights.compile(frame, self.gpu_scene)
+        if ao.wanted(frame):
+            self.ao.compile()
 
     def _sun_direction(self) -> glm.vec3:
         sun = self.scene.sun
@@ -158,6 +183,10 @@ class Renderer:
         with section("shadow"):
             if wants_shadow_map:
                 self.shadow.render(frame, self.gpu_scene, self._sun_direction())
+            if frame.technique("shadows") and settings.view != "shadowmap":
+                for lights, name in ((self.point_lights, "pointlights"), (self.spot_lights, "spotlights")):
+                    if frame.technique(name):
+                        lights.render_shadows(frame, self.gpu_scene)
         with section("main"), pass_group(self.ctx, "main"):
             self._main_pass(fbo, frame)
         with section("overlay"):
@@ -177,6 +206,9 @@ class Renderer:
         if view == "shadowmap":
             self.debug_views.shadow_map(self.shadow)
             return
+        with_ao = ao.wanted(frame)
+        if with_ao:
+            self.ao.begin(frame, background)  # the lit pass draws into AO's three targets
         ctx.enable_only(ctx.DEPTH_TEST | ctx.CULL_FACE)
         ctx.depth_func = "<"
         ctx.cull_face = "back"
@@ -187,11 +219,19 @@ class Renderer:
         if frame.technique("shadows") and self.scene.sun is not None:
             self.shadow.bind(frame.settings.pcf)
         extra = self.shadow.lookup_uniforms(frame, self._sun_direction())
+        local_shadows = frame.technique("shadows")
+        if frame.technique("pointlights"):
+            extra.update(self.point_lights.bind(frame, local_shadows))
+        if frame.technique("spotlights"):
+            extra.update(self.spot_lights.bind(frame, local_shadows))
         with pass_group(ctx, "lit"):
             if view == "wireframe":
                 ctx.polygon_offset = (1.0, 1.0)  # push the fill back so the lines win the depth test
             draw_scene(self.gpu_scene, lighting.draw_pass(self.programs, self.scene, frame, _lit_variant(view), extra))
             ctx.polygon_offset = (0.0, 0.0)
+        if with_ao:
+            self.ao.finish(fbo, frame)
+            return
         if view == "wireframe":
             self.debug_views.wireframe(self.scene, self.gpu_scene, frame)
         elif view == "tbn":
@@ -206,9 +246,20 @@ class Renderer:
         if self.text is not None:
             self.text.release()
         self.debug_views.release()
+        self.ao.release()
+        self.spot_lights.release()
+        self.point_lights.release()
         self.shadow.release()
         self.gpu_scene.release()
         self.programs.release()
+
+
+def check_light_counts(scene: Scene) -> None:
+    """The lit pass has room for MAX_POINT_LIGHTS and MAX_SPOT_LIGHTS; more is the file's error."""
+    where = str(scene.path) if scene.path else "scene"
+    for lights, most, key in ((scene.point_lights, MAX_POINT_LIGHTS, "point_light"), (scene.spot_lights, MAX_SPOT_LIGHTS, "spot_light")):
+        if len(lights) > most:
+            raise TesseraError(where, f"{len(lights)} [[{key}]] tables; tessera draws at most {most}")
 
 
 def _lit_variant(view: str) -> str:

@@ -1,7 +1,10 @@
 """The lit pass: ambient + Lambert diffuse over the scene's sun (shaders/lighting/).
 
 `I = k_a * I_a + k_d * I_l * max(N.L, 0)`, times the albedo; with shadows the diffuse term is
-scaled by the shadow factor. The same pass, with other `#define`s, draws the normals and
+scaled by the shadow factor. The future-work techniques are variants of this one pass too:
+`specular` (Blinn-Phong on every light), `pointlights` and `spotlights` (their light and
+shadows), and `ao`, which makes it write direct light, ambient term and normal/depth to three
+targets (passes/ao.py) instead of one colour. The same pass, with other `#define`s, draws the normals and
 tessellation-level debug views and the flat-colour wireframe lines, so every view sees exactly
 the geometry the lit image is made of.
 """
@@ -11,7 +14,7 @@ from __future__ import annotations
 from pyglm import glm
 
 from tessera.gpu_scene import DrawPass
-from tessera.passes import displacement, normalmap
+from tessera.passes import ao, displacement, normalmap, pointlights, specular, spotlights
 
 
 def variant_defines(frame, view: str) -> dict:
@@ -21,6 +24,13 @@ def variant_defines(frame, view: str) -> dict:
     if frame.technique("shadows"):
         defines["SHADOWS"] = True
     defines.update(normalmap.defines(frame.technique("normalmap")))
+    defines.update(specular.defines(frame.technique("specular")))
+    if frame.technique("pointlights"):
+        defines.update(pointlights.defines())
+    if frame.technique("spotlights"):
+        defines.update(spotlights.defines())
+    if view == "lit" and ao.wanted(frame):
+        defines.update(ao.defines())
     if view == "normals":
         defines["VIEW_NORMALS"] = True
     elif view == "tesslevel":
@@ -63,7 +73,7 @@ def light_uniforms(scene, frame) -> dict:
 def draw_pass(programs, scene, frame, view: str = "lit", extra_uniforms: dict | None = None) -> DrawPass:
     plain, tessellated = programs_for(programs, frame, view)
     camera = frame.camera
-    uniforms = {"u_view_proj": camera.view_proj, "u_eye": camera.eye}
+    uniforms = {"u_view_proj": camera.view_proj, "u_eye": camera.eye, "u_view": camera.view}
     uniforms.update(light_uniforms(scene, frame))
     uniforms.update(displacement.lod_uniforms(frame.lod, frame.lod_view, frame.gl_max_level))
     uniforms.update(displacement.cull_uniforms(camera.view_proj, camera.eye, True, 0.0))

@@ -1,18 +1,24 @@
-"""Shadow mapping for the directional sun (shaders/shadow/).
+"""Shadow mapping: the sun's pass, and the one depth-pass routine every light's shadow shares.
 
-A depth-only pass from the light with an orthographic projection fitted to the scene's bounding
-sphere, then the lit pass compares each fragment's light-space depth with the map
+The sun: a depth-only pass from the light with an orthographic projection fitted to the scene's
+bounding sphere, then the lit pass compares each fragment's light-space depth with the map
 (shadow/lookup.glsl). Over the thesis' design: hardware PCF (sampler2DShadow, linear compare),
 slope-scaled bias through polygon offset, and a fit snapped to whole shadow-map texels. The fit
 is a sphere, so its size does not change with the light's rotation, and snapping keeps texels
 from crawling when the light (or, with a camera-fitted variant, the camera) moves.
 
-Displaced objects are tessellated in this pass too. By default they get the camera's LOD (so a
-surface shadows itself with the same geometry it is drawn with); `shadow_lod` gives the pass a
-policy of its own, measured against shadow-map texels, to study how much detail shadows need.
+Spot lights (passes/spotlights.py, perspective maps) and point lights (passes/pointlights.py,
+six cube faces) render their maps with `render_depth` below, so every shadow map is drawn by the
+same `draw_scene` with the same programs, polygon-offset bias and displacement LOD setting.
+
+Displaced objects are tessellated in these passes too. By default they get the camera's LOD (so
+a surface shadows itself with the same geometry it is drawn with); `shadow_lod` gives the passes
+a policy of their own, measured against shadow-map texels, to study how much detail shadows need.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 from pyglm import glm
 
@@ -23,6 +29,72 @@ from tessera.passes import displacement
 from tessera.passes.displacement import LodView
 
 SHADOW_UNIT = 3
+PCF_TAPS = 3  # the lookup grid with PCF on (each lookup itself a hardware 2x2 compare)
+
+
+@dataclass(frozen=True)
+class LightView:
+    """One depth render from a light: where it looks from, and the LOD view its own
+    `shadow_lod` policy measures against (texels of this map, not the camera's pixels)."""
+
+    name: str
+    view_proj: glm.mat4
+    eye: glm.vec3
+    lod_view: LodView
+
+
+def depth_draw_pass(programs, frame, light: LightView) -> DrawPass:
+    """The DrawPass of a depth-only render from `light`: position-only programs, casters only."""
+    settings = frame.settings
+    tessellated = None
+    if frame.technique("displacement"):
+        files, defines = displacement.geometry_stage_files(programs, settings.normals, shadow=True)
+        files.update(programs.stage_files("shadow", "depth", stages=("frag",)))
+        tessellated = programs.get("shadow/displaced", files, defines)
+    plain = programs.technique("shadow", "depth")
+    if frame.shadow_lod is None:
+        policy, lod_view = frame.lod, frame.lod_view
+    else:
+        policy, lod_view = frame.shadow_lod, light.lod_view
+    uniforms = {"u_view_proj": light.view_proj, "u_eye": light.eye}
+    uniforms.update(displacement.lod_uniforms(policy, lod_view, frame.gl_max_level))
+    # Casters outside the camera's view still cast: cull against the light's frustum only.
+    uniforms.update(displacement.cull_uniforms(light.view_proj, light.eye, False, 0.0))
+    return DrawPass(light.name, plain, tessellated, uniforms,
+                    patches_per_draw=displacement.patches_per_draw(policy, frame.gl_max_level, frame.software),
+                    shadow_casters_only=True, bind_materials=False,
+                    displacement_scale=settings.displacement_scale)
+
+
+def render_depth(ctx, programs, frame, gpu_scene: GpuScene, fbo, map_size: int, light: LightView) -> None:
+    """Clear `fbo`'s depth and draw the scene's casters into it from `light`, with the
+    slope-scaled polygon-offset bias of the settings. Sets (and resets) all the state it uses."""
+    with pass_group(ctx, light.name):
+        fbo.use()
+        ctx.viewport = (0, 0, map_size, map_size)
+        fbo.clear(depth=1.0)
+        ctx.enable_only(ctx.DEPTH_TEST)
+        ctx.depth_func = "<"
+        ctx.polygon_offset = (frame.settings.shadow_slope_bias, 1.0)  # slope-scaled bias
+        ctx.patch_vertices = 3
+        draw_scene(gpu_scene, depth_draw_pass(programs, frame, light))
+        ctx.polygon_offset = (0.0, 0.0)
+
+
+def set_depth_filter(texture, pcf: bool) -> None:
+    import moderngl
+
+    # Linear filtering on a depth-compare texture is the hardware's 2x2 PCF.
+    texture.filter = (moderngl.LINEAR, moderngl.LINEAR) if pcf else (moderngl.NEAREST, moderngl.NEAREST)
+
+
+def common_lookup_uniforms(settings) -> dict:
+    """The controls shadow/params.glsl shares between the sun, spot and point lookups."""
+    return {
+        "u_shadow_bias": settings.shadow_bias,
+        "u_shadow_darkening": settings.shadow_darkening,
+        "u_pcf_taps": PCF_TAPS if settings.pcf else 1,
+    }
 
 
 class ShadowPass:
@@ -33,6 +105,8 @@ class ShadowPass:
         self.depth = None
         self.fbo = None
         self.light_view_proj = glm.mat4(1.0)
+        self.light_projection = glm.mat4(1.0)
+        self.light_eye = glm.vec3(0.0)
         self.resize(map_size)
 
     def resize(self, map_size: int) -> None:
@@ -49,10 +123,7 @@ class ShadowPass:
         label(self.fbo, "sun shadow pass")
 
     def set_pcf(self, pcf: bool) -> None:
-        import moderngl
-
-        # Linear filtering on a depth-compare texture is the hardware's 2x2 PCF.
-        self.depth.filter = (moderngl.LINEAR, moderngl.LINEAR) if pcf else (moderngl.NEAREST, moderngl.NEAREST)
+        set_depth_filter(self.depth, pcf)
 
     def fit(self, gpu_scene: GpuScene, direction: glm.vec3) -> glm.mat4:
         low, high = gpu_scene.bounds()
@@ -73,54 +144,26 @@ class ShadowPass:
         self.light_eye = center - light_dir * (2.0 * radius)
         return self.light_view_proj
 
+    def light_view(self) -> LightView:
+        return LightView("shadow", self.light_view_proj, self.light_eye,
+                         LodView.orthographic_view(self.light_eye, self.light_projection, self.map_size))
+
     def draw_pass(self, frame, gpu_scene: GpuScene) -> DrawPass:
-        settings = frame.settings
-        tessellated = None
-        if frame.technique("displacement"):
-            files, defines = displacement.geometry_stage_files(self.programs, settings.normals, shadow=True)
-            files.update(self.programs.stage_files("shadow", "depth", stages=("frag",)))
-            tessellated = self.programs.get("shadow/displaced", files, defines)
-        plain = self.programs.technique("shadow", "depth")
-        if frame.shadow_lod is None:
-            policy, lod_view = frame.lod, frame.lod_view
-        else:
-            policy = frame.shadow_lod
-            lod_view = LodView.orthographic_view(self.light_eye, self.light_projection, self.map_size)
-        uniforms = {"u_view_proj": self.light_view_proj, "u_eye": self.light_eye}
-        uniforms.update(displacement.lod_uniforms(policy, lod_view, frame.gl_max_level))
-        # Casters outside the camera's view still cast: cull against the light's frustum only.
-        uniforms.update(displacement.cull_uniforms(self.light_view_proj, self.light_eye, False, 0.0))
-        return DrawPass("shadow", plain, tessellated, uniforms,
-                        patches_per_draw=displacement.patches_per_draw(policy, frame.gl_max_level, frame.software),
-                        shadow_casters_only=True, bind_materials=False,
-                        displacement_scale=settings.displacement_scale)
+        return depth_draw_pass(self.programs, frame, self.light_view())
 
     def render(self, frame, gpu_scene: GpuScene, sun_direction: glm.vec3) -> None:
-        settings = frame.settings
-        self.resize(settings.shadow_map_size)
+        self.resize(frame.settings.shadow_map_size)
         self.fit(gpu_scene, sun_direction)
-        ctx = self.ctx
-        with pass_group(ctx, "shadow"):
-            self.fbo.use()
-            ctx.viewport = (0, 0, self.map_size, self.map_size)
-            self.fbo.clear(depth=1.0)
-            ctx.enable_only(ctx.DEPTH_TEST)
-            ctx.depth_func = "<"
-            ctx.polygon_offset = (settings.shadow_slope_bias, 1.0)  # slope-scaled bias
-            ctx.patch_vertices = 3
-            draw_scene(gpu_scene, self.draw_pass(frame, gpu_scene))
-            ctx.polygon_offset = (0.0, 0.0)
+        render_depth(self.ctx, self.programs, frame, gpu_scene, self.fbo, self.map_size, self.light_view())
 
     def lookup_uniforms(self, frame, sun_direction: glm.vec3) -> dict:
-        settings = frame.settings
-        return {
+        uniforms = common_lookup_uniforms(frame.settings)
+        uniforms.update({
             "u_shadow_map": SHADOW_UNIT,
             "u_light_matrix": self.light_view_proj,
-            "u_shadow_bias": settings.shadow_bias,
-            "u_shadow_darkening": settings.shadow_darkening,
-            "u_pcf_taps": 3 if settings.pcf else 1,
             "u_shadow_light_dir": glm.normalize(sun_direction),
-        }
+        })
+        return uniforms
 
     def bind(self, pcf: bool) -> None:
         self.set_pcf(pcf)

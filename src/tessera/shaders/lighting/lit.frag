@@ -1,11 +1,29 @@
 #version 430 core
 // The lit pass: albedo, then (by variant) height normals, normal map, ambient + Lambert with
-// the sun's shadow; or one of the debug encodings (normals, tessellation level, flat colour).
+// the sun's shadow, Blinn-Phong specular, point and spot lights with their shadows; or one of
+// the debug encodings (normals, tessellation level, flat colour).
+//
+// With AO_OUTPUTS the pass writes three targets instead of one colour, so ambient occlusion
+// needs no second geometry pass: direct light (0), the ambient term AO will scale (1), and the
+// view-space normal with the linear view depth (2). tessera.passes.ao composites them.
 #include "lighting.glsl"
 #include "debug_colors.glsl"
 #include "image_uv.glsl"
+// Files the point and spot lights share come first and unconditionally: an include is expanded
+// once per stage, so one first met inside a disabled #ifdef would be missing for the other.
+#include "pointlights/attenuation.glsl"
 #ifdef SHADOWS
 #include "shadow/lookup.glsl"
+#include "shadow/local.glsl"
+#endif
+#ifdef SPECULAR
+#include "specular/specular.glsl"
+#endif
+#ifdef POINT_LIGHTS
+#include "pointlights/pointlights.glsl"
+#endif
+#ifdef SPOT_LIGHTS
+#include "spotlights/spotlights.glsl"
 #endif
 #ifdef NORMALMAP
 #include "normalmap/normalmap.glsl"
@@ -22,8 +40,27 @@ uniform sampler2D u_albedo_map;
 uniform vec3 u_albedo_color;
 uniform float u_view_max_level;  // tesslevel view: the level shown as red
 uniform vec3 u_flat_color;       // wireframe lines
+uniform vec3 u_eye;              // camera position (specular)
+uniform mat4 u_view;             // camera view matrix (AO normals and depth)
 
+#ifdef AO_OUTPUTS
+layout(location = 0) out vec4 out_color;
+layout(location = 1) out vec4 out_ambient;
+layout(location = 2) out vec4 out_normal_depth;
+#else
 out vec4 out_color;
+#endif
+
+void write_color(vec3 direct, vec3 ambient, vec3 normal) {
+#ifdef AO_OUTPUTS
+    out_color = vec4(direct, 1.0);
+    out_ambient = vec4(ambient, 1.0);
+    vec4 view_position = u_view * vec4(frag.position, 1.0);
+    out_normal_depth = vec4(normalize(mat3(u_view) * normal), -view_position.z);
+#else
+    out_color = vec4(direct + ambient, 1.0);
+#endif
+}
 
 void main() {
 #ifdef VIEW_FLAT
@@ -49,15 +86,32 @@ void main() {
     out_color = vec4(heat(frag.tess_level, u_view_max_level), 1.0);
 #else
     vec3 albedo = texture(u_albedo_map, image_uv(frag.uv)).rgb * u_albedo_color;
-    float shadow = 1.0;  // factor on diffuse light: 1 lit, the seed's darkening in shadow
+    vec3 to_eye = normalize(u_eye - frag.position);
+    float visibility = 1.0;  // share of the sun that reaches the fragment
+    float shadow = 1.0;      // the factor on its diffuse light: the seed's darkening in shadow
 #ifdef SHADOWS
-    shadow = shadow_factor(frag.position, normal);
+    visibility = shadow_visibility(frag.position, normal);
+    shadow = mix(u_shadow_darkening, 1.0, visibility);
 #endif
+    vec3 direct = vec3(0.0);
+    vec3 ambient = vec3(0.0);
+#if defined(LIGHTING) || defined(POINT_LIGHTS) || defined(SPOT_LIGHTS)
 #ifdef LIGHTING
-    vec3 color = ambient_term(albedo) + sun_diffuse(albedo, normal) * shadow;
-#else
-    vec3 color = albedo * shadow;
+    ambient = ambient_term(albedo);
+    direct = sun_diffuse(albedo, normal) * shadow;
+#ifdef SPECULAR
+    direct += blinn_phong(normal, -u_sun_direction, to_eye, u_sun_radiance) * visibility;
 #endif
-    out_color = vec4(color, 1.0);
+#endif
+#ifdef POINT_LIGHTS
+    direct += point_lights(albedo, normal, frag.position, to_eye);
+#endif
+#ifdef SPOT_LIGHTS
+    direct += spot_lights(albedo, normal, frag.position, to_eye);
+#endif
+#else
+    direct = albedo * shadow;  // no light at all: the texture as authored, shadows still shown
+#endif
+    write_color(direct, ambient, normal);
 #endif
 }

@@ -4,9 +4,7 @@
 // scaled up at grazing angles, fights acne; polygon offset in the depth pass does the rest.
 uniform sampler2DShadow u_shadow_map;
 uniform mat4 u_light_matrix;
-uniform float u_shadow_bias;
-uniform float u_shadow_darkening;  // the seed's 0.25: share of diffuse light kept in shadow
-uniform int u_pcf_taps;            // 1 = single lookup, 3 = 3x3 lookups
+#include "shadow/params.glsl"
 uniform vec3 u_shadow_light_dir;   // the way the light travels
 
 float shadow_visibility(vec3 world_position, vec3 normal) {

@@ -1,0 +1,146 @@
+"""Screen-space ambient occlusion (shaders/ao/): the thesis' "the inside of a cave gets less
+ambient light".
+
+The geometry is drawn once. With AO on, the lit pass renders into this pass' three targets
+(direct light, the ambient term, view-space normal + linear depth: lit.frag's AO_OUTPUTS), then
+three full-screen passes follow: SSAO (normal-oriented hemisphere samples, ssao.frag), a
+depth-aware 4x4 blur, and the composite `direct + ambient x AO` into the caller's framebuffer.
+Tessellated geometry is the expensive part on llvmpipe, so a second geometry pass for normals
+was not an option.
+
+The targets are single-sampled: AO needs one normal and depth per pixel, and resolving
+multisampled normals/depths would average across silhouettes. With AO on, the lit image is
+therefore not multisampled (RenderSettings.msaa still applies to the caller's target, which the
+composite and the text overlay draw into).
+"""
+
+from __future__ import annotations
+
+import moderngl
+
+from tessera.gl.debug import label, pass_group
+from tessera.gl.targets import unbind_framebuffers
+from tessera.gl.uniforms import set_uniforms
+
+AO_SAMPLES = 16
+DEFAULT_RADIUS = 0.5  # world units
+DEFAULT_INTENSITY = 1.0
+SKY_DEPTH = 0.0  # the normal/depth target's clear value: no surface, no occlusion
+
+
+def defines() -> dict:
+    return {"AO_OUTPUTS": True}
+
+
+def wanted(frame) -> bool:
+    """AO runs in the lit view with the technique on, and always for the `ao` view."""
+    view = frame.settings.view
+    return view == "ao" or (view == "lit" and frame.technique("ao"))
+
+
+class AoPass:
+    def __init__(self, ctx, programs):
+        self.ctx = ctx
+        self.programs = programs
+        self.size = None
+        self.textures: dict = {}
+        self.fbos: dict = {}
+        self.empty_vaos: dict = {}
+
+    def _programs(self):
+        vert = self.programs.stage_files("debug", "fullscreen", stages=("vert",))
+        return {name: self.programs.get(f"ao/{name}", vert | self.programs.stage_files("ao", name, stages=("frag",)),
+                                        {"AO_SAMPLES": AO_SAMPLES})
+                for name in ("ssao", "blur", "composite")}
+
+    def compile(self) -> None:
+        self._programs()
+
+    def _ensure_targets(self, size: tuple[int, int]) -> None:
+        if size == self.size:
+            return
+        self._release_targets()
+        ctx = self.ctx
+        self.size = size
+        formats = {"direct": "f2", "ambient": "f2", "normal_depth": "f4", "ao_raw": "f2", "ao": "f2"}
+        for name, dtype in formats.items():
+            texture = ctx.texture(size, 4, dtype=dtype)
+            texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            texture.repeat_x = texture.repeat_y = False
+            label(texture, f"ao {name}")
+            self.textures[name] = texture
+        self.depth = ctx.depth_renderbuffer(size)
+        self.fbos["geometry"] = ctx.framebuffer(
+            color_attachments=[self.textures["direct"], self.textures["ambient"], self.textures["normal_depth"]],
+            depth_attachment=self.depth)
+        self.fbos["ssao"] = ctx.framebuffer(color_attachments=[self.textures["ao_raw"]])
+        self.fbos["blur"] = ctx.framebuffer(color_attachments=[self.textures["ao"]])
+        for name, fbo in self.fbos.items():
+            label(fbo, f"ao {name} pass")
+
+    def begin(self, frame, background) -> None:
+        """Bind and clear the lit pass' three targets (it then draws as usual)."""
+        self._ensure_targets(tuple(frame.size))
+        fbo = self.fbos["geometry"]
+        fbo.use()
+        self.ctx.viewport = (0, 0, *frame.size)
+        fbo.clear(depth=1.0)
+        # One clear colour per attachment: the sky in direct light, no ambient, no surface depth.
+        # moderngl clears every attachment with one colour, so the clears are masked in turn.
+        on, off = (True,) * 4, (False,) * 4
+        fbo.color_mask = [on, off, off]
+        fbo.clear(*background, 1.0)
+        fbo.color_mask = [off, on, on]
+        fbo.clear(0.0, 0.0, 0.0, SKY_DEPTH)
+        fbo.color_mask = [on, on, on]
+
+    def finish(self, target_fbo, frame) -> None:
+        """SSAO, blur, and the composite (or the AO view) into `target_fbo`."""
+        ctx = self.ctx
+        settings = frame.settings
+        programs = self._programs()
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        t = self.textures
+        with pass_group(ctx, "ssao"):
+            self.fbos["ssao"].use()
+            t["normal_depth"].use(0)
+            self._draw(programs["ssao"], {"u_normal_depth": 0, "u_projection": frame.camera.projection,
+                                          "u_radius": settings.ao_radius, "u_intensity": settings.ao_intensity})
+        with pass_group(ctx, "ao blur"):
+            self.fbos["blur"].use()
+            t["ao_raw"].use(0)
+            t["normal_depth"].use(1)
+            self._draw(programs["blur"], {"u_ao": 0, "u_normal_depth": 1})
+        with pass_group(ctx, "ao composite"):
+            target_fbo.use()
+            ctx.viewport = (0, 0, *frame.size)
+            t["direct"].use(0)
+            t["ambient"].use(1)
+            t["ao"].use(2)
+            self._draw(programs["composite"], {"u_direct": 0, "u_ambient": 1, "u_ao": 2,
+                                               "u_show_ao": settings.view == "ao"})
+
+    def _draw(self, shader, uniforms: dict) -> None:
+        set_uniforms(shader.program, uniforms)
+        key = (id(shader), shader.generation)
+        vao = self.empty_vaos.get(key)
+        if vao is None:
+            vao = self.empty_vaos[key] = self.ctx.vertex_array(shader.program, [])
+        vao.render(moderngl.TRIANGLES, vertices=3)
+
+    def _release_targets(self) -> None:
+        if self.fbos:
+            unbind_framebuffers(self.ctx)
+        for fbo in self.fbos.values():
+            fbo.release()
+        for texture in self.textures.values():
+            texture.release()
+        if self.size is not None:
+            self.depth.release()
+        self.fbos, self.textures, self.size = {}, {}, None
+
+    def release(self) -> None:
+        self._release_targets()
+        for vao in self.empty_vaos.values():
+            vao.release()
+        self.empty_vaos.clear()

@@ -1,0 +1,5 @@
+// Shadow controls every light's lookup shares (the sun's, the spots', the point lights'), so
+// one bias/darkening/PCF setting means the same for all (RenderSettings.shadow_*).
+uniform float u_shadow_bias;
+uniform float u_shadow_darkening;  // the seed's 0.25: share of diffuse light kept in shadow
+uniform int u_pcf_taps;            // 1 = single lookup, 3 = 3x3 lookups

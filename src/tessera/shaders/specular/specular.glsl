@@ -1,0 +1,20 @@
+// Blinn-Phong specular light, normalised: k_s * (n + 8) / (8 pi) * max(N.H, 0)^n * I_l * max(N.L, 0).
+// The (n + 8) / (8 pi) factor keeps the energy a lobe reflects about the same whatever its
+// shininess (a sharp highlight is brighter, not just smaller), and the N.L term makes it fade
+// out at grazing light instead of flaring there. k_s is the material's specular colour, so
+// "polished metal reflects more than concrete" is a scene-file setting.
+uniform vec3 u_specular_color;  // k_s per material (0 = no highlight)
+uniform float u_shininess;      // n per material
+
+const float SPECULAR_PI = 3.14159265358979;
+
+vec3 blinn_phong(vec3 normal, vec3 to_light, vec3 to_eye, vec3 radiance) {
+    float n_dot_l = dot(normal, to_light);
+    if (n_dot_l <= 0.0) {
+        return vec3(0.0);
+    }
+    vec3 half_vector = normalize(to_light + to_eye);
+    float n = max(u_shininess, 0.0);
+    float lobe = (n + 8.0) / (8.0 * SPECULAR_PI) * pow(max(dot(normal, half_vector), 0.0), n);
+    return u_specular_color * radiance * (lobe * n_dot_l);
+}

@@ -1,0 +1,83 @@
+// Spot lights: a point light that shines one way. Radiance falls off with distance like a
+// point light's (attenuation.glsl) and across the cone with a smoothstep from the outer angle
+// (dark) to the inner angle (full). Up to MAX_SPOT_LIGHTS (tessera.passes.spotlights), the
+// first MAX_SHADOWED_SPOTS that cast shadows with a perspective shadow map each.
+#include "pointlights/attenuation.glsl"
+
+struct SpotLightData {
+    vec4 position_range;       // xyz position, w range (radiance reaches 0 there)
+    vec4 direction_cos_outer;  // xyz unit direction the light shines, w cos(outer angle)
+    vec4 radiance_cos_inner;   // rgb colour x intensity, w cos(inner angle)
+    vec4 shadow;               // x shadow slot (-1: none), y near plane, z far plane, w map size
+    mat4 shadow_matrix;        // world -> the slot's clip space
+};
+
+layout(std140, binding = SPOT_LIGHT_BINDING) uniform SpotLightBlock {
+    ivec4 u_spot_count;  // x: lights in use
+    SpotLightData u_spots[MAX_SPOT_LIGHTS];
+};
+
+#ifdef SHADOWS
+#include "shadow/local.glsl"
+// One sampler per slot (MAX_SHADOWED_SPOTS = 2), each bound to its unit in the shader, as the
+// point lights' are (moderngl 5.13 sets sampler arrays wrongly).
+layout(binding = SPOT_SHADOW_UNIT0) uniform sampler2DShadow u_spot_shadow_map0;
+layout(binding = SPOT_SHADOW_UNIT1) uniform sampler2DShadow u_spot_shadow_map1;
+
+float spot_shadow_lookup(int slot, vec3 coord) {
+    return slot == 0 ? texture(u_spot_shadow_map0, coord) : texture(u_spot_shadow_map1, coord);
+}
+
+float spot_visibility(int slot, SpotLightData light, vec3 world_position, vec3 normal, vec3 to_light) {
+    vec4 clip = light.shadow_matrix * vec4(world_position, 1.0);
+    if (clip.w <= 0.0) {
+        return 1.0;
+    }
+    vec2 uv = clip.xy / clip.w * 0.5 + 0.5;
+    if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) {
+        return 1.0;  // outside the cone's map: the cone is dark there anyway
+    }
+    float z = dot(world_position - light.position_range.xyz, light.direction_cos_outer.xyz);
+    float depth = perspective_depth01(biased_distance(z, normal, to_light), light.shadow.y, light.shadow.z);
+    vec2 texel = vec2(1.0 / light.shadow.w);
+    int r = u_pcf_taps / 2;
+    float sum = 0.0;
+    for (int y = -r; y <= r; ++y) {
+        for (int x = -r; x <= r; ++x) {
+            sum += spot_shadow_lookup(slot, vec3(uv + vec2(x, y) * texel, depth));
+        }
+    }
+    return sum / float((2 * r + 1) * (2 * r + 1));
+}
+#endif
+
+// Diffuse (and, with SPECULAR, Blinn-Phong) light from every spot light.
+vec3 spot_lights(vec3 albedo, vec3 normal, vec3 world_position, vec3 to_eye) {
+    vec3 sum = vec3(0.0);
+    for (int i = 0; i < min(u_spot_count.x, MAX_SPOT_LIGHTS); ++i) {
+        SpotLightData light = u_spots[i];
+        vec3 offset = light.position_range.xyz - world_position;
+        float dist = length(offset);
+        vec3 to_light = offset / max(dist, 1e-6);
+        float cone = smoothstep(light.direction_cos_outer.w, light.radiance_cos_inner.w,
+                                dot(-to_light, light.direction_cos_outer.xyz));
+        vec3 radiance = light.radiance_cos_inner.rgb * (cone * distance_attenuation(dist, light.position_range.w));
+        if (cone <= 0.0 || dot(normal, to_light) <= 0.0) {
+            continue;
+        }
+        float visibility = 1.0;
+#ifdef SHADOWS
+        int slot = int(light.shadow.x);
+        if (slot >= 0) {
+            visibility = spot_visibility(slot, light, world_position, normal, to_light);
+        }
+        sum += u_diffuse_k * radiance * lambert(normal, to_light) * albedo * mix(u_shadow_darkening, 1.0, visibility);
+#else
+        sum += u_diffuse_k * radiance * lambert(normal, to_light) * albedo;
+#endif
+#ifdef SPECULAR
+        sum += blinn_phong(normal, to_light, to_eye, radiance) * visibility;
+#endif
+    }
+    return sum;
+}
