@@ -40,15 +40,21 @@ def _table(headers: list[str], rows: list[list[str]], table_id: str) -> str:
 
 def _devices_table(series: list[Series]) -> str:
     headers = ["device", "file", "vendor", "GL version", "software", "timing", "size", "run", "warm-up",
-               "LOD", "MSAA", "CPU", "OS", "created"]
+               "LOD", "MSAA", "CPU", "load 1/5/15 min", "OS", "created"]
     rows = []
     for s in series:
         settings, device = s.settings, s.device
         run = f"{settings['frames']} frames" if settings.get("frames") else f"{settings['duration_s']:g} s"
         rows.append([s.label, s.source.name, device["vendor"], device["gl_version"], "yes" if device["software"] else "no",
                      settings["timing"], "x".join(map(str, settings["size"])), run, f"{settings['warmup_s']:g} s",
-                     settings["lod"], str(settings["msaa"]), device["cpu"], device["os"], s.document.get("created", "")])
+                     settings["lod"], str(settings["msaa"]), device["cpu"], _load(device), device["os"],
+                     s.document.get("created", "")])
     return _table(headers, rows, "devices-table")
+
+
+def _load(device: dict) -> str:
+    load = device.get("load_average")  # optional: older files and non-Unix systems lack it
+    return " / ".join(f"{v:g}" for v in load) if load else "—"
 
 
 def _chart_section(chart: Chart) -> str:
