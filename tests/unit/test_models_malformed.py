@@ -19,7 +19,8 @@ from contextlib import contextmanager
 import numpy as np
 import pytest
 
-from tessera.assets.models import load_model
+from tessera.assets.models import load_model, read_model
+from tessera.assets.validate import MeshBudget
 from tessera.errors import TesseraError
 from test_models import CUBE_F, CUBE_V, GltfWriter, QUAD_FBX, _quad_writer, ascii_fbx
 
@@ -277,15 +278,34 @@ def test_glb_container_lies(tmp_path):
         assert load_or_clean_error(path) != "ok", tag
 
 
-def test_many_instances_are_bounded_by_the_budget(tmp_path):
-    """40,000 nodes instancing one 4-vertex mesh is refused once the budget is reached."""
+def _instances_of_quad(tmp_path, count: int):
     path = _gltf(tmp_path, _quad_writer())
     document = json.loads(path.read_text())
-    document["nodes"] = [{"mesh": 0} for _ in range(40_000)]
-    document["scenes"][0]["nodes"] = list(range(40_000))
+    document["nodes"] = [{"mesh": 0} for _ in range(count)]
+    document["scenes"][0]["nodes"] = list(range(count))
     path.write_text(json.dumps(document))
-    with time_bound(SECONDS_PER_FILE), pytest.raises(TesseraError, match="100004 vertices is over the limit of 100000"):
-        load_model(path, max_vertices=100_000)
+    return path
+
+
+def test_many_instances_are_bounded_by_the_vertex_budget(tmp_path):
+    path = _instances_of_quad(tmp_path, 3000)
+    with time_bound(SECONDS_PER_FILE), pytest.raises(TesseraError, match="10004 vertices is over the limit of 10000"):
+        load_model(path, max_vertices=10_000)
+
+
+def test_many_instances_are_bounded_by_the_instance_budget(tmp_path):
+    """A tiny mesh instanced many times fits the vertex budget but not the instance one."""
+    path = _instances_of_quad(tmp_path, 500)
+    with time_bound(SECONDS_PER_FILE), pytest.raises(TesseraError, match="more than 100 mesh instances"):
+        read_model(path, MeshBudget(max_instances=100))
+    assert MeshBudget().max_instances == 20_000
+
+
+def test_huge_collections_are_refused_before_building_them(tmp_path):
+    path = _instances_of_quad(tmp_path, 150_000)
+    with time_bound(SECONDS_PER_FILE), pytest.raises(TesseraError,
+                                                     match="glTF has 150000 nodes, more than the 100000 supported"):
+        load_model(path)
 
 
 # ---------------------------------------------------------------- FBX written here

@@ -26,6 +26,13 @@ class MeshBudget:
     max_vertices: int = 20_000_000
     max_triangles: int = 60_000_000
     max_bytes: int = 2 * 1024**3
+    # Placing one instance costs ~100 us whatever its size, so a file that instances a tiny
+    # mesh millions of times would stay inside the vertex budget yet take minutes.
+    max_instances: int = 20_000
+
+    def check_instances(self, source: str, instances: int) -> None:
+        if instances > self.max_instances:
+            raise TesseraError(source, f"more than {self.max_instances} mesh instances")
 
     def check_counts(self, source: str, vertices: int, triangles: int) -> None:
         """Refuse counts over the budget, whether declared by a file or already in arrays."""

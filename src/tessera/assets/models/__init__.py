@@ -27,7 +27,7 @@ MODEL_SUFFIXES = (".fbx", ".gltf", ".glb", ".obj")
 def load_model(path: str | os.PathLike, *, max_vertices: int = DEFAULT_BUDGET.max_vertices,
                max_triangles: int = DEFAULT_BUDGET.max_triangles) -> Mesh:
     """Load any supported model file as one Mesh (always validated)."""
-    budget = MeshBudget(max_vertices, max_triangles, DEFAULT_BUDGET.max_bytes)
+    budget = MeshBudget(max_vertices, max_triangles, DEFAULT_BUDGET.max_bytes, DEFAULT_BUDGET.max_instances)
     path = Path(path)
     model = read_model(path, budget)
     return assemble(model, str(path), budget)

@@ -169,11 +169,13 @@ def _build(scene, geometries: list[Geometry], path: Path, budget: MeshBudget) ->
     geometry_of = _match_meshes(meshes, geometries, source)
     model = LoadedModel(path.stem, [], [], source_meshes=len(meshes))
     material_index: dict = {}
-    totals = [0, 0]
+    totals, instances = [0, 0], 0
     for node in scene.nodes:
         mesh = node.mesh
         if mesh is None or mesh.indices is None:
             continue  # a mesh without polygons draws nothing
+        instances += 1
+        budget.check_instances(source, instances)
         geometry = geometry_of[_identity(mesh)]
         world = conversion @ _node_matrix(node, source)
         slots = [_material_slot(model, material_index, m) for m in mesh.materials] or \

@@ -40,6 +40,7 @@ HARMLESS_EXTENSIONS = {"KHR_mesh_quantization", "KHR_texture_transform", "KHR_ma
                        "KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_clearcoat",
                        "KHR_materials_sheen", "KHR_materials_variants", "KHR_lights_punctual"}
 MODE_TRIANGLES, MODE_STRIP, MODE_FAN = 4, 5, 6
+MAX_ELEMENTS = 100_000  # per collection (nodes, accessors, ...): bounds the work before any check
 
 
 def _get(obj, name, default=None):
@@ -253,6 +254,8 @@ def _typed_document(document: dict, source: str) -> pygltflib.GLTF2:
         items = document.get(key, [])
         if not isinstance(items, list):
             raise TesseraError(source, f"'{key}' is not a list")
+        if len(items) > MAX_ELEMENTS:
+            raise TesseraError(source, f"glTF has {len(items)} {key}, more than the {MAX_ELEMENTS} supported")
         names = {f.name for f in dataclasses.fields(cls)}
         typed = []
         for number, item in enumerate(items):
@@ -281,7 +284,8 @@ def load_gltf(path: Path, data: bytes, budget: MeshBudget) -> LoadedModel:
     default_material = None
     totals = [0, 0]
     cache: dict[int, list[Part]] = {}
-    for node_number, world in _mesh_nodes(document):
+    for instance, (node_number, world) in enumerate(_mesh_nodes(document), 1):
+        budget.check_instances(document.source, instance)
         mesh_number = document.index(_get(document.items("nodes")[node_number], "mesh"), "meshes",
                                      f"node {node_number}")
         if mesh_number not in cache:
