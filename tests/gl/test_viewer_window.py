@@ -19,6 +19,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from tessera.passes import VIEWS
+from tessera.viewer.keys import VIEW_KEY_BY_NAME
+
 SIZE = (320, 180)
 FAST = ["--size", f"{SIZE[0]}x{SIZE[1]}", "--lod", "fixed:1", "--shadow-map-size", "512", "--msaa", "0"]
 SCENE_ARGS: list[str] = []  # the default scene
@@ -66,33 +69,32 @@ def share(mask: np.ndarray) -> float:
 
 # --- one scripted run, many checks -------------------------------------------------------------
 
-# (frame, keys pressed before it is drawn, name of the F12 screenshot taken after it)
+DEBUG_VIEWS = [name for name in VIEWS if name != "lit"]
+
+# One entry per frame drawn: (keys pressed before it is drawn, name of the F12 screenshot taken
+# after it, or None). Each debug view gets a frame, its key read from the viewer's key map.
 STEPS = [
-    (1, [], "lit"),
-    (2, ["F3"], "wireframe"),
-    (3, ["F4"], "wireframe-only"),
-    (4, ["6"], "normals"),
-    (5, ["7"], "tesslevel"),
-    (6, ["8"], "shadowmap"),
-    (7, ["9"], "tbn"),
-    (8, ["0", "3"], "no-shadows"),
-    (9, ["3", "1"], "no-displacement"),
-    (10, ["1", "C"], "free-start"),
-    (11, ["]"] * 16 + ["W down"], None),  # 1.25^16 = 35x the fly speed, then hold W for one frame
-    (12, ["W up"], "moved"),
-    (13, ["R"], "reset"),
-    (14, ["F1"], "panel"),  # every panel section is open: this frame runs all of the panel's widgets
-    (15, ["F1", "F8", "F7"], "msaa"),  # MSAA off -> 2 (a new target; llvmpipe makes it 4), vsync off
-    (16, ["N"], "height-normals"),
-    (17, ["resize 240x135"], None),
-    (19, [], "resized"),
+    ([], "lit"),
+    *[([VIEW_KEY_BY_NAME[name]], name) for name in DEBUG_VIEWS],
+    (["0", "3"], "no-shadows"),
+    (["3", "1"], "no-displacement"),
+    (["1", "C"], "free-start"),
+    (["]"] * 16 + ["W down"], None),  # 1.25^16 = 35x the fly speed, then hold W for one frame
+    (["W up"], "moved"),
+    (["R"], "reset"),
+    (["F1"], "panel"),  # every panel section is open: this frame runs all of the panel's widgets
+    (["F1", "F8", "F7"], "msaa"),  # MSAA off -> 2 (a new target; llvmpipe makes it 4), vsync off
+    (["G"], "height-normals"),
+    (["resize 240x135"], None),
+    ([], None),  # the resize reaches the framebuffer size by the frame after
+    ([], "resized"),
 ]
-FRAMES = 19
+FRAMES = len(STEPS)
 
 
 def script_text() -> str:
     lines = ["# written by test_viewer_window.py"]
-    for frame, keys, name in STEPS:
+    for frame, (keys, name) in enumerate(STEPS, start=1):
         lines += [f"{frame} {key}" for key in keys]
         if name:
             lines.append(f"{frame} F12  # {name}")
@@ -111,7 +113,7 @@ def scripted(xvfb_env, tmp_path_factory):
                   "--screenshot-dir", str(folder), "--time", "3.0", timeout=240)
     assert result.returncode == 0, result.stderr
     paths = screenshot_paths(result.stdout)
-    names = [name for _, _, name in STEPS if name]
+    names = [name for _, name in STEPS if name]
     assert len(paths) == len(names) + 1, result.stdout  # one per F12, then --screenshot
     assert paths[-1] == final
     shots = {name: load(path) for name, path in zip(names, paths)}
@@ -125,7 +127,7 @@ def test_lit_frame_is_a_picture_of_the_scene(scripted):
     assert lit.std() > 20, "the lit frame is nearly uniform"
 
 
-@pytest.mark.parametrize("view_name", ["wireframe", "wireframe-only", "normals", "tesslevel", "shadowmap", "tbn"])
+@pytest.mark.parametrize("view_name", DEBUG_VIEWS)
 def test_each_debug_view_changes_the_image(scripted, view_name):
     shots, _, _ = scripted
     assert mean_diff(shots[view_name], shots["lit"]) > 8.0, view_name
@@ -133,9 +135,8 @@ def test_each_debug_view_changes_the_image(scripted, view_name):
 
 def test_views_differ_from_each_other(scripted):
     shots, _, _ = scripted
-    views = ["wireframe", "wireframe-only", "normals", "tesslevel", "shadowmap", "tbn"]
-    for i, a in enumerate(views):
-        for b in views[i + 1:]:
+    for i, a in enumerate(DEBUG_VIEWS):
+        for b in DEBUG_VIEWS[i + 1:]:
             assert mean_diff(shots[a], shots[b]) > 4.0, (a, b)
 
 

@@ -16,7 +16,7 @@ from tessera.viewer.state import ViewerState, apply_action, lod_cycle, msaa_leve
 class FakeSettings:
     """The fields of RenderSettings the key handler edits (the real class is checked below)."""
 
-    techniques: frozenset = frozenset({"displacement", "lighting", "shadows", "normalmap", "text"})
+    techniques: frozenset = frozenset({"displacement", "lighting", "shadows", "normalmap", "text"})  # not all
     view: str = "lit"
     lod: str = "screen"
     normals: str = "gs"
@@ -50,6 +50,8 @@ def test_key_map_names_every_technique_and_view_of_the_renderer():
 
 def test_bgfx_keys_and_unique_bindings():
     assert keys.find("F1").action == "toggle-panel"
+    assert keys.find("1").action == "toggle-technique:displacement"
+    assert keys.find("t").action == "view:tesslevel"
     assert keys.find("F3").action == "view:wireframe"
     assert keys.find("F7").action == "toggle-vsync"
     assert len({b.key for b in keys.BINDINGS}) == len(keys.BINDINGS)
@@ -140,9 +142,9 @@ def test_view_keys_switch_and_toggle_back_to_lit():
     state = make_state()
     press(state, "F3")
     assert state.settings.view == "wireframe"
-    press(state, "6")
+    press(state, "N")
     assert state.settings.view == "normals"
-    press(state, "6")
+    press(state, "N")
     assert state.settings.view == "lit"
 
 
@@ -183,7 +185,7 @@ def test_flags_and_toggles():
     assert state.screenshot_requested and state.reload_requested and state.quit_requested
     press(state, "F1")
     press(state, "F7")
-    press(state, "N")
+    press(state, "G")
     assert not state.panel_visible and not state.vsync and state.settings.normals == "height"
     press(state, "Space")
     assert state.camera.orbit.paused

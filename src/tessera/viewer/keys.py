@@ -2,7 +2,8 @@
 the key handler all read, so a key cannot be documented one way and bound another.
 
 Keys follow what users of bgfx and Sascha Willems' samples expect: F1 toggles the stats panel,
-F3 the wireframe, F7 vsync, F8 the MSAA level; number keys switch techniques and debug views.
+F3 the wireframe, F7 vsync, F8 the MSAA level; number keys switch techniques, letters the other
+debug views (N normals, T tess level, M shadow map, B TBN basis, O ambient occlusion).
 This module imports nothing heavy (no GLFW): `--help` must be instant and work without a display.
 """
 
@@ -10,11 +11,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-# The renderer's names, repeated here so this module stays import-light; a unit test checks
-# they match `tessera.renderer.TECHNIQUES` / `VIEWS` so the two cannot drift apart.
-TECHNIQUE_KEYS = {"1": "displacement", "2": "lighting", "3": "shadows", "4": "normalmap", "5": "text"}
-VIEW_KEYS = {"0": "lit", "F3": "wireframe", "F4": "wireframe-only", "6": "normals", "7": "tesslevel",
-             "8": "shadowmap", "9": "tbn"}
+from tessera.passes import TECHNIQUES, VIEWS
+
+# Techniques take the number keys in the registry's order; debug views take F3/F4 (bgfx's
+# wireframe keys) and a letter each. The registry is plain constants, so importing it is cheap.
+TECHNIQUE_KEYS = {str(number): name for number, name in enumerate(TECHNIQUES, start=1)}
+assert len(TECHNIQUE_KEYS) <= 9, "more techniques than number keys: give the new ones keys here"
+VIEW_KEY_BY_NAME = {"lit": "0", "wireframe": "F3", "wireframe-only": "F4", "normals": "N", "tesslevel": "T",
+                    "shadowmap": "M", "tbn": "B", "ao": "O"}
+VIEW_KEYS = {VIEW_KEY_BY_NAME[name]: name for name in VIEWS if name in VIEW_KEY_BY_NAME}
 
 
 @dataclass(frozen=True)
@@ -51,7 +56,7 @@ BINDINGS: tuple[Binding, ...] = (
     Binding("F8", "KEY_F8", "cycle-msaa", "next MSAA level (0, 2, 4, 8 as the renderer allows)"),
     Binding("F12", "KEY_F12", "screenshot", "screenshot to a timestamped PNG (its path is printed)"),
     Binding("L", "KEY_L", "cycle-lod", "next LOD policy (screen, seed, fixed)"),
-    Binding("N", "KEY_N", "toggle-normals", "normals path: geometry shader / height derivatives"),
+    Binding("G", "KEY_G", "toggle-normals", "normals path: geometry shader / height derivatives"),
     Binding("Space", "KEY_SPACE", "toggle-pause", "pause/resume the orbit"),
     Binding("C", "KEY_C", "toggle-camera", "camera mode: orbit / free-fly"),
     Binding("R", "KEY_R", "reset-camera", "reset the camera to the scene's orbit at the start time"),
