@@ -301,6 +301,21 @@ def test_many_instances_are_bounded_by_the_instance_budget(tmp_path):
     assert MeshBudget().max_instances == 20_000
 
 
+def test_obj_with_a_part_per_face_is_bounded(tmp_path):
+    path = tmp_path / "parts.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n" + "".join(f"o p{i}\nf 1 2 3\n" for i in range(200)))
+    with pytest.raises(TesseraError, match="more than 100 mesh instances"):
+        read_model(path, MeshBudget(max_instances=100))
+    assert len(load_model(path).submeshes) == 200
+
+
+def test_gltf_primitives_are_bounded(tmp_path):
+    path = _gltf(tmp_path, _quad_writer(), edit=lambda d: d["meshes"][0].update(
+        primitives=d["meshes"][0]["primitives"] * 100_001))
+    with time_bound(SECONDS_PER_FILE), pytest.raises(TesseraError, match="more than 100000 mesh primitives"):
+        load_model(path)
+
+
 def test_huge_collections_are_refused_before_building_them(tmp_path):
     path = _instances_of_quad(tmp_path, 150_000)
     with time_bound(SECONDS_PER_FILE), pytest.raises(TesseraError,
@@ -377,3 +392,12 @@ def test_binary_fbx_bad_encoding_and_corrupt_zlib(tmp_path):
         path.write_bytes(data)
         with pytest.raises(TesseraError, match=message):
             load_model(path)
+
+
+def test_fbx_geometry_records_are_bounded(tmp_path):
+    text = ascii_fbx(**QUAD_FBX)
+    block = text[text.index("\tGeometry: 100"):text.index("\tModel: 200")]
+    path = tmp_path / "many.fbx"
+    path.write_text(text.replace(block, block * 3))
+    with pytest.raises(TesseraError, match="3 geometry records, more than 2"):
+        read_model(path, MeshBudget(max_instances=2))

@@ -53,8 +53,11 @@ class Geometry:
 def load_fbx(path: Path, data: bytes, budget: MeshBudget) -> LoadedModel:
     source = str(path)
     document = FbxDocument(data, source, budget)
-    geometries = [_read_geometry(document, node, budget) for node in document.walk()
-                  if node.child("Vertices") is not None and node.child("PolygonVertexIndex") is not None]
+    records = [node for node in document.walk()
+               if node.child("Vertices") is not None and node.child("PolygonVertexIndex") is not None]
+    if len(records) > budget.max_instances:
+        raise TesseraError(source, f"{len(records)} geometry records, more than {budget.max_instances}")
+    geometries = [_read_geometry(document, node, budget) for node in records]
     scene = _open_with_ufbx(path, source)
     try:
         return _build(scene, geometries, path, budget)

@@ -57,6 +57,7 @@ class _Document:
         json_bytes, self.glb_bin = _split_glb(data, self.source) if data[:4] == GLB_MAGIC else (data, None)
         self.gltf = _parse_json(json_bytes, self.source)
         self.buffers: dict[int, bytes] = {}
+        self.primitive_total = 0
 
     def fail(self, reason: str):
         raise TesseraError(self.source, reason)
@@ -384,6 +385,9 @@ def _mesh_parts(document: _Document, mesh_number: int, attributes: Attributes) -
     primitives = _get(mesh, "primitives", [])
     if not isinstance(primitives, list):
         document.fail(f"mesh {mesh_number}: primitives is not a list")
+    document.primitive_total += len(primitives)
+    if document.primitive_total > MAX_ELEMENTS:
+        document.fail(f"more than {MAX_ELEMENTS} mesh primitives")
     name = _get(mesh, "name", f"mesh{mesh_number}")
     parts = []
     for number, primitive in enumerate(primitives):

@@ -63,7 +63,7 @@ class _Builder:
                 self.budget.check_counts(self.source, len(self.corner_fields), 0)
             self.face_sizes.append(len(rest))
             self.face_lines.append(line_number)
-            self.face_parts.append(self.part_keys.setdefault((self.group, self.material), len(self.part_keys)))
+            self.face_parts.append(self.part_number())
             self.face_counts.append((len(self.number_lines["v"]), len(self.number_lines["vt"]),
                                      len(self.number_lines["vn"])))
         elif keyword in ("o", "g"):
@@ -73,6 +73,15 @@ class _Builder:
         elif keyword == "mtllib":
             self.mtllibs.append(text.split(None, 1)[1].strip() if rest else "")
         # s, l, p, cstype, ... carry nothing we draw: ignored like other readers do.
+
+    def part_number(self) -> int:
+        """The part (group, material) faces go to now; each costs a fixed amount of work, so
+        their number is bounded like mesh instances are."""
+        key = (self.group, self.material)
+        if key not in self.part_keys:
+            self.part_keys[key] = len(self.part_keys)
+            self.budget.check_instances(self.source, len(self.part_keys))
+        return self.part_keys[key]
 
     def vectors(self, keyword: str) -> np.ndarray:
         """All v / vt / vn values as float64 rows, refusing text and non-finite numbers."""
