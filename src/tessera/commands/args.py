@@ -25,11 +25,12 @@ def msaa(text: str) -> int:
 
 def add_render_arguments(parser, *, default_size: str = "1280x720") -> None:
     """The flags `render`, `view` and `bench` share, parsed the same way everywhere."""
-    from tessera.passes import NORMAL_PATHS, VIEWS
+    from tessera.passes import NORMAL_PATHS, TECHNIQUES, VIEWS
+    from tessera.passes.ao import DEFAULT_INTENSITY, DEFAULT_RADIUS
 
     parser.add_argument("--scene", metavar="FILE", help="scene file (.toml); default: the baked default scene")
     parser.add_argument("--techniques", default="all", metavar="LIST",
-                        help="comma-separated: displacement,lighting,shadows,normalmap,text, or all / none (default all)")
+                        help=f"comma-separated: {','.join(TECHNIQUES)}, or all / none (default all)")
     parser.add_argument("--view", default="lit", choices=VIEWS, help="what to draw (default lit)")
     parser.add_argument("--lod", default="screen", metavar="POLICY",
                         help="tessellation LOD: screen[:PX] (default, PX pixels per triangle edge), seed (the thesis' rule), fixed:N")
@@ -42,12 +43,17 @@ def add_render_arguments(parser, *, default_size: str = "1280x720") -> None:
     parser.add_argument("--shadow-map-size", type=int, default=None, metavar="N",
                         help="shadow map resolution (default: the scene file's, 2048 if it says none)")
     parser.add_argument("--no-pcf", action="store_true", help="single shadow-map lookup instead of PCF")
+    parser.add_argument("--ao-radius", type=float, default=DEFAULT_RADIUS, metavar="M",
+                        help=f"ambient-occlusion sampling radius in world units (default {DEFAULT_RADIUS:g})")
+    parser.add_argument("--ao-intensity", type=float, default=DEFAULT_INTENSITY, metavar="K",
+                        help=f"ambient-occlusion strength, 0 (none) .. 10 (default {DEFAULT_INTENSITY:g})")
 
 
 def settings_from_args(args, scene=None):
     """RenderSettings from the flags; shadow settings the flags leave open come from the scene."""
     from tessera.errors import TesseraError
     from tessera.renderer import RenderSettings, parse_techniques
+    from tessera.passes.ao import DEFAULT_INTENSITY, DEFAULT_RADIUS
     from tessera.scene.scene import ShadowSettings
 
     shadows = scene.shadows if scene is not None else ShadowSettings()
@@ -57,7 +63,9 @@ def settings_from_args(args, scene=None):
     return RenderSettings(techniques=parse_techniques(args.techniques), view=args.view, lod=args.lod,
                           shadow_lod=args.shadow_lod, normals=args.normals, msaa=args.msaa,
                           shadow_map_size=map_size, shadow_bias=shadows.depth_bias, shadow_slope_bias=shadows.slope_bias,
-                          shadow_darkening=shadows.darkening, pcf=shadows.pcf and not args.no_pcf)
+                          shadow_darkening=shadows.darkening, pcf=shadows.pcf and not args.no_pcf,
+                          ao_radius=getattr(args, "ao_radius", DEFAULT_RADIUS),
+                          ao_intensity=getattr(args, "ao_intensity", DEFAULT_INTENSITY))
 
 
 def scene_from_args(args):

@@ -25,7 +25,9 @@ from tessera.gl.uniforms import set_uniforms
 AO_SAMPLES = 16
 DEFAULT_RADIUS = 0.5  # world units
 DEFAULT_INTENSITY = 1.0
-SKY_DEPTH = 0.0  # the normal/depth target's clear value: no surface, no occlusion
+# The normal/depth target's clear value: no surface, no occlusion. Far rather than 0, so a depth
+# interpolated across a silhouette against the sky reads as far away and occludes nothing.
+SKY_DEPTH = 1.0e6
 
 
 def defines() -> dict:
@@ -65,7 +67,9 @@ class AoPass:
         formats = {"direct": "f2", "ambient": "f2", "normal_depth": "f4", "ao_raw": "f2", "ao": "f2"}
         for name, dtype in formats.items():
             texture = ctx.texture(size, 4, dtype=dtype)
-            texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            # SSAO reads depths between pixel centres: interpolated, a plane stays a plane there,
+            # where nearest texels would make a floor seen at a grazing angle occlude itself.
+            texture.filter = (moderngl.LINEAR, moderngl.LINEAR) if name == "normal_depth" else (moderngl.NEAREST, moderngl.NEAREST)
             texture.repeat_x = texture.repeat_y = False
             label(texture, f"ao {name}")
             self.textures[name] = texture
@@ -104,7 +108,7 @@ class AoPass:
         with pass_group(ctx, "ssao"):
             self.fbos["ssao"].use()
             t["normal_depth"].use(0)
-            self._draw(programs["ssao"], {"u_normal_depth": 0, "u_projection": frame.camera.projection,
+            self._draw(programs["ssao"], {"u_normal_depth": 0, "u_projection": frame.camera.projection, "u_sky_depth": SKY_DEPTH,
                                           "u_radius": settings.ao_radius, "u_intensity": settings.ao_intensity})
         with pass_group(ctx, "ao blur"):
             self.fbos["blur"].use()

@@ -6,7 +6,8 @@
 // pass (blur.frag, 4x4) removes. A range check fades occluders far outside the radius, so
 // a foreground edge does not darken the background behind it.
 in vec2 screen_uv;
-uniform sampler2D u_normal_depth;  // xyz view-space normal, w linear view depth (0 = sky)
+uniform sampler2D u_normal_depth;  // xyz view-space normal, w linear view depth (u_sky_depth = sky)
+uniform float u_sky_depth;         // tessera.passes.ao.SKY_DEPTH
 uniform mat4 u_projection;         // the camera's
 uniform float u_radius;            // world units
 uniform float u_intensity;         // occlusion multiplier: 0 none, 1 as sampled
@@ -32,7 +33,7 @@ vec3 kernel(int i) {
 
 void main() {
     vec4 nd = texture(u_normal_depth, screen_uv);
-    if (nd.w <= 0.0) {
+    if (nd.w >= 0.5 * u_sky_depth) {
         out_ao = vec4(1.0);
         return;
     }
@@ -54,10 +55,7 @@ void main() {
         if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) {
             continue;
         }
-        float scene_depth = texture(u_normal_depth, uv).w;
-        if (scene_depth <= 0.0) {
-            continue;  // sky there: nothing occludes
-        }
+        float scene_depth = texture(u_normal_depth, uv).w;  // the sky's is far: never occludes
         float in_range = smoothstep(0.0, 1.0, u_radius / max(abs(nd.w - scene_depth), 1e-4));
         occlusion += (scene_depth < -s.z - bias ? 1.0 : 0.0) * in_range;
     }

@@ -1,0 +1,218 @@
+"""Point lights, spot lights, specular light and their shadows, checked against values worked
+out by hand (the formulas of passes/pointlights.py, spotlights.py, specular.py), not goldens.
+
+Colours are linear and written without gamma, so a pixel is 255 x the shader's sum. Scenes are
+a large floor seen from straight above (TOP_DOWN) unless a test needs an oblique view.
+"""
+
+import math
+
+from pyglm import glm
+import numpy as np
+import pytest
+
+from scenes import render
+from test_renderer_analytic import TOP_DOWN, pixel_of
+from tessera.passes.pointlights import attenuation
+from tessera.passes.specular import lobe
+from tessera.passes.spotlights import cone_factor
+from tessera.renderer import RenderSettings
+from tessera.scene.scene import Ambient, Camera, DirectionalLight, Material, PointLight, Scene, SceneObject, SpotLight, Transform
+
+ALBEDO = 0.5
+SIZE = (320, 180)
+
+
+def floor_scene(*, points=(), spots=(), sun=None, objects=(), camera=TOP_DOWN, floor_material=None):
+    floor = SceneObject("floor", primitive="plane", primitive_args={"size": 40.0},
+                        material=floor_material or Material(albedo_color=(ALBEDO,) * 3))
+    return Scene(path=None, camera=camera, ambient=Ambient(intensity=0.0), sun=sun,
+                 point_lights=list(points), spot_lights=list(spots), objects=[floor, *objects])
+
+
+def techniques(*names, **changes):
+    return RenderSettings(techniques=frozenset(names), msaa=0, **changes)
+
+
+def floor_point(pixel, size=SIZE, camera=TOP_DOWN):
+    """The floor (y = 0) point seen at the centre of pixel (row, column): where the pixel's
+    value is computed, so expectations need no slack for the sampling position."""
+    from tessera.passes.frame import CameraView
+
+    view = CameraView.look_at(glm.vec3(*camera.position), glm.vec3(*camera.target), camera.fov_deg,
+                              size[0] / size[1], camera.near, camera.far)
+    inverse = glm.inverse(view.view_proj)
+    ndc = glm.vec2((pixel[1] + 0.5) / size[0] * 2 - 1, 1 - (pixel[0] + 0.5) / size[1] * 2)
+    near, far = (inverse * glm.vec4(ndc, z, 1.0) for z in (-1.0, 1.0))
+    near, far = glm.vec3(near) / near.w, glm.vec3(far) / far.w
+    t = near.y / (near.y - far.y)
+    return tuple(near + (far - near) * t)
+
+
+def floor_value(world, light_position, intensity, light_range, cone=1.0):
+    """255 x k_d x albedo x I x attenuation x N.L for a floor point (normal +y), no ambient."""
+    offset = glm.vec3(*light_position) - glm.vec3(*world)
+    distance = glm.length(offset)
+    n_dot_l = max(offset.y / distance, 0.0)
+    return 255 * ALBEDO * intensity * attenuation(distance, light_range) * n_dot_l * cone
+
+
+def test_point_light_falls_off_as_the_formula_says(gl, no_gl_errors):
+    light = PointLight(position=(0.0, 1.5, 0.0), intensity=4.0, range=3.5)
+    image = render(gl, floor_scene(points=[light]), techniques("pointlights"), size=SIZE).astype(float)
+    for r in (0.0, 0.5, 1.0, 2.0, 3.0, 3.4):
+        for world in ((r, 0.0, 0.0), (0.0, 0.0, -r)):
+            y, x = pixel_of(world, SIZE)
+            expected = floor_value(floor_point((y, x)), light.position, light.intensity, light.range)
+            assert abs(image[y, x].mean() - expected) <= 1.0, f"r={r}: {image[y, x].mean():.1f} vs {expected:.1f}"
+    # Beyond the range the light is exactly gone (and the values above really fell off).
+    y, x = pixel_of((3.6, 0.0, 0.0), SIZE)
+    assert image[y, x].max() == 0
+    assert floor_value((0, 0, 0), light.position, 4.0, 3.5) > 5 * floor_value((2, 0, 0), light.position, 4.0, 3.5)
+
+
+def test_several_point_lights_add_up(gl, no_gl_errors):
+    lights = [PointLight(position=(-1.5, 1.0, 0.0), color=(1.0, 0.0, 0.0), intensity=2.0, range=6.0),
+              PointLight(position=(1.5, 1.0, 0.0), color=(0.0, 1.0, 0.0), intensity=3.0, range=6.0),
+              PointLight(position=(0.0, 1.0, 1.0), color=(0.0, 0.0, 1.0), intensity=1.5, range=6.0)]
+    image = render(gl, floor_scene(points=lights), techniques("pointlights"), size=SIZE).astype(float)
+    for world in ((0.0, 0.0, 0.0), (-1.0, 0.0, 0.5), (1.2, 0.0, -0.8)):
+        y, x = pixel_of(world, SIZE)
+        for channel, light in enumerate(lights):
+            expected = floor_value(floor_point((y, x)), light.position, light.intensity, light.range)
+            assert abs(image[y, x, channel] - expected) <= 1.0, (world, channel)
+
+
+@pytest.mark.parametrize("outer_deg", [15.0, 30.0])
+def test_spot_cone_edge_is_at_the_configured_angle(gl, no_gl_errors, outer_deg):
+    height = 3.0
+    spot = SpotLight(position=(0.0, height, 0.0), direction=(0.0, -1.0, 0.0), intensity=20.0, range=30.0,
+                     inner_deg=outer_deg - 0.5, outer_deg=outer_deg)
+    image = render(gl, floor_scene(spots=[spot]), techniques("spotlights"), size=SIZE).mean(axis=2)
+    edge = height * math.tan(math.radians(outer_deg - 0.25))  # the smoothstep's midpoint
+    cy, cx = pixel_of((0.0, 0.0, 0.0), SIZE)
+    rays = {"+x": image[cy, cx:], "-x": image[cy, cx::-1], "+z": image[cy:, cx], "-z": image[cy::-1, cx]}
+    pixel_size = 2 * TOP_DOWN.position[1] * math.tan(math.radians(TOP_DOWN.fov_deg / 2)) / SIZE[1]  # at the floor
+    for name, line in rays.items():
+        k = int(np.argmax(line < line[0] * 0.5))  # first pixel past the edge
+        step = {"+x": (0, 1), "-x": (0, -1), "+z": (1, 0), "-z": (-1, 0)}[name]
+        radius = [math.hypot(*floor_point((cy + step[0] * i, cx + step[1] * i))[::2]) for i in (k - 1, k)]
+        assert radius[0] - 0.5 * pixel_size <= edge <= radius[1] + 0.5 * pixel_size, \
+            f"{outer_deg} deg, {name}: edge between r={radius[0]:.3f} and {radius[1]:.3f}, expected {edge:.3f}"
+    # Inside the cone the value is the point-light falloff with the cone factor 1.
+    y, x = pixel_of((0.3, 0.0, 0.2), SIZE)
+    assert abs(image[y, x] - floor_value(floor_point((y, x)), spot.position, spot.intensity, spot.range)) <= 1.0
+
+
+def test_spot_smooth_falloff_between_inner_and_outer(gl, no_gl_errors):
+    spot = SpotLight(position=(0.0, 3.0, 0.0), direction=(0.0, -1.0, 0.0), intensity=20.0, range=30.0,
+                     inner_deg=10.0, outer_deg=35.0)
+    image = render(gl, floor_scene(spots=[spot]), techniques("spotlights"), size=SIZE).mean(axis=2)
+    for angle in (5.0, 15.0, 22.0, 30.0, 40.0):
+        y, x = pixel_of((3.0 * math.tan(math.radians(angle)), 0.0, 0.0), SIZE)
+        world = floor_point((y, x))
+        to_point = glm.normalize(glm.vec3(*world) - glm.vec3(*spot.position))
+        cone = cone_factor(glm.dot(to_point, glm.vec3(0, -1, 0)), spot.inner_deg, spot.outer_deg)
+        expected = floor_value(world, spot.position, spot.intensity, spot.range, cone)
+        assert abs(image[y, x] - expected) <= 1.0, f"{angle} deg: {image[y, x]:.1f} vs {expected:.1f}"
+    assert cone_factor(math.cos(math.radians(22.0)), 10.0, 35.0) not in (0.0, 1.0)  # a point on the slope
+
+
+def test_specular_highlight_is_where_the_half_vector_is_the_normal(gl, no_gl_errors):
+    # Black floor: only the highlight shows. The sun travels (0, -1, 1)/sqrt2, so the mirror
+    # direction towards the eye is (0, 1, 1)/sqrt2 and the highlight is where that ray from the
+    # floor meets the eye: eye - t (0, 1, 1), t = eye.y -> (0, 0, eye.z - eye.y).
+    eye = (0.0, 3.0, 4.0)
+    camera = Camera(mode="fixed", position=eye, target=(0.0, 0.0, 0.0), fov_deg=50.0)
+    shininess, k_s = 400.0, 0.05  # peak 0.05 x 16.2 x 0.71 = 0.58: not clipped
+    material = Material(albedo_color=(0.0, 0.0, 0.0), specular_color=(k_s,) * 3, shininess=shininess)
+    sun = DirectionalLight(direction=(0.0, -1.0, 1.0))
+    image = render(gl, floor_scene(sun=sun, camera=camera, floor_material=material),
+                   techniques("lighting", "specular"), size=SIZE).mean(axis=2)
+    peak = np.unravel_index(np.argmax(image), image.shape)
+    expected = pixel_of((0.0, 0.0, eye[2] - eye[1]), SIZE, camera)
+    assert abs(peak[0] - expected[0]) <= 1 and abs(peak[1] - expected[1]) <= 1, f"peak {peak}, expected {expected}"
+    n_dot_l = 1.0 / math.sqrt(2.0)
+    assert abs(image[peak] - 255 * k_s * lobe(1.0, n_dot_l, shininess)) <= 0.03 * image[peak] + 1.0
+    # Without the technique there is no highlight at all.
+    plain = render(gl, floor_scene(sun=sun, camera=camera, floor_material=material), techniques("lighting"), size=SIZE)
+    assert plain.max() == 0
+
+
+def test_specular_follows_a_normal_map(gl, no_gl_errors, tmp_path):
+    """A normal map tilting the floor's normal by 10 degrees about z moves the highlight: with
+    the mirror condition H = N' the reflected ray leaves at 2 x 10 degrees from the untilted one."""
+    from PIL import Image
+
+    tilt = math.radians(10.0)
+    n = np.array([math.sin(tilt), 0.0, math.cos(tilt)])  # tangent space: +x = +u = world +x on the plane
+    Image.fromarray(np.broadcast_to(np.round((n * 0.5 + 0.5) * 255), (8, 8, 3)).astype(np.uint8)).save(tmp_path / "tilt.png")
+    stored = (np.round((n * 0.5 + 0.5) * 255) / 255) * 2 - 1  # what the shader reads back
+    # world N' = T x + B y + N z with T = +x, B = -z (v runs towards -z on the plane), N = +y
+    normal = glm.normalize(glm.vec3(stored[0], math.sqrt(max(1 - stored[0] ** 2 - stored[1] ** 2, 0.0)), -stored[1]))
+    eye = glm.vec3(0.0, 4.0, 0.0)
+    camera = Camera(mode="fixed", position=tuple(eye), target=(0.0, 0.0, -0.001), fov_deg=60.0)
+    material = Material(albedo_color=(0.0, 0.0, 0.0), specular_color=(0.04,) * 3, shininess=400.0, normal=tmp_path / "tilt.png")
+    sun = DirectionalLight(direction=(0.0, -1.0, 0.0))
+    image = render(gl, floor_scene(sun=sun, camera=camera, floor_material=material),
+                   techniques("lighting", "specular", "normalmap"), size=SIZE).mean(axis=2)
+    # The light comes from straight above; its reflection about N' reaches the eye from the floor
+    # point P = eye - R t with R = 2 (N'.L) N' - L and t = eye.y / R.y (about x = -4 tan 20 deg).
+    to_light = glm.vec3(0.0, 1.0, 0.0)
+    mirror = 2.0 * glm.dot(normal, to_light) * normal - to_light
+    expected = pixel_of(tuple(eye - mirror * (eye.y / mirror.y)), SIZE, camera)
+    peak = np.unravel_index(np.argmax(image), image.shape)
+    assert image[peak] > 50
+    assert abs(peak[0] - expected[0]) <= 1 and abs(peak[1] - expected[1]) <= 2, f"peak {peak}, expected {expected}"
+
+
+def shadow_check(image, shadowed_points, lit_points, light_position, intensity, light_range, darkening=0.25):
+    for world in shadowed_points:
+        y, x = pixel_of(world, SIZE)
+        expected = floor_value(floor_point((y, x)), light_position, intensity, light_range) * darkening
+        assert abs(image[y, x].mean() - expected) <= 1.0, f"{world} should be in shadow: {image[y, x].mean():.1f} vs {expected:.1f}"
+    for world in lit_points:
+        y, x = pixel_of(world, SIZE)
+        expected = floor_value(floor_point((y, x)), light_position, intensity, light_range)
+        assert abs(image[y, x].mean() - expected) <= 1.0, f"{world} should be lit: {image[y, x].mean():.1f} vs {expected:.1f}"
+
+
+def test_spot_shadow_footprint_is_the_occluder_projected_from_the_light(gl, no_gl_errors):
+    # A unit box at y in [1, 2] under a spot at y = 4: seen from the light its top face (at
+    # distance 2) is the silhouette, so the shadow on the floor (distance 4) is |x|, |z| <= 1.0,
+    # twice the box: the shadow grows away from the light.
+    spot = SpotLight(position=(0.0, 4.0, 0.0), direction=(0.0, -1.0, 0.0), intensity=25.0, range=30.0,
+                     inner_deg=35.0, outer_deg=40.0, casts_shadows=True)
+    box = SceneObject("box", primitive="box", transform=Transform(translation=(0.0, 1.5, 0.0)),
+                      material=Material(albedo_color=(0.9, 0.2, 0.2)))
+    image = render(gl, floor_scene(spots=[spot], objects=[box]), techniques("spotlights", "shadows", pcf=False), size=SIZE)
+    shadow_check(image.astype(float), [(0.85, 0.0, 0.0), (-0.85, 0.0, 0.3), (0.3, 0.0, -0.85), (0.8, 0.0, 0.8)],
+                 [(1.2, 0.0, 0.0), (0.0, 0.0, -1.2), (-1.2, 0.0, 0.5), (1.15, 0.0, 1.15)],
+                 spot.position, spot.intensity, spot.range)
+    # Without the shadows technique the same points are lit.
+    unshadowed = render(gl, floor_scene(spots=[spot], objects=[box]), techniques("spotlights", pcf=False), size=SIZE)
+    shadow_check(unshadowed.astype(float), [], [(0.85, 0.0, 0.0), (0.8, 0.0, 0.8)], spot.position, spot.intensity, spot.range)
+
+
+def test_point_light_cube_shadow_footprint(gl, no_gl_errors):
+    # An off-centre box at x in [0.1, 1.1], y in [1, 2], z in [-0.2, 0.8] under a bulb at
+    # (0, 4, 0): the top face projects to x in [0.2, 2.2], z in [-0.4, 1.6] on the floor. Points
+    # mirrored through the light's axes must stay lit (a flipped cube face would put them in shadow).
+    light = PointLight(position=(0.0, 4.0, 0.0), intensity=25.0, range=30.0, casts_shadows=True)
+    box = SceneObject("box", primitive="box", transform=Transform(translation=(0.6, 1.5, 0.3)),
+                      material=Material(albedo_color=(0.9, 0.2, 0.2)))
+    image = render(gl, floor_scene(points=[light], objects=[box]), techniques("pointlights", "shadows", pcf=False), size=SIZE)
+    shadow_check(image.astype(float), [(1.8, 0.0, 0.5), (1.0, 0.0, 1.3), (2.0, 0.0, -0.2)],
+                 [(-0.3, 0.0, 0.5), (1.0, 0.0, -0.7), (2.5, 0.0, 0.5), (-1.8, 0.0, -0.5), (-1.0, 0.0, -1.3), (1.8, 0.0, -0.8)],
+                 light.position, light.intensity, light.range)
+
+
+def test_point_shadow_on_a_side_face(gl, no_gl_errors):
+    """A bulb low over the floor lights it through the cube's side faces: a post beside the bulb
+    casts a shadow that starts behind the post and points away from the light."""
+    light = PointLight(position=(0.0, 0.5, 0.0), intensity=6.0, range=30.0, casts_shadows=True)
+    post = SceneObject("post", primitive="box", primitive_args={"size": (0.2, 2.0, 0.2)},
+                       transform=Transform(translation=(1.0, 1.0, 0.0)), material=Material(albedo_color=(0.9, 0.2, 0.2)))
+    image = render(gl, floor_scene(points=[light], objects=[post]), techniques("pointlights", "shadows", pcf=False), size=SIZE)
+    shadow_check(image.astype(float), [(1.6, 0.0, 0.0), (2.5, 0.0, 0.05)], [(-1.6, 0.0, 0.0), (0.0, 0.0, 1.6), (0.0, 0.0, -1.6), (1.6, 0.0, 0.6)],
+                 light.position, light.intensity, light.range)
