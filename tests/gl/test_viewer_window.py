@@ -341,6 +341,32 @@ def test_hot_reload_keeps_drawing_through_a_broken_edit_and_picks_up_the_fix(xvf
     assert latency < 5.0, f"the broken edit took {latency:.2f} s to show (the target is about a second)"
 
 
+def test_switching_to_a_view_whose_shader_is_broken_keeps_the_previous_view(xvfb_env, tmp_path):
+    """The TBN view's geometry shader is broken before the viewer starts; it is only built when
+    the view is first shown. Pressing B must not close the window: the lit view stays, the
+    error is logged with its file:line, and every frame is still drawn."""
+    import shutil
+
+    from tessera.gl.programs import SHADER_ROOT
+
+    shaders = tmp_path / "shaders"
+    shutil.copytree(SHADER_ROOT, shaders)
+    stage = shaders / "debug" / "tbn.geom"
+    lines = stage.read_text().splitlines()
+    stage.write_text("\n".join([lines[0], "not glsl at all;", *lines[1:]]) + "\n")
+    script = tmp_path / "press.txt"
+    script.write_text(f"2 {VIEW_KEY_BY_NAME['tbn']}\n")
+    env = dict(xvfb_env, TESSERA_SHADER_DIR=str(shaders))
+    result = subprocess.run([sys.executable, "-m", "tessera", "view", *SCENE_ARGS, *FAST, "--techniques", "lighting",
+                             "--no-panel", "--frames", "4", "--script", str(script), "--log-frames"],
+                            env=env, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert f"{stage}:2:" in result.stderr and "cannot switch" in result.stderr
+    frames = [frame_fields(l) for l in result.stderr.splitlines() if frame_fields(l)]
+    assert [f["frame"] for f in frames] == [1, 2, 3, 4]
+    assert {f["view"] for f in frames} == {"lit"}
+
+
 # --- bad input stops before the window opens ---------------------------------------------------
 
 def test_bad_script_line_stops_with_file_and_line(xvfb_env, tmp_path):

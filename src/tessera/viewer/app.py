@@ -83,6 +83,8 @@ class Viewer:
         self.log_frames = bool(getattr(args, "log_frames", False))
         self.renderer = Renderer(window.context, scene, settings)
         self.applied_settings = settings
+        self.drawn_settings = None  # the settings of the last frame that drew without an error
+        self.settings_error: str | None = None
         max_samples = int(window.context.caps.max_samples)
         camera = CameraController(scene.camera, float(getattr(args, "time", 0.0) or 0.0))
         camera.orbit.paused = bool(getattr(args, "paused", False))
@@ -184,11 +186,32 @@ class Viewer:
             state.update_settings(msaa=state.msaa)
             self._note(f"MSAA {state.msaa}x" if state.msaa else "MSAA off")
         if state.settings != self.applied_settings:
-            self.renderer.settings = state.settings
+            try:
+                self.renderer.settings = state.settings  # compiles what the new settings draw with
+            except TesseraError as exc:
+                self._refuse_settings(exc)
+                return
             self.applied_settings = state.settings
+
+    def _refuse_settings(self, exc: TesseraError) -> None:
+        """A toggle needs a program that does not compile (a broken edit not yet built): stay on
+        the last settings that drew, and say why, instead of closing the window."""
+        if self.drawn_settings is None:
+            raise exc  # nothing ever drew: the user's shaders are broken from the start
+        message = exc.one_line()
+        log.error("cannot switch: %s; keeping the previous settings", message)
+        self.state.note(f"cannot switch: {message}")
+        self.settings_error = message
+        if self.timer is not None:  # the failed frame left the timer inside a frame: start afresh
+            self.timer.release()
+            self.timer = self._make_timer()
+        self.state.settings = self.applied_settings = self.drawn_settings
+        self.renderer.settings = self.drawn_settings
 
     def _reload_shaders(self, manual: bool) -> None:
         errors = list(self.renderer.reload_shaders() or [])
+        if not errors:
+            self.settings_error = None  # a fixed edit: the refused switch may be tried again
         if errors != self.shader_errors:
             # The program library has logged each failure with its file:line already.
             self._note(f"{len(errors)} shader program(s) failing; the last good ones keep drawing"
@@ -234,7 +257,12 @@ class Viewer:
             # frame first moves time on by the step since the previous one.
             if frame > 0:
                 self._advance_camera(FIXED_STEP_S if fixed_step else min(now - last_time, MAX_STEP_S))
-            self._draw_frame(size)
+            try:
+                self._draw_frame(size)
+            except TesseraError as exc:  # a program built on first use failed: not this frame
+                self._refuse_settings(exc)
+                continue
+            self.drawn_settings = self.state.settings
             if self.state.screenshot_requested:
                 self.state.screenshot_requested = False
                 self._save_timestamped()
@@ -298,7 +326,8 @@ class Viewer:
 
     def _panel_info(self) -> dict:
         caps = self.window.context.caps
-        return {"renderer": caps.renderer, "software": caps.software, "errors": self.shader_errors}
+        errors = self.shader_errors + ([f"cannot switch: {self.settings_error}"] if self.settings_error else [])
+        return {"renderer": caps.renderer, "software": caps.software, "errors": errors}
 
     def _collect_timer(self) -> None:
         if self.timer is None:
