@@ -198,3 +198,11 @@ def test_movement_keys_are_held_until_released():
     assert state.held_moves == {"forward", "right"}
     apply_action(state, keys.find("W").action, False)
     assert state.held_moves == {"right"}
+
+
+def test_docs_key_table_is_the_key_map():
+    from pathlib import Path
+
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "viewer.md").read_text()
+    table = doc.split("<!-- key table: start -->", 1)[1].split("<!-- key table: end -->", 1)[0].strip()
+    assert table == keys.markdown_table(), "docs/viewer.md is stale: paste `python -m tessera.viewer.keys`"

@@ -105,3 +105,15 @@ def help_text(indent: str = "  ") -> str:
 def glfw_table(glfw) -> dict[int, Binding]:
     """GLFW key code -> binding, built once a window (and the glfw module) exists."""
     return {getattr(glfw, b.glfw_name): b for b in BINDINGS}
+
+
+def markdown_table() -> str:
+    """The key table of docs/viewer.md (a unit test keeps the two equal):
+    `python -m tessera.viewer.keys` prints it."""
+    rows = ["| key | what it does |", "|---|---|"]
+    rows += [f"| `{key}` | {text} |" for key, text in help_lines()]
+    return "\n".join(rows)
+
+
+if __name__ == "__main__":
+    print(markdown_table())
