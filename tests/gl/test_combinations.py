@@ -1,5 +1,10 @@
 """Every technique combination, view, LOD policy and normals path renders with zero KHR_debug
-errors, and toggling at run time (one renderer, settings changed live) matches a fresh renderer."""
+errors, and toggling at run time (one renderer, settings changed live) matches a fresh renderer.
+
+The seed's five techniques run in all 32 combinations; each future-work technique (specular,
+point and spot lights, AO) alone, on top of all five, and all nine together: 2^9 subsets would
+take minutes on llvmpipe and add nothing the per-technique cases do not cover. The scene has
+shadow-casting point and spot lights so their cube and perspective shadow passes run too."""
 
 import itertools
 
@@ -8,8 +13,11 @@ import pytest
 
 from scenes import courtyard, write_textures
 from tessera.gl.targets import OffscreenTarget
-from tessera.passes import TECHNIQUES, VIEWS
+from tessera.passes import FUTURE_TECHNIQUES, TECHNIQUES, VIEWS
 from tessera.renderer import Renderer, RenderSettings
+from tessera.scene.scene import PointLight, SpotLight
+
+SEED_TECHNIQUES = tuple(t for t in TECHNIQUES if t not in FUTURE_TECHNIQUES)
 
 
 @pytest.fixture(scope="module")
@@ -19,6 +27,12 @@ def renderer(gl, tmp_path_factory):
     scene = courtyard(write_textures(tmp_path_factory.mktemp("textures")))
     font_dir = tmp_path_factory.mktemp("font")
     scene.font, scene.font_metrics = write_font(font_dir, build_font_atlas())
+    scene.point_lights = [PointLight(position=(0.9, 0.9, 0.5), color=(1.0, 0.7, 0.4), intensity=2.0, range=4.0, casts_shadows=True),
+                          PointLight(position=(-0.8, 1.2, 0.8), intensity=1.0, range=3.0)]
+    scene.spot_lights = [SpotLight(position=(-0.4, 2.5, 1.2), direction=(0.2, -1.0, -0.4), intensity=4.0, range=8.0,
+                                   inner_deg=15.0, outer_deg=25.0, casts_shadows=True)]
+    for obj in scene.objects:
+        obj.material.specular_color, obj.material.shininess = (0.3, 0.3, 0.3), 48.0
     instance = Renderer(gl, scene)
     yield instance
     instance.release()
@@ -33,10 +47,18 @@ def frame(gl, renderer, settings, size=(64, 36)):
     return image
 
 
+def technique_sets():
+    for r in range(len(SEED_TECHNIQUES) + 1):
+        yield from (frozenset(combo) for combo in itertools.combinations(SEED_TECHNIQUES, r))
+    for name in FUTURE_TECHNIQUES:
+        yield frozenset({name})
+        yield frozenset(SEED_TECHNIQUES) | {name}
+    yield frozenset(TECHNIQUES)
+
+
 def all_settings():
-    for r in range(len(TECHNIQUES) + 1):
-        for combo in itertools.combinations(TECHNIQUES, r):
-            yield RenderSettings(techniques=frozenset(combo), msaa=0)
+    for techniques in technique_sets():
+        yield RenderSettings(techniques=techniques, msaa=0)
     for view in VIEWS:
         for normals in ("gs", "height"):
             yield RenderSettings(view=view, normals=normals, msaa=0)

@@ -1,13 +1,17 @@
 """Golden images of the test courtyard (160x90): each technique alone, all together, every
-view, both LOD policies and both normal paths. Tolerances live in tests/golden/tolerances.toml.
+view, both LOD policies and both normal paths. The courtyard gets a warm point light by the box
+and a cool spot light behind the column (its shadow falls towards the camera), both casting shadows, and glossy materials; the seed's
+cases do not switch those techniques on, so their images are as before. Tolerances live in tests/golden/tolerances.toml.
 Approve an intended change with `pytest --approve-golden` after looking at the .actual.png."""
 
 import pytest
 
 from scenes import courtyard, render, write_textures
 from tessera.renderer import RenderSettings
+from tessera.scene.scene import PointLight, SpotLight
 
 ALL = frozenset({"displacement", "lighting", "shadows", "normalmap"})
+FUTURE = frozenset({"specular", "pointlights", "spotlights", "ao"})
 
 CASES = {
     "none": RenderSettings(techniques=frozenset()),
@@ -26,12 +30,27 @@ CASES = {
     "view-tesslevel-seed": RenderSettings(techniques=ALL, view="tesslevel", lod="seed"),
     "view-shadowmap": RenderSettings(techniques=ALL, view="shadowmap"),
     "view-tbn": RenderSettings(techniques=ALL, view="tbn", lod="fixed:3"),
+    "specular": RenderSettings(techniques=frozenset({"lighting", "specular"})),
+    "specular-pointlights": RenderSettings(techniques=frozenset({"pointlights", "specular"})),
+    "pointlights": RenderSettings(techniques=frozenset({"pointlights"})),
+    "pointlights-shadows": RenderSettings(techniques=frozenset({"pointlights", "shadows"})),
+    "spotlights": RenderSettings(techniques=frozenset({"spotlights"})),
+    "spotlights-shadows": RenderSettings(techniques=frozenset({"spotlights", "shadows"})),
+    "ao": RenderSettings(techniques=frozenset({"lighting", "ao"})),
+    "view-ao": RenderSettings(techniques=ALL | FUTURE, view="ao"),
+    "future-all": RenderSettings(techniques=ALL | FUTURE),
 }
 
 
 @pytest.fixture(scope="module")
 def scene(tmp_path_factory):
-    return courtyard(write_textures(tmp_path_factory.mktemp("textures")))
+    scene = courtyard(write_textures(tmp_path_factory.mktemp("textures")))
+    scene.point_lights = [PointLight(position=(1.1, 0.7, 0.5), color=(1.0, 0.65, 0.35), intensity=2.5, range=3.5, casts_shadows=True)]
+    scene.spot_lights = [SpotLight(position=(-1.8, 2.2, -1.5), direction=(1.6, -2.2, 2.1), color=(0.75, 0.85, 1.0),
+                                   intensity=14.0, range=8.0, inner_deg=18.0, outer_deg=26.0, casts_shadows=True)]
+    for obj in scene.objects:
+        obj.material.specular_color, obj.material.shininess = (0.35, 0.35, 0.35), 64.0
+    return scene
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
@@ -44,6 +63,7 @@ def test_every_view_and_policy_differs_from_the_plain_lit_image(gl, scene):
     import numpy as np
 
     lit = render(gl, scene, CASES["all"])
-    for case in ("view-normals-gs", "view-tesslevel", "view-shadowmap", "view-wireframe", "view-tbn", "none", "all-seed-lod"):
+    for case in ("view-normals-gs", "view-tesslevel", "view-shadowmap", "view-wireframe", "view-tbn", "none", "all-seed-lod",
+                 "future-all", "view-ao"):
         other = render(gl, scene, CASES[case])
         assert np.abs(other.astype(int) - lit.astype(int)).mean() > 0.5, case
