@@ -383,3 +383,78 @@ def test_unwritable_screenshot_path_stops_before_drawing(xvfb_env, tmp_path):
     assert result.returncode == 2
     assert "does not exist" in result.stderr and len(result.stderr.strip().splitlines()) == 1
     assert not target.parent.exists()
+
+
+# --- real X input ------------------------------------------------------------------------------
+
+class FakeInput:
+    """Key presses and mouse drags through the XTEST extension, so they arrive the way a
+    person's do: X server -> GLFW callbacks -> the viewer's key map (scripts skip that path)."""
+
+    def __init__(self, display: str):
+        import ctypes
+
+        self.ct = ctypes
+        self.x11 = ctypes.CDLL("libX11.so.6")
+        self.xtst = ctypes.CDLL("libXtst.so.6")
+        self.x11.XOpenDisplay.restype = ctypes.c_void_p
+        self.x11.XOpenDisplay.argtypes = [ctypes.c_char_p]
+        self.x11.XStringToKeysym.restype = ctypes.c_ulong
+        self.x11.XStringToKeysym.argtypes = [ctypes.c_char_p]
+        self.x11.XKeysymToKeycode.restype = ctypes.c_ubyte
+        self.x11.XKeysymToKeycode.argtypes = [ctypes.c_void_p, ctypes.c_ulong]
+        self.x11.XFlush.argtypes = [ctypes.c_void_p]
+        self.x11.XCloseDisplay.argtypes = [ctypes.c_void_p]
+        self.xtst.XTestFakeKeyEvent.argtypes = [ctypes.c_void_p, ctypes.c_uint, ctypes.c_int, ctypes.c_ulong]
+        self.xtst.XTestFakeButtonEvent.argtypes = [ctypes.c_void_p, ctypes.c_uint, ctypes.c_int, ctypes.c_ulong]
+        self.xtst.XTestFakeMotionEvent.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_int, ctypes.c_int,
+                                                   ctypes.c_ulong]
+        self.display = self.x11.XOpenDisplay(display.encode())
+        assert self.display, f"cannot open X display {display}"
+
+    def move(self, x: int, y: int) -> None:
+        self.xtst.XTestFakeMotionEvent(self.display, -1, x, y, 0)
+        self.x11.XFlush(self.display)
+
+    def key(self, keysym: str) -> None:
+        code = self.x11.XKeysymToKeycode(self.display, self.x11.XStringToKeysym(keysym.encode()))
+        assert code, keysym
+        self.xtst.XTestFakeKeyEvent(self.display, code, 1, 0)
+        self.xtst.XTestFakeKeyEvent(self.display, code, 0, 0)
+        self.x11.XFlush(self.display)
+
+    def drag(self, start: tuple[int, int], end: tuple[int, int]) -> None:
+        self.move(*start)
+        self.xtst.XTestFakeButtonEvent(self.display, 1, 1, 0)
+        self.move(*end)
+        self.xtst.XTestFakeButtonEvent(self.display, 1, 0, 0)
+        self.x11.XFlush(self.display)
+
+    def close(self) -> None:
+        self.x11.XCloseDisplay(self.display)
+
+
+def test_real_key_presses_and_a_mouse_drag_reach_the_viewer(xvfb_env):
+    command = [sys.executable, "-m", "tessera", "view", *SCENE_ARGS, *FAST, "--techniques", "lighting", "--paused",
+               "--no-panel", "--log-frames", "--frames", "5000"]
+    viewer = subprocess.Popen(command, env=xvfb_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, bufsize=1)
+    fake = FakeInput(xvfb_env["DISPLAY"])
+    try:
+        log = LineLog(viewer.stderr)
+        start, _, _ = log.wait_for(lambda l: (frame_fields(l) or {}).get("frame") == 2, timeout=60)
+        fake.move(100, 100)  # no window manager: keyboard focus follows the pointer into the window
+        fake.key("F3")
+        start, _, _ = log.wait_for(lambda l: (frame_fields(l) or {}).get("view") == "wireframe", timeout=30, start=start)
+        fake.key("3")  # shadows on
+        start, _, line = log.wait_for(lambda l: "shadows" in (frame_fields(l) or {}).get("techniques", ""),
+                                      timeout=30, start=start)
+        assert frame_fields(line)["camera"] == "orbit"
+        fake.drag((100, 100), (160, 120))  # look around: switches to free-fly
+        start, _, _ = log.wait_for(lambda l: (frame_fields(l) or {}).get("camera") == "free", timeout=30, start=start)
+        fake.key("Escape")
+        assert viewer.wait(timeout=60) == 0, log.text()
+    finally:
+        fake.close()
+        if viewer.poll() is None:
+            viewer.kill()
+            viewer.wait()

@@ -98,6 +98,7 @@ class Viewer:
         self._scene_crc = 0
         self._tapped: list[str] = []
         self._drag_from: tuple[float, float] | None = None
+        self._cursor: tuple[float, float] | None = None
         self._look = [0.0, 0.0]
         from tessera.viewer.panel import Panel
 
@@ -136,6 +137,7 @@ class Viewer:
 
     def _on_cursor(self, window, x, y) -> None:
         self.panel.backend.mouse_callback(window, x, y)
+        self._cursor = (x, y)
         if self._drag_from is not None:
             self._look[0] += x - self._drag_from[0]
             self._look[1] += y - self._drag_from[1]
@@ -144,7 +146,9 @@ class Viewer:
     def _on_mouse_button(self, window, button, action, mods) -> None:
         self.panel.backend.mouse_button_callback(window, button, action, mods)
         if action == self.glfw.PRESS and not self.panel.wants_mouse():
-            self._drag_from = self.glfw.get_cursor_pos(window)
+            # Where the last motion event put the cursor, not where it is now: one poll may hold
+            # a press, motion and release together, and the live position is already the end.
+            self._drag_from = self._cursor if self._cursor is not None else self.glfw.get_cursor_pos(window)
         elif action == self.glfw.RELEASE:
             self._drag_from = None
 
@@ -345,7 +349,8 @@ class Viewer:
         window = zlib.crc32(self._window_image().tobytes())
         print(f"tessera: frame {frame} {self.stats.latest_ms():.1f} ms view={settings.view} "
               f"techniques={','.join(sorted(settings.techniques)) or 'none'} lod={settings.lod} "
-              f"shader_errors={len(self.shader_errors)} scene={self._scene_crc:08x} window={window:08x}",
+              f"camera={self.state.camera.mode} shader_errors={len(self.shader_errors)} "
+              f"scene={self._scene_crc:08x} window={window:08x}",
               file=sys.stderr, flush=True)
 
     # --- screenshots -------------------------------------------------------------------------
