@@ -458,3 +458,35 @@ def test_real_key_presses_and_a_mouse_drag_reach_the_viewer(xvfb_env):
         if viewer.poll() is None:
             viewer.kill()
             viewer.wait()
+
+
+MINIMISED_RUN = """
+import sys
+from tessera.gl.window import Window
+from tessera.cli import main
+
+real_size = Window.framebuffer_size
+calls = {"n": 0}
+
+def minimised_at_first(self):  # Xvfb has no window manager to iconify to: report 0x0 instead
+    calls["n"] += 1
+    return (0, 0) if calls["n"] <= 5 else real_size(self)
+
+Window.framebuffer_size = minimised_at_first
+code = main(sys.argv[1:])
+print("framebuffer size asked", calls["n"], "times", file=sys.stderr)
+sys.exit(code)
+"""
+
+
+def test_a_minimised_window_is_not_drawn_and_drawing_resumes(xvfb_env, tmp_path):
+    """While the framebuffer is 0x0 (minimised) nothing is drawn or counted; then the frames come."""
+    shot = tmp_path / "after.png"
+    result = subprocess.run([sys.executable, "-c", MINIMISED_RUN, "view", *SCENE_ARGS, *FAST, "--techniques", "lighting",
+                             "--no-panel", "--frames", "3", "--log-frames", "--screenshot", str(shot)],
+                            env=xvfb_env, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    frames = [frame_fields(l)["frame"] for l in result.stderr.splitlines() if frame_fields(l)]
+    assert frames == [1, 2, 3]
+    assert "framebuffer size asked 8 times" in result.stderr  # 5 minimised polls, then one per frame
+    assert load(shot).shape == (SIZE[1], SIZE[0], 3)
