@@ -15,6 +15,24 @@ VARIANTS = {
     + [{"VIEW_NORMALS": True, "NORMALMAP": True}, {"VIEW_TESSLEVEL": True}, {"VIEW_FLAT": True}],
     "displacement/displacement.tese": [{}, {"SHADOW_PASS": True}, {"GS_NORMALS": True}],
 }
+
+
+def _future_variants():
+    """The future-work techniques' lit-pass variants (issue 8) and the AO passes' sample count."""
+    from tessera.passes import ao, pointlights, spotlights
+
+    lights = pointlights.defines() | spotlights.defines()
+    VARIANTS["lighting/lit.frag"] += [
+        {"SPECULAR": True, "LIGHTING": True}, pointlights.defines(), spotlights.defines(),
+        lights | {"SHADOWS": True}, pointlights.defines() | {"SHADOWS": True, "SPECULAR": True},
+        spotlights.defines() | {"SHADOWS": True, "SPECULAR": True, "NORMALMAP": True},
+        lights | {"LIGHTING": True, "SHADOWS": True, "SPECULAR": True, "NORMALMAP": True, "HEIGHT_NORMALS": True} | ao.defines(),
+    ]
+    for name in ("ssao", "blur", "composite"):
+        VARIANTS[f"ao/{name}.frag"] = [{"AO_SAMPLES": ao.AO_SAMPLES}]
+
+
+_future_variants()
 STAGE_FILES = sorted(p for p in SHADER_ROOT.rglob("*") if p.suffix in STAGES)
 
 
