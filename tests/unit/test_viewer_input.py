@@ -206,3 +206,18 @@ def test_docs_key_table_is_the_key_map():
     doc = (Path(__file__).resolve().parents[2] / "docs" / "viewer.md").read_text()
     table = doc.split("<!-- key table: start -->", 1)[1].split("<!-- key table: end -->", 1)[0].strip()
     assert table == keys.markdown_table(), "docs/viewer.md is stale: paste `python -m tessera.viewer.keys`"
+
+
+def test_the_panel_offers_every_render_setting():
+    """Issue 5: the panel has every setting. A field added to RenderSettings without a control
+    fails here (msaa is the viewer's own F8 / MSAA control, recorded into the settings)."""
+    import dataclasses
+    from pathlib import Path
+
+    from tessera.renderer import RenderSettings
+    from tessera.viewer import panel
+
+    source = Path(panel.__file__).read_text()
+    missing = [f.name for f in dataclasses.fields(RenderSettings)
+               if f.name != "msaa" and f'"{f.name}"' not in source and f".{f.name}" not in source]
+    assert not missing, f"no panel control for {missing}"

@@ -66,7 +66,7 @@ class Panel:
         imgui.set_next_window_pos(imgui.ImVec2(max(0.0, display.x - width - 8), 8), imgui.Cond_.first_use_ever)
         imgui.set_next_window_size(imgui.ImVec2(width, max(60.0, display.y - 16)), imgui.Cond_.first_use_ever)
         imgui.set_next_window_bg_alpha(0.85)
-        expanded, _ = imgui.begin("tessera (F1 hides, F2 keys)", None)
+        expanded, _ = imgui.begin(f"tessera ({_key('toggle-panel')} hides, {_key('toggle-help')} keys)###panel", None)
         if expanded:
             self._statistics(stats, info)
             self._shader_status(state, info)
@@ -74,6 +74,7 @@ class Panel:
             self._tessellation(state)
             self._lighting(state)
             self._shadows(state)
+            self._local_lights_and_ao(state)
             self._camera(state)
             self._display(state)
             for note in state.messages:
@@ -98,7 +99,7 @@ class Panel:
         imgui.set_next_window_pos(imgui.ImVec2(display.x * 0.5, display.y * 0.5), imgui.Cond_.appearing,
                                   imgui.ImVec2(0.5, 0.5))
         imgui.set_next_window_bg_alpha(0.9)
-        imgui.begin("keys (F2 hides)", None, imgui.WindowFlags_.always_auto_resize)
+        imgui.begin(f"keys ({_key('toggle-help')} hides)###keys", None, imgui.WindowFlags_.always_auto_resize)
         if imgui.begin_table("keys", 2):
             for key, text in keys.help_lines():
                 imgui.table_next_row()
@@ -153,7 +154,7 @@ class Panel:
                 imgui.push_text_wrap_pos(PANEL_WIDTH - 16)
                 imgui.text_colored(imgui.ImVec4(*ERROR_RED), error)
                 imgui.pop_text_wrap_pos()
-        if imgui.button("Reload shaders (F5)"):
+        if imgui.button(f"Reload shaders ({_key('reload-shaders')})"):
             state.reload_requested = True
         imgui.same_line()
         imgui.text_disabled("edits reload on their own")
@@ -180,7 +181,7 @@ class Panel:
         kinds = ["screen", "seed", "fixed"]
         lod = state.settings.lod
         kind = lod_kind(lod)
-        changed, index = imgui.combo("LOD policy (L)", kinds.index(kind), kinds)
+        changed, index = imgui.combo(f"LOD policy ({_key('cycle-lod')})", kinds.index(kind), kinds)
         if changed:
             lod = next(l for l in state.lods if lod_kind(l) == kinds[index])
             kind = kinds[index]
@@ -201,7 +202,7 @@ class Panel:
         normals = ["gs", "height"]
         labels = ["geometry shader", "height derivatives"]
         current = normals.index(state.settings.normals) if state.settings.normals in normals else 0
-        changed, index = imgui.combo("normals (N)", current, labels)
+        changed, index = imgui.combo(f"normals ({_key('toggle-normals')})", current, labels)
         if changed:
             state.update_settings(normals=normals[index])
         choices = [None, *SHADOW_LODS]
@@ -240,17 +241,30 @@ class Panel:
         if not imgui.collapsing_header("Shadows", imgui.TreeNodeFlags_.default_open):
             return
         s = state.settings
-        labels = [str(v) for v in SHADOW_MAP_SIZES]
-        current = SHADOW_MAP_SIZES.index(s.shadow_map_size) if s.shadow_map_size in SHADOW_MAP_SIZES else 2
-        changed, index = imgui.combo("map size", current, labels)
-        if changed:
-            state.update_settings(shadow_map_size=SHADOW_MAP_SIZES[index])
+        self._size_setting(state, "shadow_map_size", "map size")
         self._float_setting(state, "shadow_bias", "depth bias", 0.0, 0.01, "%.4f")
         self._float_setting(state, "shadow_slope_bias", "slope bias", 0.0, 8.0)
         self._float_setting(state, "shadow_darkening", "in shadow", 0.0, 1.0)
         changed, pcf = imgui.checkbox("PCF (sampler2DShadow)", s.pcf)
         if changed:
             state.update_settings(pcf=pcf)
+
+    def _local_lights_and_ao(self, state: ViewerState) -> None:
+        """The thesis' future work: point/spot light shadow maps and ambient occlusion."""
+        imgui = self.imgui
+        if not imgui.collapsing_header("Local lights and AO", imgui.TreeNodeFlags_.default_open):
+            return
+        self._size_setting(state, "spot_shadow_map_size", "spot map size")
+        self._size_setting(state, "point_shadow_map_size", "point map / face")
+        self._float_setting(state, "ao_radius", "AO radius (m)", 0.05, 2.0)
+        self._float_setting(state, "ao_intensity", "AO intensity", 0.0, 3.0)
+
+    def _size_setting(self, state: ViewerState, name: str, label: str) -> None:
+        value = getattr(state.settings, name)
+        sizes = sorted(set(SHADOW_MAP_SIZES) | {value})
+        changed, index = self.imgui.combo(label, sizes.index(value), [str(v) for v in sizes])
+        if changed:
+            state.update_settings(**{name: sizes[index]})
 
     def _camera(self, state: ViewerState) -> None:
         imgui = self.imgui
@@ -260,9 +274,9 @@ class Panel:
         if imgui.radio_button("orbit", camera.mode == "orbit"):
             camera.set_mode("orbit")
         imgui.same_line()
-        if imgui.radio_button("free-fly (C)", camera.mode == "free"):
+        if imgui.radio_button(f"free-fly ({_key('toggle-camera')})", camera.mode == "free"):
             camera.set_mode("free")
-        changed, paused = imgui.checkbox("pause orbit (Space)", camera.orbit.paused)
+        changed, paused = imgui.checkbox(f"pause orbit ({_key('toggle-pause')})", camera.orbit.paused)
         if changed:
             camera.orbit.paused = paused
         changed, speed = imgui.slider_float("orbit speed", camera.orbit.speed, 1 / 16, 16.0, "x%.2f",
@@ -275,22 +289,22 @@ class Panel:
             if changed:
                 camera.free.speed = speed
         imgui.text(camera.describe())
-        if imgui.button("Reset (R)"):
+        if imgui.button(f"Reset ({_key('reset-camera')})"):
             camera.reset()
 
     def _display(self, state: ViewerState) -> None:
         imgui = self.imgui
         if not imgui.collapsing_header("Display", imgui.TreeNodeFlags_.default_open):
             return
-        changed, vsync = imgui.checkbox("vsync (F7)", state.vsync)
+        changed, vsync = imgui.checkbox(f"vsync ({_key('toggle-vsync')})", state.vsync)
         if changed:
             state.vsync = vsync
         levels = msaa_levels(state.max_samples)
         current = levels.index(state.msaa) if state.msaa in levels else 0
-        changed, index = imgui.combo("MSAA (F8)", current, [f"{v}x" if v else "off" for v in levels])
+        changed, index = imgui.combo(f"MSAA ({_key('cycle-msaa')})", current, [f"{v}x" if v else "off" for v in levels])
         if changed:
             state.msaa = levels[index]
-        if imgui.button("Screenshot (F12)"):
+        if imgui.button(f"Screenshot ({_key('screenshot')})"):
             state.screenshot_requested = True
 
     def _float_setting(self, state: ViewerState, name: str, label: str, low: float, high: float,
@@ -303,6 +317,13 @@ class Panel:
         self.backend.shutdown()
         self.implot.destroy_context(self.plot_context)
         self.imgui.destroy_context(self.context)
+
+
+def _key(action: str) -> str:
+    """The key bound to an action, for labels: the key map stays the one place keys are named."""
+    binding = keys.find(action)
+    assert binding is not None, action
+    return binding.key
 
 
 def _timing_label(method: str | None, software: bool) -> str:
