@@ -7,12 +7,14 @@ by the program's hot-reload generation.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 
 from pyglm import glm
 import moderngl
 import numpy as np
 
+from tessera.errors import TesseraError
 from tessera.gl.debug import label
 from tessera.gl.uniforms import set_uniforms
 from tessera.scene.mesh import VERTEX_ATTRIBUTES, VERTEX_FORMAT, Mesh
@@ -105,6 +107,17 @@ class DefaultTextures:
             tex.release()
 
 
+def software_textures(glcontext) -> bool:
+    """Whether to store textures the way a software rasterizer samples fastest: compressed
+    blocks decoded once by the driver, no anisotropic filtering (llvmpipe: BC7/BC5 sampling
+    ~30x and 16x anisotropy ~2.5x the cost of plain trilinear RGBA8; benchmarks/README.md).
+    TESSERA_TEXTURES=compressed|decoded overrides the choice made from the renderer."""
+    choice = os.environ.get("TESSERA_TEXTURES", "auto")
+    if choice not in ("auto", "compressed", "decoded"):
+        raise TesseraError("TESSERA_TEXTURES", f"{choice!r} is not one of auto, compressed, decoded")
+    return glcontext.caps.software if choice == "auto" else choice == "decoded"
+
+
 class TextureCache:
     """Loads each texture file once per scene (several objects share the brick maps).
 
@@ -116,14 +129,23 @@ class TextureCache:
 
     def __init__(self, glcontext):
         self.glcontext = glcontext
+        self.software = software_textures(glcontext)
         self._textures: dict = {}
 
     def get(self, path) -> moderngl.Texture:
         key = str(path)
         if key not in self._textures:
-            from tessera.gl.textures import load_texture
+            from tessera.gl.textures import decompressed_copy, is_compressed, load_texture
 
-            self._textures[key] = load_texture(self.glcontext, path, srgb=False)
+            texture = load_texture(self.glcontext, path, srgb=False)
+            if self.software:
+                if is_compressed(texture):
+                    decoded = decompressed_copy(self.glcontext, texture)
+                    if decoded is not texture:
+                        texture.release()
+                        texture = decoded
+                texture.anisotropy = 1.0
+            self._textures[key] = texture
         return self._textures[key]
 
     def release(self) -> None:

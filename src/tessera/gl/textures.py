@@ -135,6 +135,7 @@ def _upload_compressed(glcontext, name: str, fmt: PixelFormat, sizes, levels) ->
     texture = glcontext.ctx.external_texture(glo, sizes[0], fmt.components, 0, "f1")
     texture.__class__ = OwnedTexture
     texture._gl = GL
+    texture.format = fmt
     return texture
 
 
@@ -165,3 +166,53 @@ def _set_sampling(texture: moderngl.Texture, mip_count: int) -> None:
     texture.repeat_x = texture.repeat_y = True
     if texture.ctx.max_anisotropy > 1.0:
         texture.anisotropy = min(MAX_ANISOTROPY, texture.ctx.max_anisotropy)
+
+
+_GL_TEXTURE_WIDTH = 0x1000
+_GL_TEXTURE_HEIGHT = 0x1001
+_GL_UNSIGNED_BYTE = 0x1401
+_GL_READ_FORMATS = {1: 0x1903, 2: 0x8227, 3: 0x1907, 4: 0x1908}  # GL_RED, GL_RG, GL_RGB, GL_RGBA
+
+
+def is_compressed(texture: moderngl.Texture) -> bool:
+    fmt = getattr(texture, "format", None)
+    return isinstance(texture, OwnedTexture) and fmt is not None and fmt.compressed
+
+
+def decompressed_copy(glcontext, texture: moderngl.Texture) -> moderngl.Texture:
+    """The same 8-bit texture stored uncompressed, every level decoded by the driver itself
+    (glGetTexImage), never by our code. For software rasterizers: llvmpipe decodes a BC block
+    on every texel fetch, which made BC7/BC5 sampling ~30x slower than RGBA8 in our scene.
+    Float block formats (BC6H) are returned unchanged."""
+    fmt = texture.format
+    if fmt.dtype != "f1" or fmt.components not in _GL_READ_FORMATS:
+        return texture
+    GL = glcontext.GL
+    GL.glActiveTexture(_GL_TEXTURE0 + glcontext.ctx.default_texture_unit)
+    previous = int(GL.glGetIntegerv(_GL_TEXTURE_BINDING_2D))
+    GL.glBindTexture(_GL_TEXTURE_2D, texture.glo)
+    levels, sizes = [], []
+    try:
+        for level in range(32):
+            width = int(GL.glGetTexLevelParameteriv(_GL_TEXTURE_2D, level, _GL_TEXTURE_WIDTH))
+            height = int(GL.glGetTexLevelParameteriv(_GL_TEXTURE_2D, level, _GL_TEXTURE_HEIGHT))
+            if width == 0 or height == 0:
+                break
+            pixels = bytearray(width * height * fmt.components)
+            GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
+            GL.glGetTexImage(_GL_TEXTURE_2D, level, _GL_READ_FORMATS[fmt.components], _GL_UNSIGNED_BYTE, pixels)
+            levels.append(bytes(pixels))
+            sizes.append((width, height))
+    finally:
+        GL.glBindTexture(_GL_TEXTURE_2D, previous)
+    copy = glcontext.ctx.texture(sizes[0], fmt.components, levels[0], alignment=1,
+                                 internal_format=0x8C43 if fmt.srgb and fmt.components == 4 else None)  # GL_SRGB8_ALPHA8
+    if len(levels) > 1:
+        copy.build_mipmaps(0, len(levels) - 1)  # allocates the chain; each level is then overwritten
+        for level in range(1, len(levels)):
+            copy.write(levels[level], level=level, alignment=1)
+    copy.filter = texture.filter
+    copy.repeat_x, copy.repeat_y = texture.repeat_x, texture.repeat_y
+    copy.anisotropy = texture.anisotropy
+    label(copy, f"{texture.label or 'texture'} (decoded for a software rasterizer)")
+    return copy
