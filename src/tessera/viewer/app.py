@@ -1,8 +1,9 @@
 """`tessera view`: the renderer live in a window, with keys, a panel, hot reload and automation.
 
-The frame, in order: poll input and script events, carry out requests (vsync, MSAA, shader
-reload), advance the camera, render the scene into an offscreen multisampled target, resolve it,
-draw the panel into the resolved single-sample framebuffer, blit that to the window, swap. The
+The frame, in order: script events; requests (vsync, resize, shader reload, new settings); the
+camera moves on by the time since the last frame; the scene is rendered into an offscreen
+multisampled target and resolved; the panel is drawn into the resolved single-sample
+framebuffer; that is copied to the window; swap. The
 window's own framebuffer is single-sampled: MSAA lives in the offscreen target, so the MSAA
 level can change while the viewer runs (a new target, not a new window) and a screenshot is the
 resolved framebuffer, exactly what the window shows.
@@ -33,7 +34,9 @@ log = logging.getLogger("tessera.viewer")
 
 HOT_RELOAD_PERIOD_S = 0.25  # an edit shows within a second even at a few frames per second
 FIXED_STEP_S = 1.0 / 60.0  # simulated time per frame in --frames runs
-MAX_STEP_S = 0.25  # a long stall (a shader rebuild, a drag of the window) must not fling the camera
+# A long stall (a shader rebuild, dragging the window) must not fling the camera, but on a
+# software rasterizer a frame can take a second or two and the orbit should still keep time.
+MAX_STEP_S = 1.0
 MINIMISED_WAIT_S = 0.1
 DEFAULT_SIZE = (1280, 720)
 
