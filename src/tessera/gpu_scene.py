@@ -165,8 +165,13 @@ def object_mesh(obj: SceneObject) -> Mesh:
 
 
 class GpuScene:
-    def __init__(self, glcontext, scene: Scene):
+    """`mesh_subdivision` splits displaced objects' triangles 4^n-fold before upload: the
+    quality benchmark's ground truth, where tessellation at the maximum level alone cannot get
+    finer than a pixel."""
+
+    def __init__(self, glcontext, scene: Scene, mesh_subdivision: int = 0):
         self.scene = scene
+        self.mesh_subdivision = mesh_subdivision
         ctx = glcontext.ctx
         self.defaults = DefaultTextures(ctx)
         self.textures = TextureCache(glcontext)
@@ -174,6 +179,10 @@ class GpuScene:
 
     def _upload(self, ctx, obj: SceneObject) -> GpuObject:
         mesh = object_mesh(obj)
+        if self.mesh_subdivision and obj.material.height is not None and obj.material.displacement > 0.0:
+            from tessera.scene.mesh_ops import subdivide
+
+            mesh = subdivide(mesh, self.mesh_subdivision)
         vbo = ctx.buffer(mesh.interleaved().tobytes())
         ibo = ctx.buffer(np.ascontiguousarray(mesh.indices, dtype=np.uint32).tobytes())
         label(vbo, f"{obj.name} vertices")

@@ -105,12 +105,12 @@ def shader_search_path() -> list[Path]:
 
 
 class Renderer:
-    def __init__(self, glcontext, scene: Scene, settings: RenderSettings | None = None):
+    def __init__(self, glcontext, scene: Scene, settings: RenderSettings | None = None, *, mesh_subdivision: int = 0):
         self.glcontext = glcontext
         self.ctx = glcontext.ctx
         self.scene = scene
         self.programs = ProgramLibrary(self.ctx, shader_search_path())
-        self.gpu_scene = GpuScene(glcontext, scene)
+        self.gpu_scene = GpuScene(glcontext, scene, mesh_subdivision)
         self.debug_views = DebugViews(self.ctx, self.programs)
         self._settings = None
         initial = settings or RenderSettings()
