@@ -115,7 +115,7 @@ def scripted(xvfb_env, tmp_path_factory):
     paths = screenshot_paths(result.stdout)
     names = [name for _, name in STEPS if name]
     assert len(paths) == len(names) + 1, result.stdout  # one per F12, then --screenshot
-    assert paths[-1] == final
+    assert paths[-1] == final.resolve()
     shots = {name: load(path) for name, path in zip(names, paths)}
     return shots, load(final), result
 
@@ -219,7 +219,7 @@ def test_frames_and_screenshot_with_all_techniques_match_a_headless_render(xvfb_
     result = view(xvfb_env, *FAST, "--techniques", "all", "--no-panel", "--frames", "30", "--screenshot", str(shot),
                   timeout=240)
     assert result.returncode == 0, result.stderr
-    assert screenshot_paths(result.stdout) == [shot]
+    assert screenshot_paths(result.stdout) == [shot.resolve()]
     headless = tmp_path / "render.png"
     render = subprocess.run([sys.executable, "-m", "tessera", "render", *SCENE_ARGS, *FAST, "--techniques", "all",
                              "--time", repr(29 / 60), "--out", str(headless)],

@@ -288,7 +288,7 @@ class Viewer:
             if self.target is None:
                 raise TesseraError(final_shot, "no frame was drawn (the window stayed minimised)")
             path = screenshot.save(self._window_image(), final_shot)
-            print(f"tessera: screenshot {path}", flush=True)
+            print(f"tessera: screenshot {path.resolve()}", flush=True)
         return 0
 
     def _advance_camera(self, dt: float) -> None:
@@ -363,7 +363,7 @@ class Viewer:
 
     def _save_timestamped(self) -> None:
         path = screenshot.save(self._window_image(), screenshot.timestamped_path(self.shot_dir))
-        print(f"tessera: screenshot {path}", flush=True)
+        print(f"tessera: screenshot {path.resolve()}", flush=True)
         self.state.note(f"saved {path}")
 
     def release(self) -> None:
