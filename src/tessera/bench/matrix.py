@@ -56,13 +56,24 @@ def seed_configs() -> list[Config]:
     return [config_of(c) for c in SEED_CONFIGS]
 
 
+def future_configs() -> list[Config]:
+    """The cost of the thesis' future work: the four thesis techniques together, then each of
+    specular, pointlights, spotlights and ao added to them alone, then all of them at once."""
+    from tessera.passes import FUTURE_TECHNIQUES
+
+    thesis = tuple(BENCH_TECHNIQUES)
+    return [config_of(thesis)] + [config_of(thesis + (t,)) for t in FUTURE_TECHNIQUES] + [config_of(thesis + FUTURE_TECHNIQUES)]
+
+
 def parse_configs(text: str) -> list[Config]:
-    """`all`, `seed`, or a comma-separated list like `base,displacement+lighting`."""
+    """`all`, `seed`, `future`, or a comma-separated list like `base,displacement+lighting`."""
     text = text.strip()
     if text == "all":
         return all_configs()
     if text == "seed":
         return seed_configs()
+    if text == "future":
+        return future_configs()
     configs: list[Config] = []
     for item in text.split(","):
         config = _parse_one(item.strip())
