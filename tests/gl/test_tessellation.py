@@ -76,12 +76,13 @@ def test_displaced_surface_is_watertight(gl, no_gl_errors, textures, lod):
     assert int((inside.sum(axis=2) > 0).sum()) == 0
 
 
-def test_culled_patches_are_not_tessellated(gl, no_gl_errors, textures):
-    """Frustum culling in the control shader: looking away from most of the plane emits fewer primitives."""
-    def primitives(target_point):
+def test_screen_policy_culls_patches_and_the_seed_rule_does_not(gl, no_gl_errors, textures):
+    """Frustum and back-face culling in the control shader belong to the screen policy; the
+    thesis' rule tessellated everything, and `seed` reproduces it."""
+    def primitives(lod, target_point, position=(0.0, 0.5, 0.0)):
         scene = big_plane_scene(textures, 8)
-        scene.camera = Camera(mode="fixed", position=(0.0, 0.5, 0.0), target=target_point, fov_deg=40.0)
-        renderer = Renderer(gl, scene, RenderSettings(techniques=frozenset({"displacement"}), lod="fixed:4", msaa=0))
+        scene.camera = Camera(mode="fixed", position=position, target=target_point, fov_deg=40.0)
+        renderer = Renderer(gl, scene, RenderSettings(techniques=frozenset({"displacement"}), lod=lod, msaa=0))
         target = OffscreenTarget(gl.ctx, (64, 64), 0)
         query = gl.ctx.query(primitives=True)
         with query:
@@ -91,8 +92,10 @@ def test_culled_patches_are_not_tessellated(gl, no_gl_errors, textures):
         renderer.release()
         return count
 
-    total = 128 * displacement.triangles_per_patch(4)
-    looking_down = primitives((0.0, 0.0, -0.01))
-    looking_at_horizon = primitives((0.0, 0.5, -5.0))
-    assert looking_down < total // 2
-    assert looking_at_horizon < total
+    sky = (0.0, 5.0, -0.01)  # looking straight up: the whole plane is outside the frustum
+    assert primitives("screen:8", sky) == 0
+    # The seed rule's levels depend on distance alone: looking away tessellates exactly as much.
+    assert primitives("seed", sky) == primitives("seed", (0.0, 0.0, -0.01)) > 128 * displacement.triangles_per_patch(15)
+    below = (0.0, -1.0, 0.0)  # under the plane: every patch faces away
+    assert primitives("screen:8", (0.0, -1.0, -3.0), below) == 0
+    assert primitives("screen:8", (0.0, 0.0, -3.0)) > 0

@@ -71,6 +71,13 @@ def add_arguments(parser) -> None:
     parser.add_argument("--out", metavar="FILE.json", help="write the results as JSON (schema tessera.bench/1)")
     parser.add_argument("--csv", metavar="FILE.csv", help="write one CSV row per configuration")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--quality", action="store_true",
+                        help="instead of timing configurations: PSNR/SSIM against a sub-pixel ground truth and the "
+                             "frame time of each LOD setting (schema tessera.quality/1)")
+    parser.add_argument("--lods", default=None, metavar="LIST",
+                        help="with --quality: comma-separated LOD settings (default seed, screen:2..32, fixed:4, fixed:16)")
+    parser.add_argument("--views", type=_positive_int, default=8, metavar="N",
+                        help="with --quality: camera positions along the orbit (default 8)")
     parser.add_argument("--soak", type=_positive_float, default=None, metavar="SECONDS",
                         help="instead of timing: orbit SECONDS with techniques toggled and the target resized "
                              "periodically, and report memory, GL object counts and KHR_debug counts (schema tessera.soak/1)")
@@ -85,6 +92,8 @@ def run(args) -> int:
         raise TesseraError("--techniques", "tessera bench chooses techniques per configuration; use --configs")
     if args.soak is not None:
         return run_soak(args)
+    if args.quality:
+        return run_quality_command(args)
     configs = parse_configs(args.configs)
     for path in (args.out, args.csv):
         _check_writable(path)
@@ -98,6 +107,47 @@ def run(args) -> int:
         raise TesseraError("OpenGL", f"{errors} KHR_debug error(s) during the benchmark; the numbers are suspect"
                            + (" (results written)" if args.out or args.csv else ""))
     return 0
+
+
+def run_quality_command(args) -> int:
+    from tessera.bench.quality import DEFAULT_LODS, QualityPlan, run_quality
+    from tessera.bench.schema import dumps
+    from tessera.errors import TesseraError
+    from tessera.io import write_text
+
+    _check_writable(args.out)
+    lods = tuple(x.strip() for x in args.lods.split(",") if x.strip()) if args.lods else DEFAULT_LODS
+    plan = QualityPlan(lods=lods, views=args.views)
+    document = run_quality(args, plan, progress=None if args.quiet else _print_progress)
+    if args.out:
+        write_text(args.out, dumps(document))
+    _print_quality_table(document)
+    if document["gl_debug"]["errors"]:
+        raise TesseraError("OpenGL", f"{document['gl_debug']['errors']} KHR_debug error(s) during the quality run")
+    return 0
+
+
+def _print_progress(phase: str, fraction: float) -> None:
+    import sys
+
+    print(f"quality: {phase} ({fraction:.0%})", file=sys.stderr, flush=True)
+
+
+def _print_quality_table(document: dict) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    device, settings = document["device"], document["settings"]
+    table = Table(title=f"LOD quality vs cost on {device['renderer']}, {settings['size'][0]}x{settings['size'][1]}, "
+                        f"{settings['views']} views, frame time by {settings['timing']} "
+                        f"(truth: {settings['truth']['lod']} on {4 ** settings['truth']['mesh_subdivision']}x subdivided meshes)")
+    for column in ("lod", "PSNR dB", "SSIM", "primitives", "frame ms mean", "p50", "p95"):
+        table.add_column(column, justify="right")
+    for r in document["results"]:
+        ms = r["frame_ms"]
+        table.add_row(r["lod"], f"{r['psnr_db']:.2f}", f"{r['ssim']:.4f}", str(r["primitives"]),
+                      f"{ms['mean']:.1f}", f"{ms['p50']:.1f}", f"{ms['p95']:.1f}")
+    Console().print(table)
 
 
 def _check_writable(path: str | None) -> None:

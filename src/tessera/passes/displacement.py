@@ -118,7 +118,10 @@ class LodView:
 
 
 def lod_uniforms(policy: LodPolicy, lod_view: LodView, gl_max_level: int) -> dict:
+    """The control shader's LOD inputs. Patch culling belongs to the screen policy: `seed`
+    reproduces the thesis' rule as it was (no culling), `fixed` draws everything for tests."""
     return {
+        "u_cull_patches": policy.kind == "screen",
         "u_lod_policy": LOD_POLICY_IDS[policy.kind],
         "u_lod_fixed": float(policy.value) if policy.kind == "fixed" else 1.0,
         "u_lod_pixels": float(policy.value) if policy.kind == "screen" else DEFAULT_SCREEN_PIXELS,

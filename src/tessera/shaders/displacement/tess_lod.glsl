@@ -20,6 +20,7 @@ uniform vec3 u_lod_eye;           // whose distance/pixels count (the camera, al
 uniform float u_lod_proj_scale;   // pixels per world unit at distance 1 (or absolute if ortho)
 uniform bool u_lod_ortho;
 
+uniform bool u_cull_patches;      // the screen policy culls; the thesis' rule (seed) did not
 uniform vec4 u_cull_planes[6];    // frustum of the pass (camera, or light for shadows)
 uniform bool u_cull_backfaces;
 uniform vec3 u_cull_eye;
@@ -78,5 +79,5 @@ bool facing_away(vec3 p0, vec3 p1, vec3 p2) {
 }
 
 bool patch_culled(vec3 p0, vec3 p1, vec3 p2) {
-    return outside_frustum(p0, p1, p2) || (u_cull_backfaces && facing_away(p0, p1, p2));
+    return u_cull_patches && (outside_frustum(p0, p1, p2) || (u_cull_backfaces && facing_away(p0, p1, p2)));
 }
