@@ -216,3 +216,41 @@ def test_point_shadow_on_a_side_face(gl, no_gl_errors):
     image = render(gl, floor_scene(points=[light], objects=[post]), techniques("pointlights", "shadows", pcf=False), size=SIZE)
     shadow_check(image.astype(float), [(1.6, 0.0, 0.0), (2.5, 0.0, 0.05)], [(-1.6, 0.0, 0.0), (0.0, 0.0, 1.6), (0.0, 0.0, -1.6), (1.6, 0.0, 0.6)],
                  light.position, light.intensity, light.range)
+
+
+def test_tessera_render_turns_each_future_technique_on_and_off(tmp_path):
+    """Through the CLI as a user runs it: a scene file with a point light, a spot light, glossy
+    materials and a crease; dropping any one technique from --techniques changes the image."""
+    import subprocess
+    import sys
+
+    from PIL import Image
+
+    from tessera.scene.loader import scene_to_toml
+
+    camera = Camera(mode="fixed", position=(2.0, 2.5, 3.5), target=(0.0, 0.3, 0.0), fov_deg=55.0)
+    box = SceneObject("box", primitive="box", transform=Transform(translation=(0.0, 0.5, 0.0)),
+                      material=Material(albedo_color=(0.7, 0.7, 0.7), specular_color=(0.4, 0.4, 0.4), shininess=40.0))
+    scene = floor_scene(points=[PointLight(position=(1.2, 1.0, 1.0), intensity=1.5, range=5.0, casts_shadows=True)],
+                        spots=[SpotLight(position=(-1.5, 3.0, 0.5), direction=(0.5, -1.0, -0.2), intensity=4.0, range=10.0,
+                                         casts_shadows=True)],
+                        sun=DirectionalLight(direction=(-0.3, -1.0, -0.2), intensity=0.3), objects=[box], camera=camera,
+                        floor_material=Material(albedo_color=(0.6, 0.6, 0.6), specular_color=(0.3, 0.3, 0.3), shininess=60.0))
+    scene.ambient = Ambient(intensity=0.4)
+    (tmp_path / "scene.toml").write_text(scene_to_toml(scene, tmp_path))
+    future = ["specular", "pointlights", "spotlights", "ao"]
+
+    def render_cli(names):
+        out = tmp_path / f"{'-'.join(names)}.png"
+        result = subprocess.run([sys.executable, "-m", "tessera", "render", "--scene", str(tmp_path / "scene.toml"),
+                                 "--size", "128x72", "--msaa", "0", "--techniques", ",".join(names), "--out", str(out)],
+                                capture_output=True, text=True, timeout=120)
+        assert result.returncode == 0, result.stderr
+        return np.asarray(Image.open(out).convert("RGB")).astype(int)
+
+    everything = render_cli(["lighting", "shadows", *future])
+    for name in future:
+        without = render_cli(["lighting", "shadows", *[t for t in future if t != name]])
+        changed = (np.abs(everything - without).max(axis=2) > 3).mean()
+        assert changed > 0.01, f"--techniques without {name} changed only {changed:.2%} of the pixels"
+    assert everything.max() < 255 or (everything == 255).mean() < 0.01  # not washed out: every term can show

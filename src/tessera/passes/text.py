@@ -81,7 +81,9 @@ def layout(text_lines: list[str], font: FontMetrics, origin=(MARGIN, MARGIN), sc
 
 def hud_lines(frame, hud: dict, renderer_name: str) -> list[str]:
     settings = frame.settings
-    techniques = "+".join(t for t in ("displacement", "lighting", "shadows", "normalmap") if t in settings.techniques) or "none"
+    from tessera.passes import TECHNIQUES
+
+    techniques = "+".join(t for t in TECHNIQUES if t != "text" and t in settings.techniques) or "none"
     lines = [f"tessera on {renderer_name}"]
     if "fps" in hud and "timing" in hud:
         lines.append(f"{hud['fps']:.1f} FPS  {hud.get('frame_ms', 1000.0 / max(hud['fps'], 1e-9)):.2f} ms/frame ({hud['timing']})")

@@ -32,10 +32,10 @@ from tessera.paths import cache_dir
 from tessera.scene import primitives
 from tessera.scene.mesh import MaterialRef, Mesh
 from tessera.scene.mesh_ops import generate_tangents
-from tessera.scene.scene import (Ambient, Camera, DirectionalLight, Material, Scene, SceneObject, ShadowSettings,
-                                 Transform)
+from tessera.scene.scene import (Ambient, Camera, DirectionalLight, Material, PointLight, Scene, SceneObject,
+                                 ShadowSettings, SpotLight, Transform)
 
-BAKE_VERSION = 1
+BAKE_VERSION = 2  # 2: point and spot lights (issue 8)
 SCENE_FILE = "scene.toml"
 MANIFEST_FILE = "manifest.json"
 MANIFEST_FORMAT = "tessera.default-scene/1"
@@ -164,7 +164,22 @@ def scene_description(folder: Path) -> Scene:
                       near=0.05, far=60.0),
         ambient=Ambient(color=(0.85, 0.9, 1.0), intensity=0.3),
         sun=DirectionalLight(direction=SUN_DIRECTION, color=(1.0, 0.96, 0.88), intensity=1.0, casts_shadows=True),
-        objects=objects, shadows=ShadowSettings(), font=f / "font.png", font_metrics=f / "font.json")
+        objects=objects, shadows=ShadowSettings(), font=f / "font.png", font_metrics=f / "font.json",
+        point_lights=DEFAULT_POINT_LIGHTS, spot_lights=DEFAULT_SPOT_LIGHTS)
+
+
+# The thesis' future work shows in the default scene too (issue 8): two warm lanterns by the
+# north wall (one casting cube-map shadows), and a cool spot from the north-east corner whose
+# cone takes in the NE column, so its shadow falls across the courtyard floor.
+DEFAULT_POINT_LIGHTS = [
+    PointLight(position=(-COLUMN_SPACING_M, 2.2, -COURTYARD_HALF_M + 0.5), color=(1.0, 0.7, 0.4), intensity=2.5,
+               range=4.5, casts_shadows=True),
+    PointLight(position=(COLUMN_SPACING_M, 2.2, -COURTYARD_HALF_M + 0.5), color=(1.0, 0.7, 0.4), intensity=2.5, range=4.5),
+]
+DEFAULT_SPOT_LIGHTS = [
+    SpotLight(position=(3.8, 2.9, -3.8), direction=(-3.3, -2.9, 4.1), color=(0.75, 0.85, 1.0), intensity=12.0,
+              range=10.0, inner_deg=16.0, outer_deg=24.0, casts_shadows=True),
+]
 
 
 # --------------------------------------------------------------------------------------------
