@@ -98,10 +98,13 @@ def parse_techniques(text: str) -> frozenset:
 
 
 def shader_search_path() -> list[Path]:
-    """TESSERA_SHADER_DIR (os.pathsep-separated) is searched before the packaged shaders, so a
-    user can override a technique's shaders, and tests can hot-reload edited copies."""
+    """TESSERA_SHADER_DIR (os.pathsep-separated folders laid out like shaders/) is searched
+    before the packaged shaders, so a user can override a technique's shaders, and tests can
+    hot-reload edited copies."""
     value = os.environ.get("TESSERA_SHADER_DIR", "")
-    return [Path(p) for p in value.split(os.pathsep) if p]
+    folders = [Path(p) for p in value.split(os.pathsep) if p]
+    # Each folder mirrors shaders/: its common/ must shadow the packaged common/ for includes.
+    return [path for folder in folders for path in (folder, folder / "common")]
 
 
 class Renderer:

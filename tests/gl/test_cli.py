@@ -52,7 +52,7 @@ def test_broken_included_shader_is_reported_with_its_file_and_line(tmp_path):
     text[line] = text[line].replace("u_ambient_k", "u_ambient_kk")
     (shaders / "common" / "lighting.glsl").write_text("\n".join(text) + "\n")
     result = tessera("render", "--size", "64x36", "--out", str(tmp_path / "y.png"),
-                     env={"TESSERA_SHADER_DIR": os.pathsep.join([str(shaders), str(shaders / "common")])})
+                     env={"TESSERA_SHADER_DIR": str(shaders)})
     assert result.returncode == 2
     [message] = result.stderr.strip().splitlines()
     assert f"{shaders / 'common' / 'lighting.glsl'}:{line + 1}:" in message and "u_ambient_kk" in message
