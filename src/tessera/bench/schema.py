@@ -134,6 +134,11 @@ def dumps(document: dict) -> str:
 
 
 def load_bench_json(path: str | os.PathLike) -> dict:
+    return validate_bench_json(read_json(path), Path(path))
+
+
+def read_json(path: str | os.PathLike):
+    """A result file's JSON, or a one-line TesseraError saying why it cannot be read."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -150,7 +155,7 @@ def load_bench_json(path: str | os.PathLike) -> dict:
     except (ValueError, RecursionError) as exc:
         where = f" at line {exc.lineno} column {exc.colno}" if isinstance(exc, json.JSONDecodeError) else ""
         raise TesseraError(path, f"not valid JSON{where}") from None
-    return validate_bench_json(obj, path)
+    return obj
 
 
 def _refuse_constant(name: str):

@@ -8,14 +8,16 @@ HELP = "draw the benchmark figures from result JSON files into a self-contained 
 DESCRIPTION = """Draw the thesis' benchmark figures from any number of `tessera bench` result files,
 one series per file (labelled by device): FPS per configuration, frames in the run, frame-time
 percentiles, per-pass cost and cost relative to the base configuration, each with a table of
-its numbers. The HTML embeds its images, so it can be mailed or attached as one file.
+its numbers; `tessera bench --quality` files add the quality-against-cost curve. The HTML embeds
+its images, so it can be mailed or attached as one file.
 
   tessera report laptop.json desktop.json -o report.html --png figures/
 """
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("results", nargs="+", metavar="RESULTS.json", help="files written by `tessera bench --out`")
+    parser.add_argument("results", nargs="+", metavar="RESULTS.json",
+                        help="files written by `tessera bench --out` (and `tessera bench --quality --out`)")
     parser.add_argument("-o", "--output", default="report.html", metavar="FILE", help="HTML file to write (default report.html)")
     parser.add_argument("--png", metavar="DIR", help="also write each chart as DIR/<chart>.png (the folder is created)")
 
@@ -27,8 +29,17 @@ def run(args) -> int:
     from tessera.report.data import load_series
     from tessera.report.html import build_html
 
-    series = load_series(args.results)
-    charts = all_charts(series)
+    from tessera.bench.quality import QUALITY_SCHEMA
+    from tessera.bench.schema import read_json
+    from tessera.report.quality import quality_chart, validate_quality_json
+
+    documents = [(Path(p), read_json(p)) for p in args.results]
+    quality = [(p, validate_quality_json(d, p)) for p, d in documents if isinstance(d, dict) and d.get("schema") == QUALITY_SCHEMA]
+    bench_paths = [p for p, d in documents if not (isinstance(d, dict) and d.get("schema") == QUALITY_SCHEMA)]
+    series = load_series(bench_paths) if bench_paths else []
+    charts = all_charts(series) if series else []
+    if quality:
+        charts.append(quality_chart([(f"{d['device']['renderer']} [{p.name}]", d) for p, d in quality]))
     png_dir = Path(args.png) if args.png else None
     if png_dir is not None:
         if png_dir.exists() and not png_dir.is_dir():
