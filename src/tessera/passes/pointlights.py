@@ -123,7 +123,8 @@ class PointLights:
         self.programs = programs
         self.lights = list(scene.point_lights)
         self.slots = shadow_slots(self.lights)
-        self.block = self.ctx.buffer(reserve=len(pack_block([], [], 1)))
+        self.block = self.ctx.buffer(reserve=len(pack_block([], [], 1)), dynamic=True)
+        self.uploaded = b""  # the block's contents, so an unchanged frame uploads nothing
         label(self.block, "point lights")
         self.maps: list[CubeShadowMap] = []
         self.map_size = 0
@@ -156,7 +157,10 @@ class PointLights:
 
     def bind(self, frame, with_shadows: bool) -> dict:
         """Upload the block, bind it and the cube maps; returns the lit pass' uniforms."""
-        self.block.write(pack_block(self.lights, self.slots if with_shadows else [-1] * len(self.lights), self.map_size or 1))
+        data = pack_block(self.lights, self.slots if with_shadows else [-1] * len(self.lights), self.map_size or 1)
+        if data != self.uploaded:
+            self.block.write(data)
+            self.uploaded = data
         self.block.bind_to_uniform_block(POINT_LIGHT_BINDING)
         if with_shadows:
             for cube_map, unit in zip(self.maps, POINT_SHADOW_UNITS):

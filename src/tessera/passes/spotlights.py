@@ -89,7 +89,8 @@ class SpotLights:
         self.programs = programs
         self.lights = list(scene.spot_lights)
         self.slots = shadow_slots(self.lights)
-        self.block = self.ctx.buffer(reserve=len(pack_block([], [], 1)))
+        self.block = self.ctx.buffer(reserve=len(pack_block([], [], 1)), dynamic=True)
+        self.uploaded = b""  # the block's contents, so an unchanged frame uploads nothing
         label(self.block, "spot lights")
         self.maps: list = []  # (depth texture, framebuffer) per slot
         self.map_size = 0
@@ -122,7 +123,10 @@ class SpotLights:
 
     def bind(self, frame, with_shadows: bool) -> dict:
         slots = self.slots if with_shadows else [-1] * len(self.lights)
-        self.block.write(pack_block(self.lights, slots, self.map_size or 1))
+        data = pack_block(self.lights, slots, self.map_size or 1)
+        if data != self.uploaded:
+            self.block.write(data)
+            self.uploaded = data
         self.block.bind_to_uniform_block(SPOT_LIGHT_BINDING)
         if with_shadows:
             for (depth, _), unit in zip(self.maps, SPOT_SHADOW_UNITS):
