@@ -148,6 +148,8 @@ def load_font_metrics(path: str | os.PathLike) -> dict:
         raise TesseraError(path, f"cannot read: {exc}") from None
     except json.JSONDecodeError as exc:
         raise TesseraError(path, f"not valid JSON: {exc.msg} at line {exc.lineno}") from None
+    except RecursionError:  # the json module recurses per nesting level
+        raise TesseraError(path, "not a font metrics file: JSON nested too deeply") from None
     if not isinstance(data, dict) or data.get("format") != METRICS_FORMAT:
         raise TesseraError(path, f"not a font metrics file (format must be {METRICS_FORMAT!r})")
     try:
@@ -158,6 +160,6 @@ def load_font_metrics(path: str | os.PathLike) -> dict:
             x, y, w, h = (int(g[k]) for k in ("x", "y", "w", "h"))
             if min(x, y, w, h) < 0 or x + w > width or y + h > height or not math.isfinite(float(g["advance"])):
                 raise TesseraError(path, f"glyph {code} ({chr(code)!r}): rect outside the {width}x{height} atlas")
-    except (KeyError, TypeError, ValueError) as exc:
+    except (KeyError, TypeError, ValueError, OverflowError) as exc:  # Overflow: int(1e400), float(10**400)
         raise TesseraError(path, f"malformed metrics: missing or bad entry {exc}") from None
     return data

@@ -182,11 +182,12 @@ def _part(vectors: dict, group: str, corners: np.ndarray, sizes: np.ndarray, mat
 
 
 def _is_int(text: str) -> bool:
+    """An index the int64 arrays can hold: a longer run of digits is as bad as a letter."""
     try:
-        int(text)
+        value = int(text)
     except ValueError:
         return False
-    return True
+    return -2**63 <= value < 2**63
 
 
 MAX_MTL_BYTES = 16 * 1024 * 1024
