@@ -21,6 +21,7 @@ from tessera.scene.mesh import VERTEX_ATTRIBUTES, VERTEX_FORMAT, Mesh
 from tessera.scene.scene import Material, Scene, SceneObject
 
 ALBEDO_UNIT, HEIGHT_UNIT, NORMAL_UNIT = 0, 1, 2
+SPECULAR_UNIT = 8  # the specular/gloss map (3-7 hold the sun's, spots' and point lights' shadow maps)
 
 
 @dataclass
@@ -40,6 +41,7 @@ class GpuObject:
     bounds: tuple[glm.vec3, glm.vec3]
     height_texels_per_unit: float = 1.0
     vaos: dict = field(default_factory=dict)
+    specular_map: moderngl.Texture | None = None  # rgb x specular_color, alpha x shininess (white: as given)
 
     @property
     def index_count(self) -> int:
@@ -203,6 +205,7 @@ class GpuScene:
             has_height_map=material.height is not None, casts_shadows=obj.casts_shadows,
             bounds=world_bounds(mesh, model, material.displacement if material.height else 0.0),
             height_texels_per_unit=texels_per_unit(mesh, model, material.tiling, height.size[0]),
+            specular_map=self.textures.get(material.specular_map) if getattr(material, "specular_map", None) else self.defaults.albedo,
         )
 
     def bounds(self) -> tuple[glm.vec3, glm.vec3]:
@@ -273,6 +276,7 @@ def object_uniforms(obj: GpuObject, displacement: float) -> dict:
         "u_albedo_map": ALBEDO_UNIT,
         "u_height_map": HEIGHT_UNIT,
         "u_normal_map": NORMAL_UNIT,
+        "u_specular_map": SPECULAR_UNIT,
     }
 
 
@@ -281,6 +285,8 @@ def bind_textures(obj: GpuObject, materials: bool) -> None:
     if materials:
         obj.albedo.use(ALBEDO_UNIT)
         obj.normal.use(NORMAL_UNIT)
+        if obj.specular_map is not None:
+            obj.specular_map.use(SPECULAR_UNIT)
 
 
 def draw_patches(vao: moderngl.VertexArray, index_count: int, patches_per_draw: int | None) -> None:

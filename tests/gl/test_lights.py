@@ -254,3 +254,28 @@ def test_tessera_render_turns_each_future_technique_on_and_off(tmp_path):
         changed = (np.abs(everything - without).max(axis=2) > 3).mean()
         assert changed > 0.01, f"--techniques without {name} changed only {changed:.2%} of the pixels"
     assert everything.max() < 255 or (everything == 255).mean() < 0.01  # not washed out: every term can show
+
+
+def test_specular_map_scales_colour_and_shininess(gl, no_gl_errors, tmp_path):
+    """A grey specular map (rgb 128) halves the highlight's peak; its alpha scales the exponent,
+    which the normalised lobe turns into a lower peak of (n' + 8) / (n + 8)."""
+    from PIL import Image
+
+    eye = (0.0, 3.0, 4.0)
+    camera = Camera(mode="fixed", position=eye, target=(0.0, 0.0, 0.0), fov_deg=50.0)
+    sun = DirectionalLight(direction=(0.0, -1.0, 1.0))
+
+    def peak(map_rgba):
+        path = None
+        if map_rgba is not None:
+            path = tmp_path / f"spec-{'-'.join(map(str, map_rgba))}.png"
+            Image.fromarray(np.full((8, 8, 4), map_rgba, np.uint8), "RGBA").save(path)
+        material = Material(albedo_color=(0.0, 0.0, 0.0), specular_color=(0.05,) * 3, shininess=400.0, specular_map=path)
+        image = render(gl, floor_scene(sun=sun, camera=camera, floor_material=material), techniques("lighting", "specular"), size=SIZE)
+        return float(image.mean(axis=2).max())
+
+    full = peak(None)
+    assert abs(peak((255, 255, 255, 255)) - full) <= 1.0  # a white map changes nothing
+    assert abs(peak((128, 128, 128, 255)) - full * 128 / 255) <= 1.5
+    n = 400.0 * 128 / 255
+    assert abs(peak((255, 255, 255, 128)) - full * (n + 8) / (400 + 8)) <= 1.5

@@ -48,7 +48,7 @@ FONT_KEYS = ("atlas", "metrics")
 OBJECT_KEYS = ("name", "model", "primitive", "args", "transform", "material", "casts_shadows")
 TRANSFORM_KEYS = ("translation", "rotation_deg", "scale")
 MATERIAL_KEYS = ("albedo", "height", "normal", "albedo_color", "ambient_k", "diffuse_k", "displacement", "tiling",
-                 "specular_color", "shininess")
+                 "specular_color", "shininess", "specular_map")
 
 
 # --------------------------------------------------------------------------------------------
@@ -447,7 +447,8 @@ def _read_material(t: _Table) -> Material:
                     displacement=t.number("displacement", d.displacement, low=-100.0, high=100.0),
                     tiling=t.vector("tiling", d.tiling, 2, low=0.0, low_open=True, scalar_ok=True),
                     specular_color=t.color("specular_color", d.specular_color, high=1.0),
-                    shininess=t.number("shininess", d.shininess, low=0.0, high=10000.0))
+                    shininess=t.number("shininess", d.shininess, low=0.0, high=10000.0),
+                    specular_map=t.file("specular_map", TEXTURE_SUFFIXES))
 
 
 # --------------------------------------------------------------------------------------------

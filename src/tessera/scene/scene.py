@@ -39,6 +39,7 @@ class Material:
     tiling: tuple[float, float] = (1.0, 1.0)
     specular_color: tuple[float, float, float] = (0.0, 0.0, 0.0)
     shininess: float = 32.0
+    specular_map: Path | None = None  # rgb scales specular_color, alpha scales shininess
 
 
 @dataclass

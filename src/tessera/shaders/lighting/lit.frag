@@ -87,6 +87,9 @@ void main() {
 #else
     vec3 albedo = texture(u_albedo_map, image_uv(frag.uv)).rgb * u_albedo_color;
     vec3 to_eye = normalize(u_eye - frag.position);
+#ifdef SPECULAR
+    specular_material(frag.uv);
+#endif
     float visibility = 1.0;  // share of the sun that reaches the fragment
     float shadow = 1.0;      // the factor on its diffuse light: the seed's darkening in shadow
 #ifdef SHADOWS
