@@ -272,6 +272,7 @@ def object_uniforms(obj: GpuObject, displacement: float) -> dict:
         "u_shininess": material.shininess,
         "u_displacement": displacement,
         "u_cull_margin": abs(displacement),
+        "u_max_displacement": abs(displacement),
         "u_height_texels_per_unit": obj.height_texels_per_unit,
         "u_albedo_map": ALBEDO_UNIT,
         "u_height_map": HEIGHT_UNIT,

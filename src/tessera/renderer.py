@@ -41,8 +41,12 @@ class RenderSettings:
     techniques: frozenset = field(default_factory=lambda: frozenset(TECHNIQUES))
     view: str = "lit"
     lod: str = "screen"
-    shadow_lod: str | None = None  # None: the shadow pass tessellates like the camera sees
-    normals: str = "gs"
+    # The shadow pass' own LOD, in shadow-map texels per edge; None: tessellate as the camera
+    # sees. Measured (benchmarks/README.md): same PSNR as None, a quarter of the shadow pass.
+    shadow_lod: str | None = "screen:16"
+    # Height-derivative normals (no geometry shader): measured +1.3-1.5 dB PSNR at the same LOD
+    # over the thesis' GS face normals, which stay one flag away (--normals gs).
+    normals: str = "height"
     msaa: int = 4
     shadow_map_size: int = 2048
     shadow_bias: float = 0.0015

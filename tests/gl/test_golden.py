@@ -13,32 +13,43 @@ from tessera.scene.scene import PointLight, SpotLight
 ALL = frozenset({"displacement", "lighting", "shadows", "normalmap"})
 FUTURE = frozenset({"specular", "pointlights", "spotlights", "ao"})
 
+
+
+def thesis(**settings) -> RenderSettings:
+    """The thesis' normals (geometry shader) and shadow tessellation (as the camera sees), so
+    these images stay fixed when tessera's measured defaults move; `defaults` covers those."""
+    settings.setdefault("normals", "gs")
+    settings.setdefault("shadow_lod", None)
+    return RenderSettings(**settings)
+
+
 CASES = {
-    "none": RenderSettings(techniques=frozenset()),
-    "displacement": RenderSettings(techniques=frozenset({"displacement"})),
-    "lighting": RenderSettings(techniques=frozenset({"lighting"})),
-    "shadows": RenderSettings(techniques=frozenset({"lighting", "shadows"})),
-    "normalmap": RenderSettings(techniques=frozenset({"lighting", "normalmap"})),
-    "all": RenderSettings(techniques=ALL),
-    "all-seed-lod": RenderSettings(techniques=ALL, lod="seed"),
-    "all-height-normals": RenderSettings(techniques=ALL, normals="height"),
-    "view-wireframe": RenderSettings(techniques=ALL, view="wireframe", lod="screen:16"),
-    "view-wireframe-only": RenderSettings(techniques=ALL, view="wireframe-only", lod="screen:16"),
-    "view-normals-gs": RenderSettings(techniques=ALL, view="normals"),
-    "view-normals-height": RenderSettings(techniques=ALL, view="normals", normals="height"),
-    "view-tesslevel": RenderSettings(techniques=ALL, view="tesslevel"),
-    "view-tesslevel-seed": RenderSettings(techniques=ALL, view="tesslevel", lod="seed"),
-    "view-shadowmap": RenderSettings(techniques=ALL, view="shadowmap"),
-    "view-tbn": RenderSettings(techniques=ALL, view="tbn", lod="fixed:3"),
-    "specular": RenderSettings(techniques=frozenset({"lighting", "specular"})),
-    "specular-pointlights": RenderSettings(techniques=frozenset({"pointlights", "specular"})),
-    "pointlights": RenderSettings(techniques=frozenset({"pointlights"})),
-    "pointlights-shadows": RenderSettings(techniques=frozenset({"pointlights", "shadows"})),
-    "spotlights": RenderSettings(techniques=frozenset({"spotlights"})),
-    "spotlights-shadows": RenderSettings(techniques=frozenset({"spotlights", "shadows"})),
-    "ao": RenderSettings(techniques=frozenset({"lighting", "ao"})),
-    "view-ao": RenderSettings(techniques=ALL | FUTURE, view="ao"),
-    "future-all": RenderSettings(techniques=ALL | FUTURE),
+    "none": thesis(techniques=frozenset()),
+    "displacement": thesis(techniques=frozenset({"displacement"})),
+    "lighting": thesis(techniques=frozenset({"lighting"})),
+    "shadows": thesis(techniques=frozenset({"lighting", "shadows"})),
+    "normalmap": thesis(techniques=frozenset({"lighting", "normalmap"})),
+    "all": thesis(techniques=ALL),
+    "all-seed-lod": thesis(techniques=ALL, lod="seed"),
+    "all-height-normals": thesis(techniques=ALL, normals="height"),
+    "view-wireframe": thesis(techniques=ALL, view="wireframe", lod="screen:16"),
+    "view-wireframe-only": thesis(techniques=ALL, view="wireframe-only", lod="screen:16"),
+    "view-normals-gs": thesis(techniques=ALL, view="normals"),
+    "view-normals-height": thesis(techniques=ALL, view="normals", normals="height"),
+    "view-tesslevel": thesis(techniques=ALL, view="tesslevel"),
+    "view-tesslevel-seed": thesis(techniques=ALL, view="tesslevel", lod="seed"),
+    "view-shadowmap": thesis(techniques=ALL, view="shadowmap"),
+    "view-tbn": thesis(techniques=ALL, view="tbn", lod="fixed:3"),
+    "specular": thesis(techniques=frozenset({"lighting", "specular"})),
+    "specular-pointlights": thesis(techniques=frozenset({"pointlights", "specular"})),
+    "pointlights": thesis(techniques=frozenset({"pointlights"})),
+    "pointlights-shadows": thesis(techniques=frozenset({"pointlights", "shadows"})),
+    "spotlights": thesis(techniques=frozenset({"spotlights"})),
+    "spotlights-shadows": thesis(techniques=frozenset({"spotlights", "shadows"})),
+    "ao": thesis(techniques=frozenset({"lighting", "ao"})),
+    "view-ao": thesis(techniques=ALL | FUTURE, view="ao"),
+    "future-all": thesis(techniques=ALL | FUTURE),
+    "defaults": RenderSettings(techniques=ALL),  # tessera's measured defaults (height normals, coarse shadow LOD)
 }
 
 

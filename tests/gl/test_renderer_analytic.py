@@ -115,3 +115,17 @@ def test_normal_map_and_displacement_agree_on_a_ramp(gl, no_gl_errors, tmp_path,
     expected = 255 * 0.5 * (0.2 + max(glm.dot(n, -direction), 0.0))
     center = image[50:70, 70:90].mean(axis=2)
     assert abs(center.mean() - expected) <= 3.0, f"{path}: {center.mean():.1f}, expected {expected:.1f}"
+
+
+def test_a_coarse_shadow_lod_does_not_shadow_the_surface_itself(gl, no_gl_errors, tmp_path):
+    """The shadow pass' own (coarser) tessellation must not darken the displaced surface it was
+    made from: the bias covers the height difference. Compared with shadows tessellated as the
+    camera sees, no part of the floor may turn darker."""
+    from scenes import courtyard
+
+    scene = courtyard(write_textures(tmp_path))
+    techniques = frozenset({"displacement", "lighting", "shadows"})
+    coarse = render(gl, scene, RenderSettings(techniques=techniques, shadow_lod="screen:16"), size=(320, 180)).astype(int)
+    matched = render(gl, scene, RenderSettings(techniques=techniques, shadow_lod=None), size=(320, 180)).astype(int)
+    darker = (matched - coarse).max(axis=2) > 25
+    assert darker.mean() < 0.01, f"{darker.mean():.2%} of pixels darkened by the coarse shadow geometry"

@@ -27,19 +27,24 @@ def add_render_arguments(parser, *, default_size: str = "1280x720") -> None:
     """The flags `render`, `view` and `bench` share, parsed the same way everywhere."""
     from tessera.passes import NORMAL_PATHS, TECHNIQUES, VIEWS
     from tessera.passes.ao import DEFAULT_INTENSITY, DEFAULT_RADIUS
+    from tessera.renderer import RenderSettings
+
+    defaults = RenderSettings()  # one source of truth for the defaults below
 
     parser.add_argument("--scene", metavar="FILE", help="scene file (.toml); default: the baked default scene")
     parser.add_argument("--techniques", default="all", metavar="LIST",
                         help=f"comma-separated: {','.join(TECHNIQUES)}, or all / none (default all)")
     parser.add_argument("--view", default="lit", choices=VIEWS, help="what to draw (default lit)")
-    parser.add_argument("--lod", default="screen", metavar="POLICY",
+    parser.add_argument("--lod", default=defaults.lod, metavar="POLICY",
                         help="tessellation LOD: screen[:PX] (default, PX pixels per triangle edge), seed (the thesis' rule), fixed:N")
-    parser.add_argument("--shadow-lod", default=None, metavar="POLICY",
-                        help="LOD policy of the shadow pass (default: the same tessellation the camera sees)")
-    parser.add_argument("--normals", default="gs", choices=NORMAL_PATHS,
-                        help="normals after displacement: gs (geometry shader face normals) or height (height-map derivatives)")
+    parser.add_argument("--shadow-lod", default=defaults.shadow_lod, metavar="POLICY",
+                        help=f"LOD policy of the shadow pass, screen:PX in shadow-map texels (default {defaults.shadow_lod}); "
+                             "`camera`: tessellate shadows as the camera sees")
+    parser.add_argument("--normals", default=defaults.normals, choices=NORMAL_PATHS,
+                        help="normals after displacement: gs (the thesis' geometry-shader face normals) or height "
+                             f"(height-map derivatives, no geometry shader); default {defaults.normals}")
     parser.add_argument("--size", type=size, default=size(default_size), metavar="WxH", help=f"image size (default {default_size})")
-    parser.add_argument("--msaa", type=msaa, default=4, metavar="N", help="multisampling: 0, 2, 4, 8 (default 4)")
+    parser.add_argument("--msaa", type=msaa, default=defaults.msaa, metavar="N", help=f"multisampling: 0, 2, 4, 8 (default {defaults.msaa})")
     parser.add_argument("--shadow-map-size", type=int, default=None, metavar="N",
                         help="shadow map resolution (default: the scene file's, 2048 if it says none)")
     parser.add_argument("--no-pcf", action="store_true", help="single shadow-map lookup instead of PCF")
@@ -54,14 +59,18 @@ def settings_from_args(args, scene=None):
     from tessera.errors import TesseraError
     from tessera.renderer import RenderSettings, parse_techniques
     from tessera.passes.ao import DEFAULT_INTENSITY, DEFAULT_RADIUS
+    from tessera.renderer import RenderSettings
+
+    defaults = RenderSettings()  # one source of truth for the defaults below
     from tessera.scene.scene import ShadowSettings
 
     shadows = scene.shadows if scene is not None else ShadowSettings()
     map_size = args.shadow_map_size or shadows.map_size
     if not 16 <= map_size <= 16384:
         raise TesseraError("--shadow-map-size", f"{map_size} is outside 16..16384")
+    shadow_lod = None if args.shadow_lod in (None, "camera") else args.shadow_lod
     return RenderSettings(techniques=parse_techniques(args.techniques), view=args.view, lod=args.lod,
-                          shadow_lod=args.shadow_lod, normals=args.normals, msaa=args.msaa,
+                          shadow_lod=shadow_lod, normals=args.normals, msaa=args.msaa,
                           shadow_map_size=map_size, shadow_bias=shadows.depth_bias, shadow_slope_bias=shadows.slope_bias,
                           shadow_darkening=shadows.darkening, pcf=shadows.pcf and not args.no_pcf,
                           ao_radius=getattr(args, "ao_radius", DEFAULT_RADIUS),
