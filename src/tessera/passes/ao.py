@@ -8,10 +8,10 @@ depth-aware 4x4 blur, and the composite `direct + ambient x AO` into the caller'
 Tessellated geometry is the expensive part on llvmpipe, so a second geometry pass for normals
 was not an option.
 
-The targets are single-sampled: AO needs one normal and depth per pixel, and resolving
-multisampled normals/depths would average across silhouettes. With AO on, the lit image is
-therefore not multisampled (RenderSettings.msaa still applies to the caller's target, which the
-composite and the text overlay draw into).
+With MSAA the three targets are multisampled renderbuffers, resolved (one blit resolves every
+attachment) into the textures the full-screen passes read, so AO costs no antialiasing. At a
+silhouette the resolved depth is a blend of the two sides; the SSAO range check and the blur's
+depth test keep such pixels from darkening their neighbours.
 """
 
 from __future__ import annotations
@@ -45,6 +45,8 @@ class AoPass:
         self.ctx = ctx
         self.programs = programs
         self.size = None
+        self.samples = None
+        self.renderbuffers: list = []
         self.textures: dict = {}
         self.fbos: dict = {}
         self.empty_vaos: dict = {}
@@ -58,12 +60,13 @@ class AoPass:
     def compile(self) -> None:
         self._programs()
 
-    def _ensure_targets(self, size: tuple[int, int]) -> None:
-        if size == self.size:
+    def _ensure_targets(self, size: tuple[int, int], msaa: int) -> None:
+        ctx = self.ctx
+        samples = min(int(msaa), ctx.max_samples) if msaa > 1 else 0
+        if (size, samples) == (self.size, self.samples):
             return
         self._release_targets()
-        ctx = self.ctx
-        self.size = size
+        self.size, self.samples = size, samples
         formats = {"direct": "f2", "ambient": "f2", "normal_depth": "f4", "ao_raw": "f2", "ao": "f2"}
         for name, dtype in formats.items():
             texture = ctx.texture(size, 4, dtype=dtype)
@@ -73,10 +76,15 @@ class AoPass:
             texture.repeat_x = texture.repeat_y = False
             label(texture, f"ao {name}")
             self.textures[name] = texture
-        self.depth = ctx.depth_renderbuffer(size)
-        self.fbos["geometry"] = ctx.framebuffer(
-            color_attachments=[self.textures["direct"], self.textures["ambient"], self.textures["normal_depth"]],
-            depth_attachment=self.depth)
+        resolved = [self.textures["direct"], self.textures["ambient"], self.textures["normal_depth"]]
+        self.depth = ctx.depth_renderbuffer(size, samples=samples)
+        self.renderbuffers = []
+        if samples:
+            self.renderbuffers = [ctx.renderbuffer(size, 4, samples=samples, dtype=t.dtype) for t in resolved]
+            self.fbos["geometry"] = ctx.framebuffer(color_attachments=self.renderbuffers, depth_attachment=self.depth)
+            self.fbos["resolve"] = ctx.framebuffer(color_attachments=resolved)
+        else:
+            self.fbos["geometry"] = ctx.framebuffer(color_attachments=resolved, depth_attachment=self.depth)
         self.fbos["ssao"] = ctx.framebuffer(color_attachments=[self.textures["ao_raw"]])
         self.fbos["blur"] = ctx.framebuffer(color_attachments=[self.textures["ao"]])
         for name, fbo in self.fbos.items():
@@ -84,7 +92,7 @@ class AoPass:
 
     def begin(self, frame, background) -> None:
         """Bind and clear the lit pass' three targets (it then draws as usual)."""
-        self._ensure_targets(tuple(frame.size))
+        self._ensure_targets(tuple(frame.size), frame.settings.msaa)
         fbo = self.fbos["geometry"]
         fbo.use()
         self.ctx.viewport = (0, 0, *frame.size)
@@ -103,6 +111,8 @@ class AoPass:
         ctx = self.ctx
         settings = frame.settings
         programs = self._programs()
+        if "resolve" in self.fbos:
+            ctx.copy_framebuffer(self.fbos["resolve"], self.fbos["geometry"])  # every attachment
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         t = self.textures
         with pass_group(ctx, "ssao"):
@@ -137,11 +147,11 @@ class AoPass:
             unbind_framebuffers(self.ctx)
         for fbo in self.fbos.values():
             fbo.release()
-        for texture in self.textures.values():
+        for texture in [*self.textures.values(), *self.renderbuffers]:
             texture.release()
         if self.size is not None:
             self.depth.release()
-        self.fbos, self.textures, self.size = {}, {}, None
+        self.fbos, self.textures, self.renderbuffers, self.size, self.samples = {}, {}, [], None, None
 
     def release(self) -> None:
         self._release_targets()

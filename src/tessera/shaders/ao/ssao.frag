@@ -32,8 +32,12 @@ vec3 kernel(int i) {
 }
 
 void main() {
-    vec4 nd = texture(u_normal_depth, screen_uv);
-    if (nd.w >= 0.5 * u_sky_depth) {
+    // The pixel's own normal and depth exactly (texelFetch): a filtered lookup a hair off the
+    // texel centre would blend in a neighbour, and next to the sky's far depth that is metres.
+    vec4 nd = texelFetch(u_normal_depth, ivec2(gl_FragCoord.xy), 0);
+    // Sky, or a multisampled silhouette pixel whose resolved depth blends in the sky's (at least
+    // 1/32 of u_sky_depth with up to 32 samples): nothing to occlude, and no surface to place.
+    if (nd.w >= u_sky_depth / 64.0) {
         out_ao = vec4(1.0);
         return;
     }
