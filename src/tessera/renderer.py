@@ -13,6 +13,7 @@ never pays for a compile.
 from __future__ import annotations
 
 import os
+import time
 from contextlib import nullcontext
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -117,7 +118,10 @@ class Renderer:
         self.ctx = glcontext.ctx
         self.scene = scene
         self.programs = ProgramLibrary(self.ctx, shader_search_path())
+        started = time.perf_counter()
         self.gpu_scene = GpuScene(glcontext, scene, mesh_subdivision)
+        # Where a cold start goes (`tessera render --startup`): wall clock, milliseconds.
+        self.startup_ms = {"asset load + upload": (time.perf_counter() - started) * 1000.0}
         self.debug_views = DebugViews(self.ctx, self.programs)
         self._settings = None
         initial = settings or RenderSettings()
@@ -127,7 +131,9 @@ class Renderer:
         self.spot_lights = SpotLights(glcontext, self.programs, scene)
         self.ao = AoPass(self.ctx, self.programs)
         self.text = self._text_pass()
-        self.settings = initial
+        started = time.perf_counter()
+        self.settings = initial  # compiles every program these settings draw with
+        self.startup_ms["shader compile"] = (time.perf_counter() - started) * 1000.0
 
     def _text_pass(self):
         if self.scene.font is None:

@@ -13,16 +13,25 @@ def add_arguments(parser) -> None:
     add_render_arguments(parser)
     parser.add_argument("--time", type=float, default=0.0, metavar="T", help="seconds along the camera orbit (default 0)")
     parser.add_argument("--out", default="tessera.png", metavar="FILE.png", help="output PNG (default tessera.png)")
+    parser.add_argument("--startup", action="store_true",
+                        help="print where the time to the first frame went (imports, context, assets, shaders, frame)")
 
 
 def run(args) -> int:
-    path, renderer_name = render_to_png(args, Path(args.out))
+    from tessera.startup import StartupClock
+
+    clock = StartupClock() if args.startup else None
+    path, renderer_name = render_to_png(args, Path(args.out), clock)
     print(f"wrote {path} ({args.size[0]}x{args.size[1]}, rendered by {renderer_name})")
+    if clock is not None:
+        print(clock.line(renderer_name))
     return 0
 
 
-def render_to_png(args, out: Path) -> tuple[Path, str]:
-    """Render one frame as the flags say; returns the PNG's path and the GL renderer's name."""
+def render_to_png(args, out: Path, clock=None) -> tuple[Path, str]:
+    """Render one frame as the flags say; returns the PNG's path and the GL renderer's name.
+    `clock` (a StartupClock) is told where the time went."""
+    stage = clock.stage if clock is not None else (lambda name: None)
     from tessera.commands.args import scene_from_args, settings_from_args
     from tessera.errors import TesseraError
     from tessera.gl.context import create_headless
@@ -30,17 +39,25 @@ def render_to_png(args, out: Path) -> tuple[Path, str]:
     from tessera.io import check_writable, write_png
     from tessera.renderer import Renderer
 
+    stage("render imports")
     if out.suffix.lower() != ".png":
         raise TesseraError(out, "the output must be a .png file")
     check_writable(out)  # before minutes of rendering, not after
     scene = scene_from_args(args)
     settings = settings_from_args(args, scene)
+    stage("scene file (bake check)")
     glcontext = create_headless()
     renderer_name = glcontext.caps.renderer
+    stage("GL context")
     try:
         renderer = Renderer(glcontext, scene, settings)
+        stage("renderer")
+        if clock is not None:
+            clock.split("renderer", renderer.startup_ms)
         target = OffscreenTarget(glcontext.ctx, args.size, settings.msaa)
         renderer.render(target.fbo, target.size, args.time)
+        glcontext.ctx.finish()
+        stage("first frame")
         pixels = target.read_rgb()
         if glcontext.debug.errors:
             raise TesseraError("OpenGL", f"{glcontext.debug.errors} KHR_debug error(s) while rendering: "
@@ -49,4 +66,6 @@ def render_to_png(args, out: Path) -> tuple[Path, str]:
         renderer.release()
     finally:
         glcontext.release()
-    return write_png(out, pixels), renderer_name
+    written = write_png(out, pixels)
+    stage("readback + PNG")
+    return written, renderer_name
