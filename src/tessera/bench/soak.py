@@ -155,6 +155,9 @@ class Soak:
 
     def _draw(self, t: float, hud: dict | None = None) -> None:
         self.renderer.render(self.target.fbo, self.target.size, t, hud=hud, timer=self.timer)
+        # Reading the error clears GL's flag: KHR_debug has counted the error, and left set the
+        # flag would make moderngl raise inside the next unrelated call instead of the soak reporting it.
+        self.glcontext.ctx.error  # noqa: B018
         if self.timer is not None:
             self.timer.collect()
 

@@ -191,6 +191,7 @@ def measure(args, plan, *, progress: bool | None = None) -> dict:
 
         def draw(t):
             renderer.render(surface.fbo, surface.size, t, timer=timer)
+            glcontext.ctx.error  # noqa: B018 - clears GL's error flag (KHR_debug counted it), else moderngl raises on it later
 
         for config in plan.configs:  # compile every configuration's programs now: a broken one fails
             apply_config(config)     # before minutes of measuring, and no compile lands in a timing
