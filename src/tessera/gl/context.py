@@ -134,7 +134,9 @@ def require_capabilities(caps: Capabilities) -> None:
 def create_headless(*, debug: bool = True, check: bool = True) -> GLContext:
     """A headless EGL context: Mesa's surfaceless/software device or a GPU's EGL device.
 
-    TESSERA_EGL_DEVICE picks the EGL device by index when a machine has several.
+    TESSERA_EGL_DEVICE picks the EGL device by index when a machine has several. `debug=True`
+    turns KHR_debug output on and counts its messages; it is not a debug *context* (glcontext's
+    EGL backend offers no such option), which Mesa does not need to report errors.
     """
     device_index = int(os.environ.get("TESSERA_EGL_DEVICE", "0"))
     try:

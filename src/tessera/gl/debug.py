@@ -2,8 +2,11 @@
 
 moderngl gives us debug groups (`ctx.debug_scope`) and object labels (`obj.label`) but not the
 message callback, so that one call goes through PyOpenGL. Mesa emits messages without a debug
-context once GL_DEBUG_OUTPUT is enabled; NVIDIA only reliably does with one, so the window and
-headless contexts ask for a debug context when `debug=True`.
+context once GL_DEBUG_OUTPUT is enabled; NVIDIA only reliably does with one, so the GLFW window
+asks for a debug context when `debug=True`. The headless context cannot: glcontext's EGL
+backend creates it from fixed attributes (version, core profile) with no debug flag, so there
+`debug=True` enables the output and installs the callback only (enough on Mesa; see
+tests/gl/test_gl_hygiene.py).
 """
 
 from __future__ import annotations
