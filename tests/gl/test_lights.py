@@ -279,3 +279,26 @@ def test_specular_map_scales_colour_and_shininess(gl, no_gl_errors, tmp_path):
     assert abs(peak((128, 128, 128, 255)) - full * 128 / 255) <= 1.5
     n = 400.0 * 128 / 255
     assert abs(peak((255, 255, 255, 128)) - full * (n + 8) / (400 + 8)) <= 1.5
+
+
+def test_light_edits_show_on_the_next_frame(gl, no_gl_errors):
+    """The renderer reads the scene's lights live (the viewer's panel edits them in place)."""
+    from tessera.gl.targets import OffscreenTarget
+    from tessera.renderer import Renderer
+
+    light = PointLight(position=(0.0, 1.5, 0.0), intensity=4.0, range=3.5)
+    scene = floor_scene(points=[light])
+    renderer = Renderer(gl, scene, techniques("pointlights", "shadows"))
+    target = OffscreenTarget(gl.ctx, SIZE, 0)
+    try:
+        y, x = pixel_of((0.0, 0.0, 0.0), SIZE)
+        renderer.render(target.fbo, target.size)
+        before = target.read_rgb()[y, x].mean()
+        light.intensity = 2.0
+        light.casts_shadows = True  # also gains a cube map on the fly
+        renderer.render(target.fbo, target.size)
+        after = target.read_rgb()[y, x].mean()
+        assert abs(after - before / 2) <= 1.0
+    finally:
+        target.release()
+        renderer.release()

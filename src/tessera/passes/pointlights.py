@@ -31,6 +31,7 @@ MAX_SHADOWED_POINTS = 2
 POINT_LIGHT_BINDING = 1  # uniform block binding of PointLightBlock
 POINT_SHADOW_UNITS = (6, 7)
 SHADOW_NEAR = 0.05  # near plane of every face, in world units
+MIN_MAP_SIZE = 16  # smaller requests are raised to this
 GL_TEXTURE_CUBE_MAP_POSITIVE_X = 0x8515
 GL_FRAMEBUFFER = 0x8D40
 GL_DEPTH_ATTACHMENT = 0x8D00
@@ -121,14 +122,21 @@ class PointLights:
         self.glcontext = glcontext
         self.ctx = glcontext.ctx
         self.programs = programs
-        self.lights = list(scene.point_lights)
-        self.slots = shadow_slots(self.lights)
+        self.scene = scene  # lights are read live, so an edit (the viewer's panel) shows next frame
         self.block = self.ctx.buffer(reserve=len(pack_block([], [], 1)), dynamic=True)
         self.uploaded = b""  # the block's contents, so an unchanged frame uploads nothing
         label(self.block, "point lights")
         self.maps: list[CubeShadowMap] = []
         self.map_size = 0
         self.shadows_drawn = False
+
+    @property
+    def lights(self) -> list:
+        return self.scene.point_lights
+
+    @property
+    def slots(self) -> list[int]:
+        return shadow_slots(self.lights)
 
     def _ensure_maps(self, size: int) -> None:
         wanted = sum(1 for s in self.slots if s >= 0)
@@ -140,7 +148,7 @@ class PointLights:
 
     def render_shadows(self, frame, gpu_scene) -> None:
         """Six depth renders per shadowed light (only when shadows are on)."""
-        size = int(min(frame.settings.point_shadow_map_size, self.ctx.info["GL_MAX_CUBE_MAP_TEXTURE_SIZE"]))
+        size = int(min(max(frame.settings.point_shadow_map_size, MIN_MAP_SIZE), self.ctx.info["GL_MAX_CUBE_MAP_TEXTURE_SIZE"]))
         self._ensure_maps(size)
         for light, slot in zip(self.lights, self.slots):
             if slot < 0:

@@ -24,6 +24,7 @@ MAX_SHADOWED_SPOTS = 2
 SPOT_LIGHT_BINDING = 2  # uniform block binding of SpotLightBlock
 SPOT_SHADOW_UNITS = (4, 5)
 SHADOW_NEAR = 0.05
+MIN_MAP_SIZE = 16  # smaller requests are raised to this
 FRUSTUM_MARGIN_DEG = 2.0  # the map's half-angle beyond the outer cone, so PCF taps stay inside
 FLOATS_PER_LIGHT = 32  # 4 vec4 + 1 mat4
 
@@ -87,13 +88,20 @@ class SpotLights:
     def __init__(self, glcontext, programs, scene):
         self.ctx = glcontext.ctx
         self.programs = programs
-        self.lights = list(scene.spot_lights)
-        self.slots = shadow_slots(self.lights)
+        self.scene = scene  # lights are read live, so an edit (the viewer's panel) shows next frame
         self.block = self.ctx.buffer(reserve=len(pack_block([], [], 1)), dynamic=True)
         self.uploaded = b""  # the block's contents, so an unchanged frame uploads nothing
         label(self.block, "spot lights")
         self.maps: list = []  # (depth texture, framebuffer) per slot
         self.map_size = 0
+
+    @property
+    def lights(self) -> list:
+        return self.scene.spot_lights
+
+    @property
+    def slots(self) -> list[int]:
+        return shadow_slots(self.lights)
 
     def _ensure_maps(self, size: int) -> None:
         wanted = sum(1 for s in self.slots if s >= 0)
@@ -111,7 +119,7 @@ class SpotLights:
             self.maps.append((depth, fbo))
 
     def render_shadows(self, frame, gpu_scene) -> None:
-        size = int(min(frame.settings.spot_shadow_map_size, self.ctx.info["GL_MAX_TEXTURE_SIZE"]))
+        size = int(min(max(frame.settings.spot_shadow_map_size, MIN_MAP_SIZE), self.ctx.info["GL_MAX_TEXTURE_SIZE"]))
         self._ensure_maps(size)
         for light, slot in zip(self.lights, self.slots):
             if slot >= 0:
