@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass
 
 from tessera.bench.schema import PASS_NAMES
-from tessera.report.data import Series, config_order, short_name
+from tessera.report.data import SHORT_TECHNIQUE, Series, config_order, short_name
 
 DPI = 100
 WIDTH_IN = 10.0
@@ -70,8 +70,11 @@ def _grouped_bars(axes, series: list[Series], configs: list[str], values) -> Non
 
 
 def _config_axis(axes, configs: list[str]) -> None:
-    axes.set_xticks(range(len(configs)), [short_name(c) for c in configs], rotation=30 if len(configs) > 6 else 0)
-    axes.set_xlabel("configuration (D displacement, L lighting, S shadows, N normal maps)")
+    names = [short_name(c) for c in configs]
+    axes.set_xticks(range(len(configs)), names, rotation=30 if len(configs) > 6 or max(map(len, names), default=0) > 12 else 0)
+    used = {part for config in configs for part in config.split("+")}
+    future = [f"{short} {name}" for name, short in list(SHORT_TECHNIQUE.items())[4:] if name in used]  # issue 8's techniques
+    axes.set_xlabel("configuration (D displacement, L lighting, S shadows, N normal maps" + "".join(f", {f}" for f in future) + ")")
     axes.grid(axis="y", alpha=0.3)
 
 

@@ -9,7 +9,8 @@ from pathlib import Path
 from tessera.bench.schema import load_bench_json
 from tessera.errors import TesseraError
 
-SHORT_TECHNIQUE = {"displacement": "D", "lighting": "L", "shadows": "S", "normalmap": "N"}
+SHORT_TECHNIQUE = {"displacement": "D", "lighting": "L", "shadows": "S", "normalmap": "N",
+                   "specular": "Sp", "pointlights": "Pt", "spotlights": "Sl", "ao": "AO"}  # the future-work four
 
 
 @dataclass
