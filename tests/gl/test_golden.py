@@ -19,6 +19,7 @@ def thesis(**settings) -> RenderSettings:
     """The thesis' normals (geometry shader) and shadow tessellation (as the camera sees), so
     these images stay fixed when tessera's measured defaults move; `defaults` covers those."""
     settings.setdefault("normals", "gs")
+    settings.setdefault("lod", "screen:8")
     settings.setdefault("shadow_lod", None)
     return RenderSettings(**settings)
 

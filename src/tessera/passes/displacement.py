@@ -20,7 +20,9 @@ from tessera.errors import TesseraError
 
 LLVMPIPE_MAX_VERTICES_PER_DRAW = 65_535
 SEED_MAX_LEVEL = 50  # the seed rule's highest level (its Code 1)
-DEFAULT_SCREEN_PIXELS = 8.0
+# The default target: the cheapest measured setting whose PSNR against a sub-pixel ground
+# truth reaches the thesis' rule (benchmarks/README.md, "LOD quality against cost").
+DEFAULT_SCREEN_PIXELS = 2.0
 LOD_POLICY_IDS = {"fixed": 0, "seed": 1, "screen": 2}  # matches LOD_* in tess_lod.glsl
 
 
