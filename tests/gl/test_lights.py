@@ -302,3 +302,14 @@ def test_light_edits_show_on_the_next_frame(gl, no_gl_errors):
     finally:
         target.release()
         renderer.release()
+
+
+def test_spot_with_equal_inner_and_outer_angles_has_a_hard_edge(gl, no_gl_errors):
+    spot = SpotLight(position=(0.0, 3.0, 0.0), direction=(0.0, -1.0, 0.0), intensity=20.0, range=30.0,
+                     inner_deg=20.0, outer_deg=20.0)
+    image = render(gl, floor_scene(spots=[spot]), techniques("spotlights"), size=SIZE).mean(axis=2)
+    edge = 3.0 * math.tan(math.radians(20.0))
+    for r, lit in ((0.9 * edge, True), (1.1 * edge, False)):
+        y, x = pixel_of((r, 0.0, 0.0), SIZE)
+        expected = floor_value(floor_point((y, x)), spot.position, spot.intensity, spot.range) if lit else 0.0
+        assert abs(image[y, x] - expected) <= 1.0, (r, image[y, x], expected)

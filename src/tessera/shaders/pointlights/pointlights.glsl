@@ -27,11 +27,12 @@ float point_shadow_lookup(int slot, vec4 coord) {
     return slot == 0 ? texture(u_point_shadow_map0, coord) : texture(u_point_shadow_map1, coord);
 }
 
-float point_visibility(int slot, PointLightData light, vec3 world_position, vec3 normal, vec3 to_light) {
-    vec3 d = world_position - light.position_range.xyz;
+float point_visibility(int i, int slot, vec3 world_position, vec3 normal, vec3 to_light) {
+    vec4 shadow = u_points[i].shadow;
+    vec3 d = world_position - u_points[i].position_range.xyz;
     vec3 a = abs(d);
     float major = max(a.x, max(a.y, a.z));  // the cube face's view depth
-    float depth = perspective_depth01(biased_distance(major, normal, to_light), light.shadow.y, light.shadow.z);
+    float depth = perspective_depth01(biased_distance(major, normal, to_light), shadow.y, shadow.z);
     int r = u_pcf_taps / 2;
     if (r == 0) {
         return point_shadow_lookup(slot, vec4(d, depth));
@@ -39,7 +40,7 @@ float point_visibility(int slot, PointLightData light, vec3 world_position, vec3
     // Two axes across the face the vector hits; one step = one texel at that face.
     vec3 axis_u = a.x >= a.y && a.x >= a.z ? vec3(0, 1, 0) : vec3(1, 0, 0);
     vec3 axis_v = a.z >= a.x && a.z >= a.y ? vec3(0, 1, 0) : vec3(0, 0, 1);
-    float step_size = 2.0 * major / light.shadow.w;
+    float step_size = 2.0 * major / shadow.w;
     float sum = 0.0;
     for (int y = -r; y <= r; ++y) {
         for (int x = -r; x <= r; ++x) {
@@ -55,19 +56,19 @@ float point_visibility(int slot, PointLightData light, vec3 world_position, vec3
 vec3 point_lights(vec3 albedo, vec3 normal, vec3 world_position, vec3 to_eye) {
     vec3 sum = vec3(0.0);
     for (int i = 0; i < min(u_point_count.x, MAX_POINT_LIGHTS); ++i) {
-        PointLightData light = u_points[i];
-        vec3 offset = light.position_range.xyz - world_position;
+        vec4 position_range = u_points[i].position_range;
+        vec3 offset = position_range.xyz - world_position;
         float dist = length(offset);
         vec3 to_light = offset / max(dist, 1e-6);
-        if (dot(normal, to_light) <= 0.0 || dist >= light.position_range.w) {
+        if (dot(normal, to_light) <= 0.0 || dist >= position_range.w) {
             continue;
         }
-        vec3 radiance = light.radiance.rgb * distance_attenuation(dist, light.position_range.w);
+        vec3 radiance = u_points[i].radiance.rgb * distance_attenuation(dist, position_range.w);
         float visibility = 1.0;
 #ifdef SHADOWS
-        int slot = int(light.shadow.x);
+        int slot = int(u_points[i].shadow.x);
         if (slot >= 0) {
-            visibility = point_visibility(slot, light, world_position, normal, to_light);
+            visibility = point_visibility(i, slot, world_position, normal, to_light);
         }
         sum += u_diffuse_k * radiance * lambert(normal, to_light) * albedo * mix(u_shadow_darkening, 1.0, visibility);
 #else

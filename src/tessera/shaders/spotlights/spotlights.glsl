@@ -28,8 +28,8 @@ float spot_shadow_lookup(int slot, vec3 coord) {
     return slot == 0 ? texture(u_spot_shadow_map0, coord) : texture(u_spot_shadow_map1, coord);
 }
 
-float spot_visibility(int slot, SpotLightData light, vec3 world_position, vec3 normal, vec3 to_light) {
-    vec4 clip = light.shadow_matrix * vec4(world_position, 1.0);
+float spot_visibility(int i, int slot, vec3 world_position, vec3 normal, vec3 to_light) {
+    vec4 clip = u_spots[i].shadow_matrix * vec4(world_position, 1.0);
     if (clip.w <= 0.0) {
         return 1.0;
     }
@@ -37,9 +37,10 @@ float spot_visibility(int slot, SpotLightData light, vec3 world_position, vec3 n
     if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) {
         return 1.0;  // outside the cone's map: the cone is dark there anyway
     }
-    float z = dot(world_position - light.position_range.xyz, light.direction_cos_outer.xyz);
-    float depth = perspective_depth01(biased_distance(z, normal, to_light), light.shadow.y, light.shadow.z);
-    vec2 texel = vec2(1.0 / light.shadow.w);
+    vec4 shadow = u_spots[i].shadow;
+    float z = dot(world_position - u_spots[i].position_range.xyz, u_spots[i].direction_cos_outer.xyz);
+    float depth = perspective_depth01(biased_distance(z, normal, to_light), shadow.y, shadow.z);
+    vec2 texel = vec2(1.0 / shadow.w);
     int r = u_pcf_taps / 2;
     float sum = 0.0;
     for (int y = -r; y <= r; ++y) {
@@ -51,25 +52,34 @@ float spot_visibility(int slot, SpotLightData light, vec3 world_position, vec3 n
 }
 #endif
 
-// Diffuse (and, with SPECULAR, Blinn-Phong) light from every spot light.
+// Diffuse (and, with SPECULAR, Blinn-Phong) light from every spot light. Fields are read from
+// the block one by one: copying the whole struct (mat4 included) per light and fragment made
+// llvmpipe load 128 bytes it mostly does not need.
 vec3 spot_lights(vec3 albedo, vec3 normal, vec3 world_position, vec3 to_eye) {
     vec3 sum = vec3(0.0);
     for (int i = 0; i < min(u_spot_count.x, MAX_SPOT_LIGHTS); ++i) {
-        SpotLightData light = u_spots[i];
-        vec3 offset = light.position_range.xyz - world_position;
+        vec4 position_range = u_spots[i].position_range;
+        vec3 offset = position_range.xyz - world_position;
         float dist = length(offset);
-        vec3 to_light = offset / max(dist, 1e-6);
-        float cone = smoothstep(light.direction_cos_outer.w, light.radiance_cos_inner.w,
-                                dot(-to_light, light.direction_cos_outer.xyz));
-        vec3 radiance = light.radiance_cos_inner.rgb * (cone * distance_attenuation(dist, light.position_range.w));
-        if (cone <= 0.0 || dot(normal, to_light) <= 0.0) {
+        if (dist >= position_range.w) {
             continue;
         }
+        vec3 to_light = offset / max(dist, 1e-6);
+        vec4 direction_cos_outer = u_spots[i].direction_cos_outer;
+        float cos_angle = dot(-to_light, direction_cos_outer.xyz);
+        if (cos_angle <= direction_cos_outer.w || dot(normal, to_light) <= 0.0) {
+            continue;  // outside the cone (where the smoothstep is 0) or facing away
+        }
+        vec4 radiance_cos_inner = u_spots[i].radiance_cos_inner;
+        // inner = outer is a hard edge (smoothstep is undefined for equal edges)
+        float cone = radiance_cos_inner.w > direction_cos_outer.w
+                   ? smoothstep(direction_cos_outer.w, radiance_cos_inner.w, cos_angle) : 1.0;
+        vec3 radiance = radiance_cos_inner.rgb * (cone * distance_attenuation(dist, position_range.w));
         float visibility = 1.0;
 #ifdef SHADOWS
-        int slot = int(light.shadow.x);
+        int slot = int(u_spots[i].shadow.x);
         if (slot >= 0) {
-            visibility = spot_visibility(slot, light, world_position, normal, to_light);
+            visibility = spot_visibility(i, slot, world_position, normal, to_light);
         }
         sum += u_diffuse_k * radiance * lambert(normal, to_light) * albedo * mix(u_shadow_darkening, 1.0, visibility);
 #else
