@@ -14,7 +14,7 @@ SIZE = (240, 135)
 CAMERA = Camera(mode="fixed", position=(0.0, 2.0, 3.0), target=(0.0, 0.3, -1.0), fov_deg=60.0)
 CREASE = (0.0, 0.0, -0.9)  # floor, 0.1 in front of the wall
 OPEN_FLOOR = (0.0, 0.0, 1.2)  # floor, 2.2 from the wall
-WALL_LOW = (0.5, 0.1, -1.0)  # wall face just above the floor
+WALL_LOW = (0.5, 0.05, -1.0)  # wall face just above the floor (the pixel row next to the crease)
 
 
 def crease_scene(sun=None, ambient=1.0):
@@ -70,7 +70,7 @@ def test_ao_controls(gl, no_gl_errors, setting):
     # Darker at the crease; and a larger radius reaches further from the wall.
     assert value(strong, CREASE) < value(weak, CREASE) - 10
     if setting == "radius":
-        reach = (0.0, 0.0, -0.78)  # 0.22 from the wall: beyond what radius 0.15 samples reach
+        reach = (0.0, 0.0, -0.7)  # 0.3 from the wall: beyond what radius 0.15 (plus the blur) reaches
         assert value(weak, reach) >= 254 and value(strong, reach) < 250
     nothing = render(gl, scene, base.with_changes(ao_intensity=0.0), size=SIZE)
     assert nothing.min() >= 254

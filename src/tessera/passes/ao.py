@@ -4,9 +4,11 @@ ambient light".
 The geometry is drawn once. With AO on, the lit pass renders into this pass' three targets
 (direct light, the ambient term, view-space normal + linear depth: lit.frag's AO_OUTPUTS), then
 three full-screen passes follow: SSAO (normal-oriented hemisphere samples, ssao.frag), a
-depth-aware 4x4 blur, and the composite `direct + ambient x AO` into the caller's framebuffer.
+depth-aware 2x2 blur, and the composite `direct + ambient x AO` into the caller's framebuffer.
 Tessellated geometry is the expensive part on llvmpipe, so a second geometry pass for normals
-was not an option.
+was not an option. SSAO and the blur run at half resolution in each direction (a quarter of the
+fragments: on llvmpipe the full-resolution passes cost about as much as the lit pass itself);
+the composite reads the result with bilinear filtering.
 
 With MSAA the three targets are multisampled renderbuffers, resolved (one blit resolves every
 attachment) into the textures the full-screen passes read, so AO costs no antialiasing. At a
@@ -32,6 +34,11 @@ SKY_DEPTH = 1.0e6
 
 def defines() -> dict:
     return {"AO_OUTPUTS": True}
+
+
+def half_size(size: tuple[int, int]) -> tuple[int, int]:
+    """The SSAO resolution: half of the frame's in each direction, rounded up."""
+    return (max(1, (size[0] + 1) // 2), max(1, (size[1] + 1) // 2))
 
 
 def wanted(frame) -> bool:
@@ -69,10 +76,12 @@ class AoPass:
         self.size, self.samples = size, samples
         formats = {"direct": "f2", "ambient": "f2", "normal_depth": "f4", "ao_raw": "f2", "ao": "f2"}
         for name, dtype in formats.items():
-            texture = ctx.texture(size, 4, dtype=dtype)
+            texture = ctx.texture(half_size(size) if name.startswith("ao") else size, 4, dtype=dtype)
             # SSAO reads depths between pixel centres: interpolated, a plane stays a plane there,
-            # where nearest texels would make a floor seen at a grazing angle occlude itself.
-            texture.filter = (moderngl.LINEAR, moderngl.LINEAR) if name == "normal_depth" else (moderngl.NEAREST, moderngl.NEAREST)
+            # where nearest texels would make a floor seen at a grazing angle occlude itself. The
+            # composite upsamples the blurred AO bilinearly.
+            filtered = name in ("normal_depth", "ao")
+            texture.filter = (moderngl.LINEAR, moderngl.LINEAR) if filtered else (moderngl.NEAREST, moderngl.NEAREST)
             texture.repeat_x = texture.repeat_y = False
             label(texture, f"ao {name}")
             self.textures[name] = texture
@@ -117,11 +126,13 @@ class AoPass:
         t = self.textures
         with pass_group(ctx, "ssao"):
             self.fbos["ssao"].use()
+            ctx.viewport = (0, 0, *half_size(self.size))
             t["normal_depth"].use(0)
             self._draw(programs["ssao"], {"u_normal_depth": 0, "u_projection": frame.camera.projection, "u_sky_depth": SKY_DEPTH,
                                           "u_radius": settings.ao_radius, "u_intensity": settings.ao_intensity})
         with pass_group(ctx, "ao blur"):
             self.fbos["blur"].use()
+            ctx.viewport = (0, 0, *half_size(self.size))
             t["ao_raw"].use(0)
             t["normal_depth"].use(1)
             self._draw(programs["blur"], {"u_ao": 0, "u_normal_depth": 1})

@@ -11,7 +11,7 @@ out vec4 out_color;
 
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
-    float ao = texelFetch(u_ao, pixel, 0).r;
+    float ao = texture(u_ao, (vec2(pixel) + 0.5) / vec2(textureSize(u_direct, 0))).r;  // half-res AO, bilinear
     if (u_show_ao) {
         out_color = vec4(vec3(ao), 1.0);
         return;

@@ -2,8 +2,8 @@
 // Screen-space ambient occlusion from the lit pass' normal/depth target: AO_SAMPLES points in
 // the hemisphere around each pixel's view-space normal, within u_radius; a point counts as
 // occluded when the surface the camera sees there is nearer than the point itself. A per-pixel
-// rotation of the kernel, repeating every 4x4 pixels, trades banding for noise that the blur
-// pass (blur.frag, 4x4) removes. A range check fades occluders far outside the radius, so
+// rotation of the kernel, repeating every 2x2 pixels, trades banding for noise that the blur
+// pass (blur.frag, 2x2) removes. It runs at half resolution (tessera.passes.ao). A range check fades occluders far outside the radius, so
 // a foreground edge does not darken the background behind it.
 in vec2 screen_uv;
 uniform sampler2D u_normal_depth;  // xyz view-space normal, w linear view depth (u_sky_depth = sky)
@@ -34,17 +34,19 @@ vec3 kernel(int i) {
 void main() {
     // The pixel's own normal and depth exactly (texelFetch): a filtered lookup a hair off the
     // texel centre would blend in a neighbour, and next to the sky's far depth that is metres.
-    vec4 nd = texelFetch(u_normal_depth, ivec2(gl_FragCoord.xy), 0);
+    // This pass runs at half resolution: a pixel stands for the 2x2 block it starts.
+    vec4 nd = texelFetch(u_normal_depth, ivec2(gl_FragCoord.xy) * 2, 0);
     // Sky, or a multisampled silhouette pixel whose resolved depth blends in the sky's (at least
     // 1/32 of u_sky_depth with up to 32 samples): nothing to occlude, and no surface to place.
     if (nd.w >= u_sky_depth / 64.0) {
         out_ao = vec4(1.0);
         return;
     }
-    vec3 p = view_position(screen_uv, nd.w);
+    vec2 uv_full = (vec2(ivec2(gl_FragCoord.xy) * 2) + 0.5) / vec2(textureSize(u_normal_depth, 0));
+    vec3 p = view_position(uv_full, nd.w);
     vec3 n = normalize(nd.xyz);
-    ivec2 cell = ivec2(gl_FragCoord.xy) & 3;
-    float angle = float(cell.x * 4 + cell.y) * (6.28318530718 / 16.0);
+    ivec2 cell = ivec2(gl_FragCoord.xy) & 1;  // 2x2 rotations: the blur's footprint
+    float angle = float(cell.x * 2 + cell.y) * (6.28318530718 / 4.0);
     vec3 spin = vec3(cos(angle), sin(angle), 0.0);
     vec3 t = spin - n * dot(spin, n);
     t = length(t) < 1e-3 ? normalize(cross(n, vec3(0.0, 1.0, 0.0)) + vec3(1e-4, 0.0, 0.0)) : normalize(t);
