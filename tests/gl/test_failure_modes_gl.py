@@ -239,9 +239,6 @@ def test_render_refuses_a_broken_reference_naming_it(case, tmp_path, testdata):
     assert not out.exists() and {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before
 
 
-FONT_NUMBERS_BUG = ("passes/text.py load_metrics catches (OSError, ValueError, KeyError, TypeError) only: "
-                    "int(1e400) and float(10**400) raise OverflowError and deep nesting RecursionError, "
-                    "so render shows a traceback (inspect is fixed: assets/bake/font.py)")
 
 
 def tiny_png() -> bytes:
@@ -276,7 +273,6 @@ def test_the_undamaged_font_metrics_render(tmp_path):
     assert result.returncode == 0, result.stderr
 
 
-@pytest.mark.xfail(strict=True, reason=FONT_NUMBERS_BUG)
 @pytest.mark.parametrize("damage", sorted(FONT_DAMAGE))
 def test_render_refuses_font_metrics_with_absurd_numbers(damage, tmp_path):
     (tmp_path / "font.png").write_bytes(tiny_png())

@@ -97,6 +97,9 @@ def sampler(gl):
         return np.frombuffer(fbo.read(components=4), np.uint8).reshape(height, width, 4)
 
     yield sample
+    from tessera.gl.targets import unbind_framebuffers
+
+    unbind_framebuffers(ctx)  # a bound framebuffer must not be deleted (moderngl re-binds it later)
     for fbo in framebuffers.values():
         fbo.release()
     vao.release()

@@ -77,7 +77,8 @@ def test_short_names_for_chart_axes():
 @pytest.mark.parametrize("content, words", [
     ('{"score": 1}', 'no "schema" field'),
     ("not json at all", "not valid JSON at line 1"),
-    ('{"schema": "tessera.quality/1"}', "not a tessera benchmark result"),
+    ('{"schema": "tessera.soak/1"}', "not a tessera benchmark result"),
+    ('{"schema": "tessera.quality/1"}', "results: expected a non-empty list"),
 ])
 def test_foreign_input_is_exit_2_with_one_line(tmp_path, capsys, content, words):
     bad = tmp_path / "bad.json"

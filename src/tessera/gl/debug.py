@@ -35,12 +35,19 @@ def opengl_module(platform: str):
     EGL context needs eglGetProcAddress. Per-call error checking is off: the debug callback and
     moderngl's own checks report errors, and checking would raise inside unrelated calls.
     """
-    os.environ.setdefault("PYOPENGL_PLATFORM", platform)
-    import OpenGL
+    previous = os.environ.get("PYOPENGL_PLATFORM")
+    if previous is None:
+        os.environ["PYOPENGL_PLATFORM"] = platform
+    try:
+        import OpenGL
 
-    OpenGL.ERROR_CHECKING = False
-    from OpenGL import GL
-
+        OpenGL.ERROR_CHECKING = False
+        from OpenGL import GL
+    finally:
+        # Only this process' first import reads it; left set, it would leak into every child
+        # process (a `tessera view` started from here would load GL through EGL for GLX).
+        if previous is None:
+            del os.environ["PYOPENGL_PLATFORM"]
     return GL
 
 
@@ -104,6 +111,9 @@ def _as_text(message, length: int) -> str:
 def label(gl_object, name: str) -> None:
     """Name a GL object for RenderDoc/apitrace; a no-op where labels are unsupported."""
     if gl_object is not None and gl_object.ctx.supports_labels:
+        # moderngl raises if glGetError reports anything after labelling, even an earlier
+        # call's error (already counted by the KHR_debug log): clear the flag first.
+        gl_object.ctx.error
         gl_object.label = name[: gl_object.ctx.max_label_length - 1]
 
 

@@ -48,7 +48,7 @@ def load_metrics(path: Path) -> FontMetrics:
         glyphs = {chr(int(code)): Glyph(int(g["x"]), int(g["y"]), int(g["w"]), int(g["h"]), float(g["bearing_x"]),
                                         float(g["bearing_y"]), float(g["advance"])) for code, g in data["glyphs"].items()}
         return FontMetrics(glyphs, float(data["line_height"]), float(data["ascent"]), tuple(data["atlas_size"]))
-    except (OSError, ValueError, KeyError, TypeError) as exc:
+    except (OSError, ValueError, KeyError, TypeError, OverflowError, RecursionError) as exc:
         raise TesseraError(path, f"not a tessera.font/1 metrics file ({exc.__class__.__name__}: {exc})") from None
 
 
