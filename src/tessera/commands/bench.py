@@ -203,7 +203,7 @@ def measure(args, plan, *, progress: bool | None = None) -> dict:
             results = run_benchmark(plan, hooks, timer)
         settings = {
             "size": list(surface.size), "duration_s": plan.duration_s, "frames": plan.frames,
-            "warmup_s": plan.warmup_s, "vsync": False, "lod": base_settings.lod, "shadow_lod": base_settings.shadow_lod,
+            "warmup_s": plan.warmup_s, "vsync": False, "lod": str(base_settings.lod_policy), "shadow_lod": base_settings.shadow_lod or "camera",
             "normals": base_settings.normals, "msaa": surface.samples, "view": base_settings.view,
             "shadow_map_size": base_settings.shadow_map_size, "pcf": base_settings.pcf, "timing": timer.method,
             "window": bool(args.window), "orbit": plan.orbit, "scene": args.scene or "default",
