@@ -156,11 +156,18 @@ class TextureCache:
         self._textures.clear()
 
 
-def object_mesh(obj: SceneObject) -> Mesh:
+def object_mesh(obj: SceneObject, models: dict | None = None) -> Mesh:
+    """The object's mesh; `models` caches loaded files (four columns share one FBX). Meshes
+    are never modified after loading, so sharing one is safe."""
     if obj.model is not None:
         from tessera.assets.models import load_model
 
-        return load_model(obj.model)
+        if models is None:
+            return load_model(obj.model)
+        key = str(obj.model)
+        if key not in models:
+            models[key] = load_model(obj.model)
+        return models[key]
     from tessera.scene.primitives import PRIMITIVES
 
     return PRIMITIVES[obj.primitive](**obj.primitive_args)
@@ -177,10 +184,11 @@ class GpuScene:
         ctx = glcontext.ctx
         self.defaults = DefaultTextures(ctx)
         self.textures = TextureCache(glcontext)
+        self._models: dict = {}
         self.objects = [self._upload(ctx, obj) for obj in scene.objects]
 
     def _upload(self, ctx, obj: SceneObject) -> GpuObject:
-        mesh = object_mesh(obj)
+        mesh = object_mesh(obj, self._models)
         if self.mesh_subdivision and obj.material.height is not None and obj.material.displacement > 0.0:
             from tessera.scene.mesh_ops import subdivide
 

@@ -147,17 +147,48 @@ def _clear_gl_errors(GL) -> None:
 
 
 def _upload_uncompressed(ctx: moderngl.Context, fmt: PixelFormat, sizes, levels) -> moderngl.Texture:
-    """Level 0 with the texture, then build_mipmaps to allocate levels 1..n-1 (and set
-    GL_TEXTURE_MAX_LEVEL), each then overwritten with the file's own level."""
+    """Level 0 with the texture, then each further level defined with the file's own data
+    (define_levels), never generated: the file's mips are what it asked for."""
     texture = ctx.texture(sizes[0], fmt.components, levels[0], dtype=fmt.dtype,
                           internal_format=fmt.gl_internal_format)
-    if len(levels) > 1:
-        texture.build_mipmaps(0, len(levels) - 1)
-        for level in range(1, len(levels)):
-            texture.write(levels[level], level=level)
+    define_levels(texture, sizes, levels, fmt.gl_internal_format, fmt.components, fmt.dtype)
     if fmt.swizzle != "RGBA":
         texture.swizzle = fmt.swizzle
     return texture
+
+
+# moderngl dtype -> GL pixel type of the data we hand over.
+_GL_TYPES = {"f1": 0x1401, "nu1": 0x1401, "u1": 0x1401, "nu2": 0x1403, "u2": 0x1403, "f2": 0x140B, "f4": 0x1406}
+_GL_UNSIGNED_INTEGER_FORMATS = {1: 0x8D94, 2: 0x8228, 3: 0x8D98, 4: 0x8D99}  # GL_RED_INTEGER ...
+_GL_FORMATS = {1: 0x1903, 2: 0x8227, 3: 0x1907, 4: 0x1908}  # GL_RED, GL_RG, GL_RGB, GL_RGBA
+
+
+def define_levels(texture: moderngl.Texture, sizes, levels, internal_format: int | None, components: int, dtype: str) -> None:
+    """Define mip levels 1..n-1 of `texture` (level 0 exists) from data, one glTexImage2D each,
+    and set GL_TEXTURE_MAX_LEVEL. Faster than moderngl's build_mipmaps + overwrite, whose
+    glGenerateMipmap computes every level only to have it replaced (~60 ms a 512^2 texture
+    on llvmpipe)."""
+    if len(levels) <= 1:
+        return
+    from OpenGL import GL
+
+    gl_format = (_GL_UNSIGNED_INTEGER_FORMATS if dtype in ("u1", "u2") else _GL_FORMATS)[components]
+    gl_type = _GL_TYPES[dtype]
+    internal = internal_format
+    GL.glActiveTexture(_GL_TEXTURE0 + texture.ctx.default_texture_unit)
+    previous = int(GL.glGetIntegerv(_GL_TEXTURE_BINDING_2D))
+    GL.glBindTexture(_GL_TEXTURE_2D, texture.glo)
+    try:
+        GL.glPixelStorei(GL.GL_UNPACK_ALIGNMENT, 1)
+        if internal is None:
+            internal = int(GL.glGetTexLevelParameteriv(_GL_TEXTURE_2D, 0, GL.GL_TEXTURE_INTERNAL_FORMAT))
+        for level in range(1, len(levels)):
+            width, height = sizes[level]
+            GL.glTexImage2D(_GL_TEXTURE_2D, level, internal, width, height, 0, gl_format, gl_type, levels[level])
+        GL.glTexParameteri(_GL_TEXTURE_2D, _GL_TEXTURE_BASE_LEVEL, 0)
+        GL.glTexParameteri(_GL_TEXTURE_2D, _GL_TEXTURE_MAX_LEVEL, len(levels) - 1)
+    finally:
+        GL.glBindTexture(_GL_TEXTURE_2D, previous)
 
 
 def _set_sampling(texture: moderngl.Texture, mip_count: int) -> None:
@@ -205,12 +236,9 @@ def decompressed_copy(glcontext, texture: moderngl.Texture) -> moderngl.Texture:
             sizes.append((width, height))
     finally:
         GL.glBindTexture(_GL_TEXTURE_2D, previous)
-    copy = glcontext.ctx.texture(sizes[0], fmt.components, levels[0], alignment=1,
-                                 internal_format=0x8C43 if fmt.srgb and fmt.components == 4 else None)  # GL_SRGB8_ALPHA8
-    if len(levels) > 1:
-        copy.build_mipmaps(0, len(levels) - 1)  # allocates the chain; each level is then overwritten
-        for level in range(1, len(levels)):
-            copy.write(levels[level], level=level, alignment=1)
+    internal = 0x8C43 if fmt.srgb and fmt.components == 4 else None  # GL_SRGB8_ALPHA8
+    copy = glcontext.ctx.texture(sizes[0], fmt.components, levels[0], alignment=1, internal_format=internal)
+    define_levels(copy, sizes, levels, internal, fmt.components, "f1")
     copy.filter = texture.filter
     copy.repeat_x, copy.repeat_y = texture.repeat_x, texture.repeat_y
     copy.anisotropy = texture.anisotropy
