@@ -45,9 +45,10 @@ class RenderSettings:
     # The shadow pass' own LOD, in shadow-map texels per edge; None: tessellate as the camera
     # sees. Measured (benchmarks/README.md): same PSNR as None, a quarter of the shadow pass.
     shadow_lod: str | None = "screen:16"
-    # Height-derivative normals (no geometry shader): measured +1.3-1.5 dB PSNR at the same LOD
-    # over the thesis' GS face normals, which stay one flag away (--normals gs).
-    normals: str = "height"
+    # The thesis' geometry-shader face normals: at the default 2 px per edge they measured
+    # 0.5 dB better than height-derivative normals at no more cost; height normals win (by
+    # 0.9-1.5 dB) only at coarse LODs of 3 px and more (benchmarks/README.md).
+    normals: str = "gs"
     msaa: int = 4
     shadow_map_size: int = 2048
     shadow_bias: float = 0.0015
