@@ -45,9 +45,10 @@ class RenderSettings:
     # The shadow pass' own LOD, in shadow-map texels per edge; None: tessellate as the camera
     # sees. Measured (benchmarks/README.md): same PSNR as None, a quarter of the shadow pass.
     shadow_lod: str | None = "screen:16"
-    # The thesis' geometry-shader face normals: at the default 2 px per edge they measured
-    # 0.5 dB better than height-derivative normals at no more cost; height normals win (by
-    # 0.9-1.5 dB) only at coarse LODs of 3 px and more (benchmarks/README.md).
+    # The thesis' geometry-shader face normals: at 2 px per edge they measured 0.5 dB better
+    # than height-derivative normals at no more cost; height normals win by 0.9-1.5 dB at
+    # coarser targets (3 px and more) but cost up to 1.9x in the lit pass on llvmpipe, so the
+    # choice stays the thesis' (benchmarks/README.md).
     normals: str = "gs"
     msaa: int = 4
     shadow_map_size: int = 2048

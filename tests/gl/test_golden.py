@@ -50,7 +50,7 @@ CASES = {
     "ao": thesis(techniques=frozenset({"lighting", "ao"})),
     "view-ao": thesis(techniques=ALL | FUTURE, view="ao"),
     "future-all": thesis(techniques=ALL | FUTURE),
-    "defaults": RenderSettings(techniques=ALL),  # tessera's measured defaults (2 px per edge, coarse shadow LOD)
+    "defaults": RenderSettings(techniques=ALL),  # tessera's measured defaults (5 px per edge, coarse shadow LOD)
 }
 
 

@@ -20,9 +20,11 @@ from tessera.errors import TesseraError
 
 LLVMPIPE_MAX_VERTICES_PER_DRAW = 65_535
 SEED_MAX_LEVEL = 50  # the seed rule's highest level (its Code 1)
-# The default target: the cheapest measured setting whose PSNR against a sub-pixel ground
-# truth reaches the thesis' rule (benchmarks/README.md, "LOD quality against cost").
-DEFAULT_SCREEN_PIXELS = 2.0
+# The default target: at 1280x720 (the benchmark's size) the cheapest measured setting whose
+# PSNR against a sub-pixel ground truth reaches the thesis' rule's: 31.0 vs 30.7 dB at 0.78x
+# its frame time (benchmarks/README.md, "LOD quality against cost"). 2 px gives ~37 dB at any
+# size, at about twice the seed rule's cost at 1280x720.
+DEFAULT_SCREEN_PIXELS = 5.0
 LOD_POLICY_IDS = {"fixed": 0, "seed": 1, "screen": 2}  # matches LOD_* in tess_lod.glsl
 
 

@@ -24,7 +24,7 @@ import numpy as np
 from tessera.gl.debug import label
 from tessera.gl.targets import unbind_framebuffers
 from tessera.passes.displacement import LodView
-from tessera.passes.shadow import LightView, render_depth, set_depth_filter
+from tessera.passes.shadow import LightView, render_depth, set_depth_filter, shadow_slots
 
 MAX_POINT_LIGHTS = 8
 MAX_SHADOWED_POINTS = 2
@@ -54,18 +54,6 @@ def defines() -> dict:
     return {"POINT_LIGHTS": True, "MAX_POINT_LIGHTS": MAX_POINT_LIGHTS,
             "MAX_SHADOWED_POINTS": MAX_SHADOWED_POINTS, "POINT_LIGHT_BINDING": POINT_LIGHT_BINDING,
             "POINT_SHADOW_UNIT0": POINT_SHADOW_UNITS[0], "POINT_SHADOW_UNIT1": POINT_SHADOW_UNITS[1]}
-
-
-def shadow_slots(lights) -> list[int]:
-    """Per light, its cube-map slot or -1: the first MAX_SHADOWED_POINTS casters get one."""
-    slots, used = [], 0
-    for light in lights:
-        if light.casts_shadows and used < MAX_SHADOWED_POINTS:
-            slots.append(used)
-            used += 1
-        else:
-            slots.append(-1)
-    return slots
 
 
 def pack_block(lights, slots, map_size: int) -> bytes:
@@ -136,7 +124,7 @@ class PointLights:
 
     @property
     def slots(self) -> list[int]:
-        return shadow_slots(self.lights)
+        return shadow_slots(self.lights, MAX_SHADOWED_POINTS)
 
     def _ensure_maps(self, size: int) -> None:
         wanted = sum(1 for s in self.slots if s >= 0)

@@ -88,6 +88,18 @@ def set_depth_filter(texture, pcf: bool) -> None:
     texture.filter = (moderngl.LINEAR, moderngl.LINEAR) if pcf else (moderngl.NEAREST, moderngl.NEAREST)
 
 
+def shadow_slots(lights, limit: int) -> list[int]:
+    """Per light, its shadow-map slot or -1: the first `limit` lights that cast get one."""
+    slots, used = [], 0
+    for light in lights:
+        if light.casts_shadows and used < limit:
+            slots.append(used)
+            used += 1
+        else:
+            slots.append(-1)
+    return slots
+
+
 def common_lookup_uniforms(settings) -> dict:
     """The controls shadow/params.glsl shares between the sun, spot and point lookups."""
     return {

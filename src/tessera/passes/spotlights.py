@@ -17,7 +17,7 @@ import numpy as np
 from tessera.gl.debug import label
 from tessera.gl.targets import unbind_framebuffers
 from tessera.passes.displacement import LodView
-from tessera.passes.shadow import LightView, depth_draw_pass, render_depth, set_depth_filter
+from tessera.passes.shadow import LightView, depth_draw_pass, render_depth, set_depth_filter, shadow_slots
 
 MAX_SPOT_LIGHTS = 8
 MAX_SHADOWED_SPOTS = 2
@@ -44,17 +44,6 @@ def defines() -> dict:
     return {"SPOT_LIGHTS": True, "MAX_SPOT_LIGHTS": MAX_SPOT_LIGHTS,
             "MAX_SHADOWED_SPOTS": MAX_SHADOWED_SPOTS, "SPOT_LIGHT_BINDING": SPOT_LIGHT_BINDING,
             "SPOT_SHADOW_UNIT0": SPOT_SHADOW_UNITS[0], "SPOT_SHADOW_UNIT1": SPOT_SHADOW_UNITS[1]}
-
-
-def shadow_slots(lights) -> list[int]:
-    slots, used = [], 0
-    for light in lights:
-        if light.casts_shadows and used < MAX_SHADOWED_SPOTS:
-            slots.append(used)
-            used += 1
-        else:
-            slots.append(-1)
-    return slots
 
 
 def light_view(light, map_size: int) -> LightView:
@@ -101,7 +90,7 @@ class SpotLights:
 
     @property
     def slots(self) -> list[int]:
-        return shadow_slots(self.lights)
+        return shadow_slots(self.lights, MAX_SHADOWED_SPOTS)
 
     def _ensure_maps(self, size: int) -> None:
         wanted = sum(1 for s in self.slots if s >= 0)
