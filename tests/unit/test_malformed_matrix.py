@@ -279,6 +279,10 @@ def _gltf_cases(testdata):
         "gltf/absurd-count": ("a.gltf", edited_gltf(lambda d: d["accessors"][0].update(count=2**40))),
         "gltf/absurd-buffer-length": ("a.gltf", edited_gltf(lambda d: d["buffers"][0].update(byteLength=10**12))),
         "gltf/bitflip-type": ("f.gltf", edited_gltf(lambda d: d["accessors"][0].update(type="VEC2"))),
+        # found by the mesh fuzz target: JSON lists where a name or a number belongs (unhashable)
+        "gltf/wrong-magic-type-is-a-list": ("f.gltf", edited_gltf(lambda d: d["accessors"][0].update(type=["VEC3"]))),
+        "gltf/out-of-range-component-type-list": ("f.gltf", edited_gltf(lambda d: d["accessors"][0].update(componentType=[5126]))),
+        "gltf/out-of-range-extension-name-list": ("f.gltf", edited_gltf(lambda d: d.update(extensionsRequired=[["KHR"]]))),
     }
 
 

@@ -116,11 +116,11 @@ class _Document:
         accessor = self.items("accessors")[number]
         label = f"accessor {number} ({what})"
         kind = _get(accessor, "type")
-        if kind not in TYPE_WIDTHS or TYPE_WIDTHS[kind] not in widths:
+        if not isinstance(kind, str) or kind not in TYPE_WIDTHS or TYPE_WIDTHS[kind] not in widths:  # a list is unhashable
             self.fail(f"{label}: type {kind!r} where {' or '.join(_type_names(widths))} is needed")
         width = TYPE_WIDTHS[kind]
         component = _get(accessor, "componentType")
-        if component not in COMPONENT_DTYPES:
+        if not isinstance(component, int) or component not in COMPONENT_DTYPES:
             self.fail(f"{label}: unknown componentType {component!r}")
         # Index accessors may hold three per triangle, attribute accessors one per vertex.
         most = 3 * self.budget.max_triangles if width == 1 else self.budget.max_vertices
@@ -232,7 +232,7 @@ def _parse_json(json_bytes: bytes, source: str):
     required = document.get("extensionsRequired", [])
     if not isinstance(required, list):
         raise TesseraError(source, "extensionsRequired is not a list")
-    unknown = [str(e) for e in required if e not in HARMLESS_EXTENSIONS]
+    unknown = [str(e) for e in required if not isinstance(e, str) or e not in HARMLESS_EXTENSIONS]
     if unknown:
         raise TesseraError(source, f"requires unsupported glTF extension {', '.join(unknown)}")
     return _typed_document(document, source)
