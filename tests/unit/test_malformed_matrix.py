@@ -384,9 +384,11 @@ def all_cases(testdata) -> dict:
     return cases
 
 
-def case_ids() -> list[str]:
-    from conftest import TESTDATA
+# Where tests/conftest.py's `testdata` fixture points (case ids are needed at collection time).
+TESTDATA = Path(__file__).resolve().parents[2].parent / "shared" / "testdata"
 
+
+def case_ids() -> list[str]:
     return sorted(all_cases(TESTDATA))
 
 
