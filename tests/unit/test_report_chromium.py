@@ -1,7 +1,7 @@
 """The report renders in a real browser: headless Chromium (Debian's `chromium`, installed by
 `scripts/system-deps.sh test`) loads a copy of the page with a probe script that writes each
 image's decoded size and each table's laid-out height into the DOM, and --dump-dom returns it.
-Playwright is not used: its Python package wants its own browser download."""
+test_report_playwright.py checks the same page through Playwright driving that chromium."""
 
 import re
 import shutil
