@@ -190,6 +190,7 @@ class Renderer:
                timer=None, hud: dict | None = None) -> Frame:
         """Draw one frame into `fbo` (size in pixels) at time `t` along the camera orbit."""
         settings = self._settings
+        self.glcontext.debug.note_error_flag(self.ctx.error)  # left by code between frames (a UI)
         frame = self._frame(settings, size, t, camera)
         section = timer.section if timer is not None else (lambda name: nullcontext())
         if timer is not None:
@@ -209,6 +210,10 @@ class Renderer:
                 self.text.render(fbo, frame, hud or {}, self.glcontext.caps.renderer)
         if timer is not None:
             timer.end_frame()
+        # A GL error leaves glGetError's flag set, and moderngl raises it from the next call it
+        # checks (in any later frame, even another pass): read it at both ends of a frame, so
+        # an error is reported (KHR_debug counts it) instead of crashing the viewer or the bench.
+        self.glcontext.debug.note_error_flag(self.ctx.error)
         return frame
 
     def _main_pass(self, fbo, frame: Frame) -> None:

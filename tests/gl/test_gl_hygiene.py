@@ -148,3 +148,26 @@ def test_the_soak_reports_zero_errors_on_the_default_path(tmp_path, box_scene):
     soak = json.loads(out.read_text())
     assert set(soak["gl_debug"]) == {"errors", "warnings"} and soak["gl_debug"]["errors"] == 0
     assert "GL: " not in done.stderr
+
+
+def test_a_gl_error_between_frames_is_counted_and_does_not_crash_the_next_frame(gl, tmp_path):
+    """moderngl raises a pending glGetError flag from the next call it checks; the renderer
+    reads the flag after each frame, so the error is reported once and drawing goes on."""
+    from scenes import courtyard, render as render_once, write_textures
+
+    from tessera.gl.targets import OffscreenTarget
+    from tessera.renderer import Renderer, RenderSettings
+
+    renderer = Renderer(gl, courtyard(write_textures(tmp_path)), RenderSettings(msaa=0, lod="fixed:2"))
+    target = OffscreenTarget(gl.ctx, (64, 36), 0)
+    try:
+        renderer.render(target.fbo, target.size, 0.0)
+        before = gl.debug.errors
+        gl.GL.glBindTexture(0x1234, 0)  # GL_INVALID_ENUM, flag left pending
+        renderer.render(target.fbo, target.size, 0.5)  # must not raise
+        renderer.render(target.fbo, target.size, 1.0)
+        assert gl.debug.errors == before + 1
+        assert gl.ctx.error == "GL_NO_ERROR"
+    finally:
+        target.release()
+        renderer.release()

@@ -93,6 +93,14 @@ class DebugLog:
         else:
             log.debug("GL: %s", text)
 
+    def note_error_flag(self, flag: str) -> None:
+        """glGetError's flag after a frame. With the callback installed the error was already
+        counted and logged when it happened; without it, this is the only trace, so count it."""
+        if flag != "GL_NO_ERROR" and self._callback is None:
+            self.errors += 1
+            self.recent.append(("error", flag))
+            log.error("GL error flag after a frame: %s", flag)
+
     def counts(self) -> dict[str, int]:
         return {"errors": self.errors, "warnings": self.warnings}
 
