@@ -8,7 +8,6 @@ inputs it finds interesting into the first folder given, so give it a scratch co
 
 from __future__ import annotations
 
-import sys
 
 from tessera.errors import TesseraError
 
@@ -38,13 +37,9 @@ def _check_invariants(texture) -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    import atheris
-    import numpy  # noqa: F401 - imported first so only our parser is instrumented
+    from tessera.fuzz import fuzz
 
-    with atheris.instrument_imports():
-        import tessera.assets.dds  # noqa: F401 - instrumented for coverage feedback
-    atheris.Setup(sys.argv if argv is None else argv, fuzz_one)
-    atheris.Fuzz()
+    fuzz(fuzz_one, ["tessera.assets.dds"], argv, preload=("numpy",))  # numpy first: only our parser is instrumented
 
 
 if __name__ == "__main__":

@@ -78,16 +78,11 @@ def main(argv: list[str] | None = None) -> None:
     if len(argv) >= 3 and argv[1] == "--seeds":
         print(f"wrote {write_seeds(Path(argv[2]))} seeds to {argv[2]}")
         return
-    import atheris
-    import PIL.Image  # noqa: F401 - Pillow itself is not instrumented; its Python plugins are
+    from tessera.fuzz import fuzz
 
-    with atheris.instrument_imports(include=["PIL", "tessera"]):
-        import PIL.JpegImagePlugin  # noqa: F401 - instrumented for coverage feedback
-        import PIL.PngImagePlugin  # noqa: F401
-        import PIL.TgaImagePlugin  # noqa: F401
-        import tessera.assets.images  # noqa: F401
-    atheris.Setup(argv, fuzz_one)
-    atheris.Fuzz()
+    # Pillow's core is not instrumented; its Python plugins and our loader are.
+    fuzz(fuzz_one, ["PIL.JpegImagePlugin", "PIL.PngImagePlugin", "PIL.TgaImagePlugin", "tessera.assets.images"],
+         argv, preload=("PIL.Image",), include=["PIL", "tessera"])
 
 
 if __name__ == "__main__":

@@ -117,18 +117,10 @@ def main(argv: list[str] | None = None) -> None:
         testdata = Path(argv[3]) if len(argv) > 3 else None
         print(f"wrote {write_seeds(Path(argv[2]), testdata)} seeds to {argv[2]}")
         return
-    import atheris
+    from tessera.fuzz import fuzz
 
-    with atheris.instrument_imports():
-        import tessera.assets.models  # noqa: F401 - instrumented for coverage feedback
-        import tessera.assets.models.common  # noqa: F401
-        import tessera.assets.models.fbx  # noqa: F401
-        import tessera.assets.models.fbx_document  # noqa: F401
-        import tessera.assets.models.gltf  # noqa: F401
-        import tessera.assets.models.obj  # noqa: F401
-        import tessera.assets.validate  # noqa: F401
-    atheris.Setup(argv, fuzz_one)
-    atheris.Fuzz()
+    fuzz(fuzz_one, ["tessera.assets.models", *(f"tessera.assets.models.{m}" for m in ("common", "fbx", "fbx_document", "gltf", "obj")),
+                    "tessera.assets.validate"], argv)
 
 
 if __name__ == "__main__":

@@ -13,7 +13,6 @@ reader agree on every value the reader accepts.
 from __future__ import annotations
 
 import os
-import sys
 from dataclasses import replace
 
 from tessera.errors import TesseraError
@@ -48,12 +47,9 @@ def _normalised(scene):
 
 
 def main(argv: list[str] | None = None) -> None:
-    import atheris
+    from tessera.fuzz import fuzz
 
-    with atheris.instrument_imports():
-        import tessera.scene.loader  # noqa: F401 - instrumented for coverage feedback
-    atheris.Setup(sys.argv if argv is None else argv, fuzz_one)
-    atheris.Fuzz()
+    fuzz(fuzz_one, ["tessera.scene.loader"], argv)
 
 
 if __name__ == "__main__":
