@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import os
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -151,20 +150,11 @@ def _print_quality_table(document: dict) -> None:
 
 
 def _check_writable(path: str | None) -> None:
-    """Refuse a bad output path before a long run, not after it."""
-    from tessera.errors import TesseraError
+    """Refuse a bad output path before a long run, not after it (optional outputs may be None)."""
+    from tessera.io import check_writable
 
-    if not path:
-        return
-    target = Path(path)
-    folder = target.parent if str(target.parent) else Path(".")
-    if target.is_dir():
-        raise TesseraError(target, "is a folder; give a file name")
-    if not folder.is_dir():
-        raise TesseraError(target, f"cannot write: folder {folder} does not exist")
-    if not os.access(folder, os.W_OK):
-        raise TesseraError(target, f"cannot write: folder {folder} is not writable")
-
+    if path:
+        check_writable(path)
 
 def measure(args, plan, *, progress: bool | None = None) -> dict:
     """Run the plan on a fresh context (headless or a window) and return the result document."""
