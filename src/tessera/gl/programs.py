@@ -179,9 +179,19 @@ class ProgramLibrary:
         self.search_path = [Path(p).resolve() for p in (search_path or [])] + [SHADER_ROOT, SHADER_ROOT / "common"]
         self.label_objects = label_objects
         self._cache: dict[tuple, ShaderProgram] = {}
+        self._stage_files: dict[tuple, dict[str, Path]] = {}
 
     def stage_files(self, technique: str, role: str | None = None, stages: tuple[str, ...] | None = None) -> dict[str, Path]:
-        """Find `shaders/<technique>/<role>.<stage>` files (role defaults to the technique)."""
+        """Find `shaders/<technique>/<role>.<stage>` files (role defaults to the technique).
+
+        Passes ask for their files every frame; the answer is looked up on disk once (a
+        forced reload looks again) and handed out as a fresh dict the caller may extend."""
+        key = (technique, role, stages)
+        if key not in self._stage_files:
+            self._stage_files[key] = self._find_stage_files(technique, role, stages)
+        return dict(self._stage_files[key])
+
+    def _find_stage_files(self, technique: str, role: str | None, stages: tuple[str, ...] | None) -> dict[str, Path]:
         role = role or technique
         directory = self._technique_dir(technique)
         found = {}
@@ -245,6 +255,8 @@ class ProgramLibrary:
     def reload_changed(self, force: bool = False) -> list[ShaderProgram]:
         """Rebuild programs whose files changed (all of them with `force`). Returns those rebuilt
         or failed; a failure leaves the old program in place and its messages in `.error`."""
+        if force:
+            self._stage_files.clear()  # a new override file (TESSERA_SHADER_DIR) is found again
         touched = []
         for shader in self._cache.values():
             if not force and all(_mtime(p) == t for p, t in shader.dependencies.items()):
