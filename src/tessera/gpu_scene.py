@@ -22,6 +22,7 @@ from tessera.scene.scene import Material, Scene, SceneObject
 
 ALBEDO_UNIT, HEIGHT_UNIT, NORMAL_UNIT = 0, 1, 2
 SPECULAR_UNIT = 8  # the specular/gloss map (3-7 hold the sun's, spots' and point lights' shadow maps)
+PARALLAX_HEIGHT_UNIT = 9  # the height map once more, through GpuScene.parallax_sampler
 
 
 @dataclass
@@ -186,6 +187,10 @@ class GpuScene:
         self.textures = TextureCache(glcontext)
         self._models: dict = {}
         self.objects = [self._upload(ctx, obj) for obj in scene.objects]
+        # Parallax marches read the height map at each pixel's own level: nearest-mip filtering
+        # (one level per lookup) measured 67 -> 49 ms per lit pass on llvmpipe at 1280x720.
+        self.parallax_sampler = ctx.sampler(filter=(moderngl.LINEAR_MIPMAP_NEAREST, moderngl.LINEAR), anisotropy=1.0)
+        label(self.parallax_sampler, "parallax height sampler")
 
     def _upload(self, ctx, obj: SceneObject) -> GpuObject:
         mesh = object_mesh(obj, self._models)
@@ -227,6 +232,7 @@ class GpuScene:
     def release(self) -> None:
         for obj in self.objects:
             obj.release()
+        self.parallax_sampler.release()
         self.textures.release()
         self.defaults.release()
 
@@ -239,6 +245,7 @@ class DrawPass:
     plain: object  # ShaderProgram for meshes drawn as triangles
     tessellated: object | None  # ShaderProgram for displaced objects (None: displacement off)
     uniforms: dict
+    patches: bool = True  # displaced objects drawn as patches (tessellated), or as triangles (parallax)
     patches_per_draw: int | None = None
     shadow_casters_only: bool = False
     bind_materials: bool = True
@@ -248,20 +255,25 @@ class DrawPass:
 def draw_scene(gpu_scene: GpuScene, draw: DrawPass) -> None:
     """Draw every object with the pass' programs. State (depth, culling, targets) is the pass'."""
     prepared: set[int] = set()
+    parallax = draw.tessellated is not None and not draw.patches
+    if parallax:
+        gpu_scene.parallax_sampler.use(PARALLAX_HEIGHT_UNIT)
     for obj in gpu_scene.objects:
         if draw.shadow_casters_only and not obj.casts_shadows:
             continue
-        tessellate = draw.tessellated is not None and obj.displaced
-        shader = draw.tessellated if tessellate else draw.plain
+        displaced = draw.tessellated is not None and obj.displaced
+        shader = draw.tessellated if displaced else draw.plain
         program = shader.program
         if id(program) not in prepared:
             set_uniforms(program, draw.uniforms)
             prepared.add(id(program))
-        displacement = obj.material.displacement * draw.displacement_scale if tessellate else 0.0
+        displacement = obj.material.displacement * draw.displacement_scale if displaced else 0.0
         set_uniforms(program, object_uniforms(obj, displacement))
-        bind_textures(obj, draw.bind_materials or tessellate)
+        bind_textures(obj, draw.bind_materials or displaced)
+        if displaced and parallax:
+            obj.height.use(PARALLAX_HEIGHT_UNIT)
         vao = obj.vertex_array(shader)
-        if tessellate:
+        if displaced and draw.patches:
             draw_patches(vao, obj.index_count, draw.patches_per_draw)
         else:
             vao.render(moderngl.TRIANGLES, vertices=obj.index_count)
@@ -286,6 +298,7 @@ def object_uniforms(obj: GpuObject, displacement: float) -> dict:
         "u_height_map": HEIGHT_UNIT,
         "u_normal_map": NORMAL_UNIT,
         "u_specular_map": SPECULAR_UNIT,
+        "u_parallax_height": PARALLAX_HEIGHT_UNIT,
     }
 
 

@@ -26,12 +26,20 @@ SEED_MAX_LEVEL = 50  # the seed rule's highest level (its Code 1)
 # size, at about twice the seed rule's cost at 1280x720.
 DEFAULT_SCREEN_PIXELS = 5.0
 LOD_POLICY_IDS = {"fixed": 0, "seed": 1, "screen": 2}  # matches LOD_* in tess_lod.glsl
+# `parallax`: no tessellation; each pixel ray-marches the height field (shaders/displacement/
+# parallax.glsl). Its value is the march's step in height texels at the pixel's mip.
+DEFAULT_PARALLAX_TEXELS_PER_STEP = 1.0
+PARALLAX_MAX_STEPS = 32
 
 
 @dataclass(frozen=True)
 class LodPolicy:
-    kind: str  # "fixed" | "seed" | "screen"
-    value: float = 0.0  # the level (fixed) or the pixels per edge (screen)
+    kind: str  # "fixed" | "seed" | "screen" | "parallax"
+    value: float = 0.0  # the level (fixed), the pixels per edge (screen), texels per step (parallax)
+
+    @property
+    def tessellates(self) -> bool:
+        return self.kind != "parallax"
 
     def __str__(self) -> str:
         if self.kind == "seed":
@@ -39,6 +47,8 @@ class LodPolicy:
         return f"{self.kind}:{self.value:g}"
 
     def max_level(self, gl_max_level: int) -> float:
+        if self.kind == "parallax":
+            return 1.0
         if self.kind == "fixed":
             return float(min(self.value, gl_max_level))
         if self.kind == "seed":
@@ -47,11 +57,17 @@ class LodPolicy:
 
 
 def parse_lod(text: str) -> LodPolicy:
-    """`screen`, `screen:PX`, `seed`, `fixed:N` -> LodPolicy (TesseraError on anything else)."""
-    match = re.fullmatch(r"\s*(screen|seed|fixed)(?::([0-9]*\.?[0-9]+))?\s*", text or "")
+    """`screen`, `screen:PX`, `seed`, `fixed:N`, `parallax`, `parallax:T` -> LodPolicy
+    (TesseraError on anything else)."""
+    match = re.fullmatch(r"\s*(screen|seed|fixed|parallax)(?::([0-9]*\.?[0-9]+))?\s*", text or "")
     if not match:
-        raise TesseraError("--lod", f"{text!r} is not one of screen[:PX], seed, fixed:N")
+        raise TesseraError("--lod", f"{text!r} is not one of screen[:PX], seed, fixed:N, parallax[:T]")
     kind, value = match.group(1), match.group(2)
+    if kind == "parallax":
+        step = DEFAULT_PARALLAX_TEXELS_PER_STEP if value is None else float(value)
+        if not 0.125 <= step <= 16.0:
+            raise TesseraError("--lod", f"parallax step {step:g} texels is outside 0.125..16")
+        return LodPolicy("parallax", step)
     if kind == "seed":
         if value is not None:
             raise TesseraError("--lod", "seed takes no value")
@@ -91,7 +107,7 @@ def triangles_per_patch(level: float) -> int:
 
 def patches_per_draw(policy: LodPolicy, gl_max_level: int, software: bool) -> int | None:
     """The most patches one draw may hold, or None (no limit) on hardware."""
-    if not software:
+    if not software or not policy.tessellates:
         return None
     worst = vertices_per_patch(policy.max_level(gl_max_level))
     return max(1, LLVMPIPE_MAX_VERTICES_PER_DRAW // worst)
@@ -124,6 +140,8 @@ class LodView:
 def lod_uniforms(policy: LodPolicy, lod_view: LodView, gl_max_level: int) -> dict:
     """The control shader's LOD inputs. Patch culling belongs to the screen policy: `seed`
     reproduces the thesis' rule as it was (no culling), `fixed` draws everything for tests."""
+    if not policy.tessellates:
+        return {"u_parallax_texels_per_step": float(policy.value), "u_parallax_max_steps": PARALLAX_MAX_STEPS}
     return {
         "u_cull_patches": policy.kind == "screen",
         "u_lod_policy": LOD_POLICY_IDS[policy.kind],

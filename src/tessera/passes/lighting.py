@@ -47,7 +47,9 @@ def programs_for(programs, frame, view: str):
     plain_files = programs.stage_files("lighting", "mesh", stages=("vert",)) | frag
     plain = programs.get("lighting/mesh", plain_files, defines)
     tessellated = None
-    if frame.technique("displacement"):
+    if frame.technique("displacement") and not frame.lod.tessellates:
+        tessellated = programs.get("lighting/parallax", plain_files, defines | {"PARALLAX": True})
+    elif frame.technique("displacement"):
         files, geometry_defines = displacement.geometry_stage_files(programs, frame.settings.normals)
         files |= frag
         tess_defines = defines | geometry_defines
@@ -78,6 +80,6 @@ def draw_pass(programs, scene, frame, view: str = "lit", extra_uniforms: dict | 
     uniforms.update(displacement.lod_uniforms(frame.lod, frame.lod_view, frame.gl_max_level))
     uniforms.update(displacement.cull_uniforms(camera.view_proj, camera.eye, True, 0.0))
     uniforms.update(extra_uniforms or {})
-    return DrawPass("main", plain, tessellated, uniforms,
+    return DrawPass("main", plain, tessellated, uniforms, patches=frame.lod.tessellates,
                     patches_per_draw=displacement.patches_per_draw(frame.lod, frame.gl_max_level, frame.software),
                     displacement_scale=frame.settings.displacement_scale)

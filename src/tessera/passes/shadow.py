@@ -47,12 +47,14 @@ def depth_draw_pass(programs, frame, light: LightView) -> DrawPass:
     """The DrawPass of a depth-only render from `light`: position-only programs, casters only."""
     settings = frame.settings
     tessellated = None
-    if frame.technique("displacement"):
+    if frame.technique("displacement") and not frame.lod.tessellates:
+        tessellated = programs.technique("shadow", "depth", defines={"PARALLAX": True})
+    elif frame.technique("displacement"):
         files, defines = displacement.geometry_stage_files(programs, settings.normals, shadow=True)
         files.update(programs.stage_files("shadow", "depth", stages=("frag",)))
         tessellated = programs.get("shadow/displaced", files, defines)
     plain = programs.technique("shadow", "depth")
-    if frame.shadow_lod is None:
+    if frame.shadow_lod is None or not frame.lod.tessellates:
         policy, lod_view = frame.lod, frame.lod_view
     else:
         policy, lod_view = frame.shadow_lod, light.lod_view
@@ -60,7 +62,7 @@ def depth_draw_pass(programs, frame, light: LightView) -> DrawPass:
     uniforms.update(displacement.lod_uniforms(policy, lod_view, frame.gl_max_level))
     # Casters outside the camera's view still cast: cull against the light's frustum only.
     uniforms.update(displacement.cull_uniforms(light.view_proj, light.eye, False, 0.0))
-    return DrawPass(light.name, plain, tessellated, uniforms,
+    return DrawPass(light.name, plain, tessellated, uniforms, patches=policy.tessellates,
                     patches_per_draw=displacement.patches_per_draw(policy, frame.gl_max_level, frame.software),
                     shadow_casters_only=True, bind_materials=False,
                     displacement_scale=settings.displacement_scale)
@@ -100,9 +102,16 @@ def shadow_slots(lights, limit: int) -> list[int]:
     return slots
 
 
+def coarse_casters(settings) -> bool:
+    """Whether shadow passes draw displaced surfaces coarser than the camera pass does: with a
+    shadow LOD of their own, or as parallax shells (the lookups' bias then covers the height)."""
+    return settings.shadow_lod is not None or not settings.lod_policy.tessellates
+
+
 def common_lookup_uniforms(settings) -> dict:
     """The controls shadow/params.glsl shares between the sun, spot and point lookups."""
     return {
+        "u_shadow_coarse_casters": coarse_casters(settings),
         "u_shadow_bias": settings.shadow_bias,
         "u_shadow_darkening": settings.shadow_darkening,
         "u_pcf_taps": PCF_TAPS if settings.pcf else 1,
@@ -177,7 +186,7 @@ class ShadowPass:
             "u_light_matrix": self.light_view_proj,
             "u_shadow_light_dir": glm.normalize(sun_direction),
             # The orthographic depth range (radius * 0.5 .. radius * 3.5) maps to 0..1.
-            "u_shadow_coarse_depth_per_unit": 0.0 if frame.shadow_lod is None else 1.0 / self.depth_range,
+            "u_shadow_depth_per_unit": 1.0 / self.depth_range,
         })
         return uniforms
 

@@ -28,8 +28,11 @@
 #ifdef NORMALMAP
 #include "normalmap/normalmap.glsl"
 #endif
-#ifdef HEIGHT_NORMALS
+#if defined(HEIGHT_NORMALS) || defined(PARALLAX)
 #include "displacement/height_normals.glsl"
+#endif
+#ifdef PARALLAX
+#include "displacement/parallax.glsl"
 #endif
 
 in Fragment {
@@ -51,11 +54,11 @@ layout(location = 2) out vec4 out_normal_depth;
 out vec4 out_color;
 #endif
 
-void write_color(vec3 direct, vec3 ambient, vec3 normal) {
+void write_color(vec3 direct, vec3 ambient, vec3 normal, vec3 position) {
 #ifdef AO_OUTPUTS
     out_color = vec4(direct, 1.0);
     out_ambient = vec4(ambient, 1.0);
-    vec4 view_position = u_view * vec4(frag.position, 1.0);
+    vec4 view_position = u_view * vec4(position, 1.0);
     out_normal_depth = vec4(normalize(mat3(u_view) * normal), -view_position.z);
 #else
     out_color = vec4(direct + ambient, 1.0);
@@ -70,14 +73,23 @@ void main() {
     vec3 normal = normalize(frag.normal);
     vec3 tangent = frag.tangent;
     vec3 bitangent = frag.bitangent;
-#ifdef HEIGHT_NORMALS
-    height_normal_frame(frag.uv, frag.dpdu, frag.dpdv, normal, tangent, bitangent);
+    // The surface point this fragment shows: where it was rasterized, or (parallax) where its
+    // view ray meets the height field below the shell.
+    vec3 position = frag.position;
+    vec2 uv = frag.uv;
+#if defined(PARALLAX)
+    vec3 dpdu, dpdv;
+    float height, mip;
+    parallax_march(u_eye, normal, position, uv, height, mip, dpdu, dpdv);
+    parallax_normal_frame(uv, height, mip, dpdu, dpdv, normal, tangent, bitangent);
+#elif defined(HEIGHT_NORMALS)
+    height_normal_frame(uv, frag.dpdu, frag.dpdv, normal, tangent, bitangent);
 #endif
     if (!gl_FrontFacing) {
         normal = -normal;  // two-sided surfaces (walls seen from behind) light their visible side
     }
 #ifdef NORMALMAP
-    normal = apply_normal_map(frag.uv, normal, tangent, bitangent);
+    normal = apply_normal_map(uv, normal, tangent, bitangent);
 #endif
 
 #if defined(VIEW_NORMALS)
@@ -85,15 +97,15 @@ void main() {
 #elif defined(VIEW_TESSLEVEL)
     out_color = vec4(heat(frag.tess_level, u_view_max_level), 1.0);
 #else
-    vec3 albedo = texture(u_albedo_map, image_uv(frag.uv)).rgb * u_albedo_color;
-    vec3 to_eye = normalize(u_eye - frag.position);
+    vec3 albedo = texture(u_albedo_map, image_uv(uv)).rgb * u_albedo_color;
+    vec3 to_eye = normalize(u_eye - position);
 #ifdef SPECULAR
-    specular_material(frag.uv);
+    specular_material(uv);
 #endif
     float visibility = 1.0;  // share of the sun that reaches the fragment
     float shadow = 1.0;      // the factor on its diffuse light: the seed's darkening in shadow
 #ifdef SHADOWS
-    visibility = shadow_visibility(frag.position, normal);
+    visibility = shadow_visibility(position, normal);
     shadow = mix(u_shadow_darkening, 1.0, visibility);
 #endif
     vec3 direct = vec3(0.0);
@@ -107,14 +119,14 @@ void main() {
 #endif
 #endif
 #ifdef POINT_LIGHTS
-    direct += point_lights(albedo, normal, frag.position, to_eye);
+    direct += point_lights(albedo, normal, position, to_eye);
 #endif
 #ifdef SPOT_LIGHTS
-    direct += spot_lights(albedo, normal, frag.position, to_eye);
+    direct += spot_lights(albedo, normal, position, to_eye);
 #endif
 #else
     direct = albedo * shadow;  // no light at all: the texture as authored, shadows still shown
 #endif
-    write_color(direct, ambient, normal);
+    write_color(direct, ambient, normal, position);
 #endif
 }

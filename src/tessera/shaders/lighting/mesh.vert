@@ -3,14 +3,21 @@
 #include "vertex_inputs.glsl"
 #include "camera.glsl"
 
+#ifdef PARALLAX
+uniform float u_displacement;  // the height slab's thickness: the shell sits on its top
+#endif
+
 out Fragment {
 #include "fragment_fields.glsl"
 } frag;
 
 void main() {
     vec4 world = u_model * vec4(in_position, 1.0);
-    frag.position = world.xyz;
     frag.normal = normalize(u_normal_matrix * in_normal);
+#ifdef PARALLAX
+    world.xyz += frag.normal * u_displacement;
+#endif
+    frag.position = world.xyz;
     frag.tangent = normalize(mat3(u_model) * in_tangent.xyz);
     frag.bitangent = cross(frag.normal, frag.tangent) * (in_tangent.w < 0.0 ? -1.0 : 1.0);
     frag.uv = in_uv * u_tiling;

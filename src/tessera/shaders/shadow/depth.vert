@@ -1,8 +1,17 @@
 #version 430 core
-// Shadow pass for plain meshes: position only, from the light.
+// Shadow pass for plain meshes: position only, from the light. Under PARALLAX displaced meshes
+// cast from the top of their height slab, the shell the camera pass draws them on.
 #include "vertex_inputs.glsl"
 #include "camera.glsl"
 
+#ifdef PARALLAX
+uniform float u_displacement;
+#endif
+
 void main() {
-    gl_Position = u_view_proj * (u_model * vec4(in_position, 1.0));
+    vec4 world = u_model * vec4(in_position, 1.0);
+#ifdef PARALLAX
+    world.xyz += normalize(u_normal_matrix * in_normal) * u_displacement;
+#endif
+    gl_Position = u_view_proj * world;
 }

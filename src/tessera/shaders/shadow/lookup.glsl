@@ -6,11 +6,7 @@ uniform sampler2DShadow u_shadow_map;
 uniform mat4 u_light_matrix;
 #include "shadow/params.glsl"
 uniform vec3 u_shadow_light_dir;   // the way the light travels
-// When the shadow pass tessellates coarser than the camera (its own shadow LOD), the casting
-// surface can sit up to one displacement height away from the surface it shadows: the bias
-// grows by that height, in light-depth units, so a surface never shadows itself.
-uniform float u_max_displacement;              // this object's, world units
-uniform float u_shadow_coarse_depth_per_unit;  // 0 when shadows tessellate as the camera sees
+uniform float u_shadow_depth_per_unit;  // light-depth units per world unit (the coarse-caster bias)
 
 float shadow_visibility(vec3 world_position, vec3 normal) {
     vec4 light = u_light_matrix * vec4(world_position, 1.0);
@@ -20,11 +16,23 @@ float shadow_visibility(vec3 world_position, vec3 normal) {
     }
     float cos_theta = clamp(dot(normal, -u_shadow_light_dir), 0.05, 1.0);
     float bias = u_shadow_bias * clamp(sqrt(1.0 - cos_theta * cos_theta) / cos_theta, 1.0, 4.0);
-    float depth = p.z - bias - u_max_displacement * u_shadow_coarse_depth_per_unit;
+    float depth = p.z - bias - (u_shadow_coarse_casters ? u_max_displacement * u_shadow_depth_per_unit : 0.0);
     if (u_pcf_taps <= 1) {
         return texture(u_shadow_map, vec3(p.xy, depth));
     }
     vec2 texel = 1.0 / vec2(textureSize(u_shadow_map, 0));
+    if (u_pcf_taps == 3) {
+        // The 3x3 grid's four corner lookups (2x2 compares each) read all 16 texels the grid
+        // reads. Where they agree -- everywhere but the penumbra -- the grid's answer is theirs,
+        // and its other five lookups are skipped.
+        float corners = texture(u_shadow_map, vec3(p.xy + vec2(-1.0, -1.0) * texel, depth))
+                      + texture(u_shadow_map, vec3(p.xy + vec2(1.0, -1.0) * texel, depth))
+                      + texture(u_shadow_map, vec3(p.xy + vec2(-1.0, 1.0) * texel, depth))
+                      + texture(u_shadow_map, vec3(p.xy + vec2(1.0, 1.0) * texel, depth));
+        if (corners == 0.0 || corners == 4.0) {
+            return 0.25 * corners;
+        }
+    }
     float sum = 0.0;
     int r = u_pcf_taps / 2;
     for (int y = -r; y <= r; ++y) {

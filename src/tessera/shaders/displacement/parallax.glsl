@@ -1,0 +1,96 @@
+// Displacement per pixel (parallax occlusion mapping): the mesh is drawn as a shell raised to
+// the top of the height slab (mesh.vert under PARALLAX), and each fragment walks its view ray
+// down through the slab until it meets the height field. The hit gives the uv and world
+// position the rest of the pass shades with, so what the surface looks like -- mortar
+// grooves, their occlusion, their shadows, their normals -- comes from the height map without
+// a single extra triangle. Silhouettes stay those of the shell.
+#include "image_uv.glsl"
+#include "displacement/height_normals.glsl"
+
+// The height map again, through a sampler that picks the nearest mip instead of blending two:
+// llvmpipe filters a per-pixel level a third faster that way, and a search needs no blend.
+uniform sampler2D u_parallax_height;
+uniform float u_parallax_texels_per_step;  // ray-march step, in height texels at the pixel's mip
+uniform int u_parallax_max_steps;
+
+// World-space derivatives of the surface by its (tiled) UVs, from the pixel quad's
+// differences: exact on planar triangles, and no vertex data needed.
+void screen_uv_frame(vec3 position, vec2 uv, out vec3 dpdu, out vec3 dpdv) {
+    vec3 dpx = dFdx(position), dpy = dFdy(position);
+    vec2 dux = dFdx(uv), duy = dFdy(uv);
+    float det = dux.x * duy.y - duy.x * dux.y;
+    if (abs(det) < 1e-20) {
+        dpdu = vec3(0.0);
+        dpdv = vec3(0.0);
+        return;
+    }
+    dpdu = (dpx * duy.y - dpy * dux.y) / det;
+    dpdv = (dpy * dux.x - dpx * duy.x) / det;
+}
+
+// The height map's mip for this pixel: what one pixel covers, as a texture() call would pick.
+float parallax_mip(vec2 uv) {
+    vec2 size = vec2(textureSize(u_parallax_height, 0));
+    vec2 dx = dFdx(uv) * size, dy = dFdy(uv) * size;
+    return max(0.5 * log2(max(dot(dx, dx), dot(dy, dy))), 0.0);
+}
+
+float parallax_height(vec2 uv, float mip) {
+    return textureLod(u_parallax_height, image_uv(uv), mip).r;
+}
+
+// March the ray from `eye` through `position` (on the shell, height 1) down to height 0.
+// On return `position` and `uv` are the hit, `height` its height (0..1), `mip` the height
+// map's level the march read, `dpdu`/`dpdv` the base surface's UV frame.
+void parallax_march(vec3 eye, vec3 normal, inout vec3 position, inout vec2 uv, out float height, out float mip,
+                    out vec3 dpdu, out vec3 dpdv) {
+    screen_uv_frame(position, uv, dpdu, dpdv);
+    mip = parallax_mip(uv);
+    float surface_at_entry = parallax_height(uv, mip);
+    height = surface_at_entry;  // where the march does not run, the shell's own point
+    // The view ray in the surface's own coordinates (du, dv, dh): one inverse per pixel.
+    mat3 frame = mat3(dpdu, dpdv, normal * u_displacement);
+    if (abs(determinant(frame)) < 1e-20) {
+        return;
+    }
+    vec3 ray = normalize(position - eye);
+    vec3 local = inverse(frame) * ray;
+    if (local.z > -1e-4) {
+        return;  // grazing, or seen from behind: nothing to march through
+    }
+    float to_floor = 1.0 / -local.z;       // ray length from height 1 to height 0
+    vec2 uv_span = local.xy * to_floor;    // UV travelled meanwhile
+    float texels = length(uv_span * vec2(textureSize(u_parallax_height, 0))) * exp2(-mip);
+    int steps = clamp(int(ceil(texels / u_parallax_texels_per_step)), 1, u_parallax_max_steps);
+    float dt = 1.0 / float(steps);
+    // gap = ray height - surface height: positive above the surface.
+    float previous_gap = 1.0 - surface_at_entry;
+    float t = 0.0;
+    if (previous_gap > 0.0) {
+        t = 1.0;
+        for (int i = 1; i <= steps; ++i) {
+            float ti = float(i) * dt;
+            float gap = (1.0 - ti) - parallax_height(uv + uv_span * ti, mip);
+            if (gap <= 0.0) {
+                // the surface lies between the last two samples: intersect the two segments
+                t = ti - dt * gap / (gap - previous_gap);
+                break;
+            }
+            previous_gap = gap;
+        }
+    }
+    uv += uv_span * t;
+    position += ray * (to_floor * t);
+    height = t > 0.0 ? 1.0 - t : surface_at_entry;
+}
+
+// The displaced surface's frame at the hit: forward differences one pixel's footprint away
+// (the march's mip), from the height there -- two lookups, where central differences take four.
+void parallax_normal_frame(vec2 uv, float height, float mip, vec3 dpdu, vec3 dpdv, inout vec3 normal,
+                           out vec3 tangent, out vec3 bitangent) {
+    vec2 step = 1.0 / vec2(textureSize(u_parallax_height, 0));
+    float h0 = parallax_height(uv, mip);
+    float dh_du = (parallax_height(uv + vec2(step.x, 0.0), mip) - h0) / step.x;
+    float dh_dv = (parallax_height(uv + vec2(0.0, step.y), mip) - h0) / step.y;
+    height_slope_frame(dh_du, dh_dv, dpdu, dpdv, normal, tangent, bitangent);
+}
