@@ -33,6 +33,8 @@ CASES = {
     "all": thesis(techniques=ALL),
     "all-seed-lod": thesis(techniques=ALL, lod="seed"),
     "all-height-normals": thesis(techniques=ALL, normals="height"),
+    "all-parallax": thesis(techniques=ALL, lod="parallax"),
+    "view-normals-parallax": thesis(techniques=ALL, view="normals", lod="parallax"),
     "view-wireframe": thesis(techniques=ALL, view="wireframe", lod="screen:16"),
     "view-wireframe-only": thesis(techniques=ALL, view="wireframe-only", lod="screen:16"),
     "view-normals-gs": thesis(techniques=ALL, view="normals"),
@@ -50,7 +52,7 @@ CASES = {
     "ao": thesis(techniques=frozenset({"lighting", "ao"})),
     "view-ao": thesis(techniques=ALL | FUTURE, view="ao"),
     "future-all": thesis(techniques=ALL | FUTURE),
-    "defaults": RenderSettings(techniques=ALL),  # tessera's measured defaults (5 px per edge, coarse shadow LOD)
+    "defaults": RenderSettings(techniques=ALL),  # tessera's measured defaults (parallax, coarse shadow LOD)
 }
 
 
@@ -76,6 +78,6 @@ def test_every_view_and_policy_differs_from_the_plain_lit_image(gl, scene):
 
     lit = render(gl, scene, CASES["all"])
     for case in ("view-normals-gs", "view-tesslevel", "view-shadowmap", "view-wireframe", "view-tbn", "none", "all-seed-lod",
-                 "future-all", "view-ao"):
+                 "future-all", "view-ao", "all-parallax", "view-normals-parallax"):
         other = render(gl, scene, CASES[case])
         assert np.abs(other.astype(int) - lit.astype(int)).mean() > 0.5, case

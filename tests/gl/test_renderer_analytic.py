@@ -119,13 +119,18 @@ def test_normal_map_and_displacement_agree_on_a_ramp(gl, no_gl_errors, tmp_path,
 
 def test_a_coarse_shadow_lod_does_not_shadow_the_surface_itself(gl, no_gl_errors, tmp_path):
     """The shadow pass' own (coarser) tessellation must not darken the displaced surface it was
-    made from: the bias covers the height difference. Compared with shadows tessellated as the
-    camera sees, no part of the floor may turn darker."""
-    from scenes import courtyard
-
-    scene = courtyard(write_textures(tmp_path))
+    made from: lookups lift the receiver by the displacement. Compared with shadows tessellated
+    as the camera sees, no part of a brick floor under a low sun may turn darker. The tiling puts
+    the plane's middle vertex on a brick top, so the coarse caster (fixed:1) lies above the
+    mortar around it: without the lift ~4 % of the pixels darken."""
+    textures = write_textures(tmp_path)
+    floor = SceneObject("floor", primitive="plane", primitive_args={"size": 4.0, "divisions": 2},
+                        material=Material(albedo=textures["albedo"], height=textures["height"], displacement=0.08, tiling=(1.9, 1.9)))
+    camera = Camera(mode="fixed", position=(0.0, 1.2, 2.6), target=(0.0, 0.0, -0.3), fov_deg=40.0)
+    scene = Scene(path=None, camera=camera, ambient=Ambient(intensity=0.25), sun=DirectionalLight(direction=(-0.8, -0.45, -0.4)),
+                  objects=[floor])
     techniques = frozenset({"displacement", "lighting", "shadows"})
-    coarse = render(gl, scene, RenderSettings(techniques=techniques, shadow_lod="screen:16"), size=(320, 180)).astype(int)
-    matched = render(gl, scene, RenderSettings(techniques=techniques, shadow_lod=None), size=(320, 180)).astype(int)
+    coarse = render(gl, scene, RenderSettings(techniques=techniques, lod="screen:4", shadow_lod="fixed:1"), size=(240, 160)).astype(int)
+    matched = render(gl, scene, RenderSettings(techniques=techniques, lod="screen:4", shadow_lod=None), size=(240, 160)).astype(int)
     darker = (matched - coarse).max(axis=2) > 25
     assert darker.mean() < 0.01, f"{darker.mean():.2%} of pixels darkened by the coarse shadow geometry"

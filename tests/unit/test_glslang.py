@@ -14,7 +14,11 @@ VARIANTS = {
     "lighting/lit.frag": [dict.fromkeys(c, True) for r in range(5) for c in itertools.combinations(LIT_FEATURES, r)]
     + [{"VIEW_NORMALS": True, "NORMALMAP": True}, {"VIEW_TESSLEVEL": True}, {"VIEW_FLAT": True}],
     "displacement/displacement.tese": [{}, {"SHADOW_PASS": True}, {"GS_NORMALS": True}],
+    "lighting/mesh.vert": [{}, {"PARALLAX": True}],
+    "shadow/depth.vert": [{}, {"PARALLAX": True}],
 }
+# Parallax (displacement per pixel) on top of every lit combination, and its debug views.
+VARIANTS["lighting/lit.frag"] += [v | {"PARALLAX": True} for v in VARIANTS["lighting/lit.frag"] if "HEIGHT_NORMALS" not in v]
 
 
 def _future_variants():

@@ -19,7 +19,7 @@ import numpy as np
 from tessera.bench.stats import frame_time_summary
 
 QUALITY_SCHEMA = "tessera.quality/1"
-DEFAULT_LODS = ("seed", "screen:2", "screen:4", "screen:8", "screen:16", "screen:32", "fixed:4", "fixed:16")
+DEFAULT_LODS = ("seed", "parallax", "parallax:2", "screen:2", "screen:4", "screen:8", "screen:16", "screen:32", "fixed:4", "fixed:16")
 # The ground truth: every tessellated edge at most one pixel long, on meshes pre-subdivided so
 # that the GL level cap (64 per base edge) never limits it. Cheaper than fixed:64 everywhere
 # and exact where it matters: detail beyond a pixel cannot change the image.

@@ -36,7 +36,8 @@ def add_render_arguments(parser, *, default_size: str = "1280x720") -> None:
                         help=f"comma-separated: {','.join(TECHNIQUES)}, or all / none (default all)")
     parser.add_argument("--view", default="lit", choices=VIEWS, help="what to draw (default lit)")
     parser.add_argument("--lod", default=defaults.lod, metavar="POLICY",
-                        help="tessellation LOD: screen[:PX] (default, PX pixels per triangle edge), seed (the thesis' rule), fixed:N")
+                        help="displacement detail: parallax[:T] (default: per-pixel ray march, T height texels per step), "
+                             "or tessellation: screen[:PX] (PX pixels per triangle edge), seed (the thesis' rule), fixed:N")
     parser.add_argument("--shadow-lod", default=defaults.shadow_lod, metavar="POLICY",
                         help=f"LOD policy of the shadow pass, screen:PX in shadow-map texels (default {defaults.shadow_lod}); "
                              "`camera`: tessellate shadows as the camera sees")

@@ -74,7 +74,7 @@ def add_arguments(parser) -> None:
                         help="instead of timing configurations: PSNR/SSIM against a sub-pixel ground truth and the "
                              "frame time of each LOD setting (schema tessera.quality/1)")
     parser.add_argument("--lods", default=None, metavar="LIST",
-                        help="with --quality: comma-separated LOD settings (default seed, screen:2..32, fixed:4, fixed:16)")
+                        help="with --quality: comma-separated LOD settings (default seed, parallax, parallax:2, screen:2..32, fixed:4, fixed:16)")
     parser.add_argument("--views", type=_positive_int, default=8, metavar="N",
                         help="with --quality: camera positions along the orbit (default 8)")
     parser.add_argument("--soak", type=_positive_float, default=None, metavar="SECONDS",

@@ -61,7 +61,7 @@ def _fallback_render_arguments(parser) -> None:
     parser.add_argument("--scene", metavar="FILE", help="scene file (default: the built-in scene)")
     parser.add_argument("--techniques", default="all", help="displacement,lighting,shadows,normalmap,text | all | none")
     parser.add_argument("--view", default="lit", help="lit|wireframe|wireframe-only|normals|tesslevel|shadowmap|tbn")
-    parser.add_argument("--lod", default="screen", help="screen[:PX] | seed | fixed:N")
+    parser.add_argument("--lod", default="parallax", help="parallax[:T] | screen[:PX] | seed | fixed:N")
     parser.add_argument("--normals", default="gs", choices=("gs", "height"))
     parser.add_argument("--size", type=shared.size, default=None, help="window size WxH (default 1280x720)")
     parser.add_argument("--msaa", type=shared.msaa, default=4)

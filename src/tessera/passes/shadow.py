@@ -122,7 +122,6 @@ class ShadowPass:
     def __init__(self, ctx, programs, map_size: int):
         self.ctx = ctx
         self.programs = programs
-        self.depth_range = 1.0  # world units the light projection maps onto 0..1 (set by fit)
         self.map_size = 0
         self.depth = None
         self.fbo = None
@@ -155,7 +154,6 @@ class ShadowPass:
         up = glm.vec3(0, 1, 0) if abs(light_dir.y) < 0.99 else glm.vec3(1, 0, 0)
         view = glm.lookAt(center - light_dir * (2.0 * radius), center, up)
         projection = glm.ortho(-radius, radius, -radius, radius, radius * 0.5, radius * 3.5)
-        self.depth_range = radius * 3.0
         view_proj = projection * view
         # Snap: move the projection so the world origin falls on a texel corner.
         origin = view_proj * glm.vec4(0, 0, 0, 1)
@@ -185,8 +183,6 @@ class ShadowPass:
             "u_shadow_map": SHADOW_UNIT,
             "u_light_matrix": self.light_view_proj,
             "u_shadow_light_dir": glm.normalize(sun_direction),
-            # The orthographic depth range (radius * 0.5 .. radius * 3.5) maps to 0..1.
-            "u_shadow_depth_per_unit": 1.0 / self.depth_range,
         })
         return uniforms
 

@@ -12,7 +12,7 @@ import numpy as np
 
 from tessera.passes.displacement import parse_lod
 from tessera.viewer import keys
-from tessera.viewer.state import MSAA_LEVELS, ViewerState, apply_action, lod_kind, msaa_levels
+from tessera.viewer.state import LOD_KINDS, MSAA_LEVELS, ViewerState, apply_action, lod_kind, msaa_levels
 from tessera.viewer.stats import WALL_CLOCK, FrameStats
 
 PANEL_WIDTH = 340
@@ -178,7 +178,7 @@ class Panel:
         imgui = self.imgui
         if not imgui.collapsing_header("Tessellation", imgui.TreeNodeFlags_.default_open):
             return
-        kinds = ["screen", "seed", "fixed"]
+        kinds = list(LOD_KINDS)
         lod = state.settings.lod
         kind = lod_kind(lod)
         changed, index = imgui.combo(f"LOD policy ({_key('cycle-lod')})", kinds.index(kind), kinds)
@@ -190,6 +190,11 @@ class Panel:
             moved, pixels = imgui.slider_float("pixels per edge", pixels, 2.0, 64.0, "%.0f")
             if moved:
                 lod = f"screen:{pixels:.0f}"
+        elif kind == "parallax":
+            step = float(parse_lod(lod).value)
+            moved, step = imgui.slider_float("texels per step", step, 0.25, 8.0, "%.2f")
+            if moved:
+                lod = f"parallax:{step:.2f}"
         elif kind == "fixed":
             level = int(round(parse_lod(lod).value))
             moved, level = imgui.slider_int("fixed level", level, 1, 64)

@@ -15,8 +15,8 @@ from dataclasses import dataclass, field
 from tessera.viewer.camera import CameraController
 
 MSAA_LEVELS = (0, 2, 4, 8)
-LOD_KINDS = ("screen", "seed", "fixed")
-LOD_DEFAULTS = {"screen": "screen", "seed": "seed", "fixed": "fixed:8"}
+LOD_KINDS = ("parallax", "screen", "seed", "fixed")
+LOD_DEFAULTS = {"parallax": "parallax", "screen": "screen", "seed": "seed", "fixed": "fixed:8"}
 
 
 def lod_kind(lod: str) -> str:

@@ -85,6 +85,16 @@ void main() {
 #elif defined(HEIGHT_NORMALS)
     height_normal_frame(uv, frag.dpdu, frag.dpdv, normal, tangent, bitangent);
 #endif
+#ifdef SHADOWS
+    if (u_shadow_coarse_casters && gl_FrontFacing) {
+#if defined(PARALLAX)
+        float below_caster = (1.0 - height) * u_displacement;  // the shell is exactly this far up
+#else
+        float below_caster = u_max_displacement;  // a coarser tessellation: at most this far
+#endif
+        shadow_receiver_lift = normalize(frag.normal) * below_caster;
+    }
+#endif
     if (!gl_FrontFacing) {
         normal = -normal;  // two-sided surfaces (walls seen from behind) light their visible side
     }

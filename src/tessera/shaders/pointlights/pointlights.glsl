@@ -28,6 +28,7 @@ float point_shadow_lookup(int slot, vec4 coord) {
 }
 
 float point_visibility(int i, int slot, vec3 world_position, vec3 normal, vec3 to_light) {
+    world_position += shadow_receiver_lift;  // shadow/params.glsl
     vec4 shadow = u_points[i].shadow;
     vec3 d = world_position - u_points[i].position_range.xyz;
     vec3 a = abs(d);

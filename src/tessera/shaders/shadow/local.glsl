@@ -13,5 +13,5 @@ float perspective_depth01(float z, float near_plane, float far_plane) {
 float biased_distance(float z, vec3 normal, vec3 to_light) {
     float cos_theta = clamp(dot(normal, to_light), 0.05, 1.0);
     float slope = clamp(sqrt(1.0 - cos_theta * cos_theta) / cos_theta, 1.0, 4.0);
-    return z * (1.0 - 4.0 * u_shadow_bias * slope) - (u_shadow_coarse_casters ? u_max_displacement : 0.0);
+    return z * (1.0 - 4.0 * u_shadow_bias * slope);
 }

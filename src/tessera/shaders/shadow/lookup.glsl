@@ -6,17 +6,16 @@ uniform sampler2DShadow u_shadow_map;
 uniform mat4 u_light_matrix;
 #include "shadow/params.glsl"
 uniform vec3 u_shadow_light_dir;   // the way the light travels
-uniform float u_shadow_depth_per_unit;  // light-depth units per world unit (the coarse-caster bias)
 
 float shadow_visibility(vec3 world_position, vec3 normal) {
-    vec4 light = u_light_matrix * vec4(world_position, 1.0);
+    vec4 light = u_light_matrix * vec4(world_position + shadow_receiver_lift, 1.0);
     vec3 p = light.xyz / light.w * 0.5 + 0.5;
     if (any(lessThan(p, vec3(0.0))) || any(greaterThan(p, vec3(1.0)))) {
         return 1.0;  // outside the map: nothing there casts
     }
     float cos_theta = clamp(dot(normal, -u_shadow_light_dir), 0.05, 1.0);
     float bias = u_shadow_bias * clamp(sqrt(1.0 - cos_theta * cos_theta) / cos_theta, 1.0, 4.0);
-    float depth = p.z - bias - (u_shadow_coarse_casters ? u_max_displacement * u_shadow_depth_per_unit : 0.0);
+    float depth = p.z - bias;
     if (u_pcf_taps <= 1) {
         return texture(u_shadow_map, vec3(p.xy, depth));
     }

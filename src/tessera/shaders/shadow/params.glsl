@@ -3,8 +3,11 @@
 uniform float u_shadow_bias;
 uniform float u_shadow_darkening;  // the seed's 0.25: share of diffuse light kept in shadow
 uniform int u_pcf_taps;            // 1 = single lookup, 3 = 3x3 lookups
-// When the shadow passes draw displaced surfaces coarser than the camera does (a shadow LOD
-// of their own, or parallax shells), a caster can sit up to one displacement height above the
-// surface it shades: every lookup's bias grows by that height, so a surface never shadows itself.
+// When the shadow passes draw displaced surfaces coarser than the camera pass does (a shadow
+// LOD of their own, or parallax shells), the casting surface can lie up to one displacement
+// above the point a fragment shows. The lit pass then lifts every lookup's receiver point along
+// the base normal by that much (at most), onto the caster, so a surface never shadows itself
+// -- for the sun, spot and point lights alike, whatever their angle. Set once per fragment.
 uniform float u_max_displacement;     // this object's, world units
 uniform bool u_shadow_coarse_casters;
+vec3 shadow_receiver_lift = vec3(0.0);

@@ -29,6 +29,7 @@ float spot_shadow_lookup(int slot, vec3 coord) {
 }
 
 float spot_visibility(int i, int slot, vec3 world_position, vec3 normal, vec3 to_light) {
+    world_position += shadow_receiver_lift;  // shadow/params.glsl
     vec4 clip = u_spots[i].shadow_matrix * vec4(world_position, 1.0);
     if (clip.w <= 0.0) {
         return 1.0;

@@ -1,0 +1,95 @@
+"""Parallax displacement (`--lod parallax`): the per-pixel march must put each pixel where the
+displaced surface is, shade it with that surface's normals, and not shadow it with its own shell."""
+
+import math
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from scenes import courtyard, render, write_textures
+from tessera.bench.quality import psnr
+from tessera.gl.targets import OffscreenTarget
+from tessera.renderer import Renderer, RenderSettings
+from tessera.scene.scene import Ambient, Camera, DirectionalLight, Material, Scene, SceneObject
+
+OBLIQUE = Camera(mode="fixed", position=(0.0, 1.2, 2.6), target=(0.0, 0.0, -0.3), fov_deg=40.0)
+
+
+def checker_plane(tmp_path, height_value: float, displacement: float) -> Scene:
+    """A 4 m plane with a fine checker albedo and a constant height map."""
+    checker = (np.indices((64, 64)).sum(axis=0) // 4 % 2 * 200 + 30).astype(np.uint8)
+    Image.fromarray(np.stack([checker] * 3, axis=2)).save(tmp_path / "checker.png")
+    Image.fromarray(np.full((16, 16), round(height_value * 255), np.uint8)).save(tmp_path / "constant-height.png")
+    material = Material(albedo=tmp_path / "checker.png", height=tmp_path / "constant-height.png", displacement=displacement)
+    return Scene(path=None, camera=OBLIQUE, sun=None,
+                 objects=[SceneObject("plane", primitive="plane", primitive_args={"size": 4.0, "divisions": 2}, material=material)])
+
+
+def test_on_a_constant_height_parallax_shows_exactly_the_displaced_plane(gl, no_gl_errors, tmp_path):
+    # The surface sits 0.4 x 0.5 m = 0.2 m up. Tessellated (fixed:1 is exact for a constant
+    # height), the plane is there; parallax draws the shell at 0.5 m and must march each ray
+    # down to 0.2 m, which moves the checker by up to ~10 px at this angle.
+    scene = checker_plane(tmp_path, 0.4, 0.5)
+    unlit = frozenset({"displacement"})
+    size = (240, 160)
+    displaced = render(gl, scene, RenderSettings(techniques=unlit, lod="fixed:1", msaa=0), size=size).astype(int)
+    parallax = render(gl, scene, RenderSettings(techniques=unlit, lod="parallax", msaa=0), size=size).astype(int)
+    flat = render(gl, scene, RenderSettings(techniques=frozenset(), msaa=0), size=size).astype(int)
+    shell = render(gl, scene, RenderSettings(techniques=unlit, lod="fixed:1", msaa=0, displacement_scale=1.0 / 0.4),
+                   size=size).astype(int)  # the plane where the shell is: what no march would show
+    inside = (slice(40, 150), slice(30, 210))  # away from the silhouettes, which parallax does not move
+    error = np.abs(parallax[inside] - displaced[inside]).max(axis=2)
+    assert (error > 40).mean() < 0.01, f"{(error > 40).mean():.2%} of pixels show the wrong checker square"
+    assert np.abs(parallax[inside] - displaced[inside]).mean() < 2.0
+    for other, name in ((flat, "flat plane"), (shell, "shell")):
+        assert np.abs(other[inside] - displaced[inside]).mean() > 20.0, f"the test cannot tell parallax from a {name}"
+
+
+def sub_pixel_truth(gl, scene, settings, size):
+    renderer = Renderer(gl, scene, settings.with_changes(lod="screen:1", shadow_lod=None, normals="gs"), mesh_subdivision=2)
+    target = OffscreenTarget(gl.ctx, size, settings.msaa)
+    try:
+        renderer.render(target.fbo, target.size, 0.0)
+        return target.read_rgb()
+    finally:
+        target.release()
+        renderer.release()
+
+
+def test_parallax_bricks_come_closer_to_the_sub_pixel_truth_than_coarse_tessellation(gl, no_gl_errors, tmp_path):
+    """Against the quality benchmark's ground truth (every edge <= 1 px), parallax on the bare
+    mesh must beat tessellation at 16 px per edge and the mesh displaced at its vertices only."""
+    scene = courtyard(write_textures(tmp_path))
+    settings = RenderSettings(techniques=frozenset({"displacement", "lighting", "shadows", "normalmap"}))
+    size = (320, 180)
+    truth = sub_pixel_truth(gl, scene, settings, size)
+    scores = {lod: psnr(render(gl, scene, settings.with_changes(lod=lod), size=size), truth)
+              for lod in ("parallax", "screen:16", "fixed:1")}
+    assert scores["parallax"] > scores["screen:16"] + 1.0, scores
+    assert scores["parallax"] > scores["fixed:1"] + 1.0, scores
+
+
+def test_the_shell_does_not_shadow_the_surface_under_it(gl, no_gl_errors, tmp_path):
+    """The shadow pass draws parallax surfaces as their shells, up to one displacement above the
+    surface each pixel shows; the lookup's bias covers that height. A floor alone under a low sun
+    must look the same with shadows on as off (it fails without the bias: the shell shadows
+    nearly all of it)."""
+    textures = write_textures(tmp_path)
+    floor = SceneObject("floor", primitive="plane", primitive_args={"size": 4.0, "divisions": 2},
+                        material=Material(albedo=textures["albedo"], height=textures["height"], displacement=0.08, tiling=(2.0, 2.0)))
+    sun = DirectionalLight(direction=(-0.8, -0.45, -0.4))
+    scene = Scene(path=None, camera=OBLIQUE, ambient=Ambient(intensity=0.25), sun=sun, objects=[floor])
+    lit = frozenset({"displacement", "lighting"})
+    size = (240, 160)
+    without = render(gl, scene, RenderSettings(techniques=lit, lod="parallax"), size=size).astype(int)
+    with_shadows = render(gl, scene, RenderSettings(techniques=lit | {"shadows"}, lod="parallax"), size=size).astype(int)
+    darker = (without - with_shadows).max(axis=2) > 12
+    assert darker.mean() < 0.005, f"{darker.mean():.2%} of the floor shadowed by its own shell"
+
+
+@pytest.mark.parametrize("view", ["wireframe", "tesslevel", "normals", "shadowmap", "tbn"])
+def test_every_debug_view_draws_with_parallax(gl, no_gl_errors, tmp_path, view):
+    scene = courtyard(write_textures(tmp_path))
+    image = render(gl, scene, RenderSettings(view=view, lod="parallax"))
+    assert image.std() > 5.0, f"{view}: a blank image"
