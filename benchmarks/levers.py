@@ -25,6 +25,7 @@ class Side:
     settings: dict
     env: dict = field(default_factory=dict)  # environment for texture loading (TESSERA_TEXTURES)
     anisotropy: float | None = None  # force every material texture to this anisotropy
+    parallax_trilinear: bool = False  # the parallax march's height lookups blend two mips
 
 
 @dataclass
@@ -36,6 +37,7 @@ class Lever:
 
 def levers() -> list[Lever]:
     base = dict(techniques=ALL_FOUR, lod="screen:4", normals="height", shadow_lod="screen:16")
+    parallax = dict(techniques=ALL_FOUR, lod="parallax", shadow_lod="screen:16")
     return [
         Lever("textures: compressed vs decoded once (software)",
               Side("BC7/BC5 sampled", base, {"TESSERA_TEXTURES": "compressed"}),
@@ -55,6 +57,12 @@ def levers() -> list[Lever]:
               Side("3x3", base), Side("2x2", {**base, "pcf": False})),
         Lever("shadow map 2048 vs 1024",
               Side("2048", base), Side("1024", {**base, "shadow_map_size": 1024})),
+        Lever("displacement: tessellated (screen:5, GS normals) vs per-pixel parallax",
+              Side("screen:5", {**base, "lod": "screen:5", "normals": "gs"}), Side("parallax", parallax)),
+        Lever("parallax height lookups: trilinear vs nearest mip",
+              Side("trilinear", parallax, parallax_trilinear=True), Side("nearest mip", parallax)),
+        Lever("parallax march step: 1 vs 2 texels",
+              Side("1 texel", parallax), Side("2 texels", {**parallax, "lod": "parallax:2"})),
     ]
 
 
@@ -77,6 +85,10 @@ def measure(glcontext, scene, side: Side, size, frames: int) -> dict:
         for obj in renderer.gpu_scene.objects:
             for texture in (obj.albedo, obj.normal):
                 texture.anisotropy = side.anisotropy
+    if side.parallax_trilinear:
+        import moderngl
+
+        renderer.gpu_scene.parallax_sampler.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
     target = OffscreenTarget(glcontext.ctx, size, side.settings.get("msaa", 4))
     timer = choose_timer(glcontext)
     for i in range(frames + 1):
