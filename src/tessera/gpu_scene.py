@@ -23,6 +23,7 @@ from tessera.scene.scene import Material, Scene, SceneObject
 ALBEDO_UNIT, HEIGHT_UNIT, NORMAL_UNIT = 0, 1, 2
 SPECULAR_UNIT = 8  # the specular/gloss map (3-7 hold the sun's, spots' and point lights' shadow maps)
 PARALLAX_HEIGHT_UNIT = 9  # the height map once more, through GpuScene.parallax_sampler
+PARALLAX_SLOPE_UNIT = 10  # its slope map (tessera.passes.parallax)
 
 
 @dataclass
@@ -191,6 +192,9 @@ class GpuScene:
         # (one level per lookup) measured 67 -> 49 ms per lit pass on llvmpipe at 1280x720.
         self.parallax_sampler = ctx.sampler(filter=(moderngl.LINEAR_MIPMAP_NEAREST, moderngl.LINEAR), anisotropy=1.0)
         label(self.parallax_sampler, "parallax height sampler")
+        from tessera.passes.parallax import SlopeMaps
+
+        self.slope_maps = SlopeMaps(ctx)
 
     def _upload(self, ctx, obj: SceneObject) -> GpuObject:
         mesh = object_mesh(obj, self._models)
@@ -233,6 +237,7 @@ class GpuScene:
         for obj in self.objects:
             obj.release()
         self.parallax_sampler.release()
+        self.slope_maps.release()
         self.textures.release()
         self.defaults.release()
 
@@ -272,6 +277,7 @@ def draw_scene(gpu_scene: GpuScene, draw: DrawPass) -> None:
         bind_textures(obj, draw.bind_materials or displaced)
         if displaced and parallax:
             obj.height.use(PARALLAX_HEIGHT_UNIT)
+            gpu_scene.slope_maps.get(obj.height).use(PARALLAX_SLOPE_UNIT)
         vao = obj.vertex_array(shader)
         if displaced and draw.patches:
             draw_patches(vao, obj.index_count, draw.patches_per_draw)
@@ -299,6 +305,7 @@ def object_uniforms(obj: GpuObject, displacement: float) -> dict:
         "u_normal_map": NORMAL_UNIT,
         "u_specular_map": SPECULAR_UNIT,
         "u_parallax_height": PARALLAX_HEIGHT_UNIT,
+        "u_parallax_slope": PARALLAX_SLOPE_UNIT,
     }
 
 

@@ -141,7 +141,8 @@ def lod_uniforms(policy: LodPolicy, lod_view: LodView, gl_max_level: int) -> dic
     """The control shader's LOD inputs. Patch culling belongs to the screen policy: `seed`
     reproduces the thesis' rule as it was (no culling), `fixed` draws everything for tests."""
     if not policy.tessellates:
-        return {"u_parallax_texels_per_step": float(policy.value), "u_parallax_max_steps": PARALLAX_MAX_STEPS}
+        return {"u_parallax_texels_per_step": float(policy.value), "u_parallax_max_steps": PARALLAX_MAX_STEPS,
+                "u_parallax_pixels_per_unit": float(lod_view.pixels_per_unit)}
     return {
         "u_cull_patches": policy.kind == "screen",
         "u_lod_policy": LOD_POLICY_IDS[policy.kind],

@@ -10,8 +10,11 @@
 // The height map again, through a sampler that picks the nearest mip instead of blending two:
 // llvmpipe filters a per-pixel level a third faster that way, and a search needs no blend.
 uniform sampler2D u_parallax_height;
+uniform sampler2D u_parallax_slope;  // (dh/du, dh/dv), mipmapped: tessera.passes.parallax
 uniform float u_parallax_texels_per_step;  // ray-march step, in height texels at the pixel's mip
 uniform int u_parallax_max_steps;
+uniform float u_parallax_pixels_per_unit;  // the camera's pixels per world unit at distance 1
+uniform float u_height_texels_per_unit;    // the object's height-map texel density
 
 // World-space derivatives of the surface by its (tiled) UVs, from the pixel quad's
 // differences: exact on planar triangles, and no vertex data needed.
@@ -28,11 +31,10 @@ void screen_uv_frame(vec3 position, vec2 uv, out vec3 dpdu, out vec3 dpdv) {
     dpdv = (dpy * dux.x - dpx * duy.x) / det;
 }
 
-// The height map's mip for this pixel: what one pixel covers, as a texture() call would pick.
-float parallax_mip(vec2 uv) {
-    vec2 size = vec2(textureSize(u_parallax_height, 0));
-    vec2 dx = dFdx(uv) * size, dy = dFdy(uv) * size;
-    return max(0.5 * log2(max(dot(dx, dx), dot(dy, dy))), 0.0);
+// The height map's mip for this point: the texels one pixel spans at its distance, as the
+// tessellated path picks them (tess_lod.glsl), so both methods read the same detail.
+float parallax_mip(vec3 position, vec3 eye) {
+    return log2(max(u_height_texels_per_unit * distance(position, eye) / max(u_parallax_pixels_per_unit, 1e-6), 1.0));
 }
 
 float parallax_height(vec2 uv, float mip) {
@@ -45,7 +47,7 @@ float parallax_height(vec2 uv, float mip) {
 void parallax_march(vec3 eye, vec3 normal, inout vec3 position, inout vec2 uv, out float height, out float mip,
                     out vec3 dpdu, out vec3 dpdv) {
     screen_uv_frame(position, uv, dpdu, dpdv);
-    mip = parallax_mip(uv);
+    mip = parallax_mip(position, eye);
     float surface_at_entry = parallax_height(uv, mip);
     height = surface_at_entry;  // where the march does not run, the shell's own point
     // The view ray in the surface's own coordinates (du, dv, dh): one inverse per pixel.
@@ -84,13 +86,9 @@ void parallax_march(vec3 eye, vec3 normal, inout vec3 position, inout vec2 uv, o
     height = t > 0.0 ? 1.0 - t : surface_at_entry;
 }
 
-// The displaced surface's frame at the hit: forward differences one pixel's footprint away
-// (the march's mip), from the height there -- two lookups, where central differences take four.
-void parallax_normal_frame(vec2 uv, float height, float mip, vec3 dpdu, vec3 dpdv, inout vec3 normal,
-                           out vec3 tangent, out vec3 bitangent) {
-    vec2 step = 1.0 / vec2(textureSize(u_parallax_height, 0));
-    float h0 = parallax_height(uv, mip);
-    float dh_du = (parallax_height(uv + vec2(step.x, 0.0), mip) - h0) / step.x;
-    float dh_dv = (parallax_height(uv + vec2(0.0, step.y), mip) - h0) / step.y;
-    height_slope_frame(dh_du, dh_dv, dpdu, dpdv, normal, tangent, bitangent);
+// The displaced surface's frame at the hit, from the slope map (tessera.passes.parallax): the
+// height map's derivatives filtered at the march's mip, in one lookup.
+void parallax_normal_frame(vec2 uv, float mip, vec3 dpdu, vec3 dpdv, inout vec3 normal, out vec3 tangent, out vec3 bitangent) {
+    vec2 slope = textureLod(u_parallax_slope, image_uv(uv), mip).rg;
+    height_slope_frame(slope.x, slope.y, dpdu, dpdv, normal, tangent, bitangent);
 }

@@ -81,7 +81,7 @@ void main() {
     vec3 dpdu, dpdv;
     float height, mip;
     parallax_march(u_eye, normal, position, uv, height, mip, dpdu, dpdv);
-    parallax_normal_frame(uv, height, mip, dpdu, dpdv, normal, tangent, bitangent);
+    parallax_normal_frame(uv, mip, dpdu, dpdv, normal, tangent, bitangent);
 #elif defined(HEIGHT_NORMALS)
     height_normal_frame(uv, frag.dpdu, frag.dpdv, normal, tangent, bitangent);
 #endif
