@@ -276,8 +276,10 @@ def draw_scene(gpu_scene: GpuScene, draw: DrawPass) -> None:
         set_uniforms(program, object_uniforms(obj, displacement))
         bind_textures(obj, draw.bind_materials or displaced)
         if displaced and parallax:
+            slope_map, mean_height = gpu_scene.slope_maps.get(obj.height)
             obj.height.use(PARALLAX_HEIGHT_UNIT)
-            gpu_scene.slope_maps.get(obj.height).use(PARALLAX_SLOPE_UNIT)
+            slope_map.use(PARALLAX_SLOPE_UNIT)
+            set_uniforms(program, {"u_parallax_shell": mean_height})
         vao = obj.vertex_array(shader)
         if displaced and draw.patches:
             draw_patches(vao, obj.index_count, draw.patches_per_draw)

@@ -16,34 +16,36 @@ from tessera.scene.scene import Ambient, Camera, DirectionalLight, Material, Sce
 OBLIQUE = Camera(mode="fixed", position=(0.0, 1.2, 2.6), target=(0.0, 0.0, -0.3), fov_deg=40.0)
 
 
-def checker_plane(tmp_path, height_value: float, displacement: float) -> Scene:
-    """A 4 m plane with a fine checker albedo and a constant height map."""
+def checker_plane(tmp_path, height: np.ndarray, displacement: float, name: str) -> Scene:
+    """A 4 m plane with a fine checker albedo and the given 16-bit height map (one repeat)."""
     checker = (np.indices((64, 64)).sum(axis=0) // 4 % 2 * 200 + 30).astype(np.uint8)
     Image.fromarray(np.stack([checker] * 3, axis=2)).save(tmp_path / "checker.png")
-    Image.fromarray(np.full((16, 16), round(height_value * 255), np.uint8)).save(tmp_path / "constant-height.png")
-    material = Material(albedo=tmp_path / "checker.png", height=tmp_path / "constant-height.png", displacement=displacement)
+    Image.fromarray((height * 65535).round().astype(np.uint16)).save(tmp_path / f"{name}.png")
+    material = Material(albedo=tmp_path / "checker.png", height=tmp_path / f"{name}.png", displacement=displacement)
     return Scene(path=None, camera=OBLIQUE, sun=None,
                  objects=[SceneObject("plane", primitive="plane", primitive_args={"size": 4.0, "divisions": 2}, material=material)])
 
 
-def test_on_a_constant_height_parallax_shows_exactly_the_displaced_plane(gl, no_gl_errors, tmp_path):
-    # The surface sits 0.4 x 0.5 m = 0.2 m up. Tessellated (fixed:1 is exact for a constant
-    # height), the plane is there; parallax draws the shell at 0.5 m and must march each ray
-    # down to 0.2 m, which moves the checker by up to ~10 px at this angle.
-    scene = checker_plane(tmp_path, 0.4, 0.5)
+def test_on_a_height_ramp_parallax_shows_exactly_the_displaced_surface(gl, no_gl_errors, tmp_path):
+    # Height rising linearly along u, 0 to 1 over the plane, times 0.6 m: a tilted plane, which
+    # tessellation reproduces exactly, and on which the march's secant step is exact too. The
+    # parallax shell lies flat at the mean height (0.3 m); the march must find the tilted
+    # surface under and above it, which moves the checker by up to ~10 px at this angle.
+    ramp = np.broadcast_to((np.arange(256) + 0.5) / 256, (256, 256))
+    scene = checker_plane(tmp_path, ramp, 0.6, "ramp")
     unlit = frozenset({"displacement"})
     size = (240, 160)
-    displaced = render(gl, scene, RenderSettings(techniques=unlit, lod="fixed:1", msaa=0), size=size).astype(int)
+    displaced = render(gl, scene, RenderSettings(techniques=unlit, lod="fixed:8", msaa=0), size=size).astype(int)
     parallax = render(gl, scene, RenderSettings(techniques=unlit, lod="parallax", msaa=0), size=size).astype(int)
     flat = render(gl, scene, RenderSettings(techniques=frozenset(), msaa=0), size=size).astype(int)
-    shell = render(gl, scene, RenderSettings(techniques=unlit, lod="fixed:1", msaa=0, displacement_scale=1.0 / 0.4),
-                   size=size).astype(int)  # the plane where the shell is: what no march would show
-    inside = (slice(40, 150), slice(30, 210))  # away from the silhouettes, which parallax does not move
+    shell = render(gl, checker_plane(tmp_path, np.full((8, 8), 0.5), 0.6, "half"),
+                   RenderSettings(techniques=unlit, lod="fixed:1", msaa=0), size=size).astype(int)  # no march
+    inside = (slice(45, 150), slice(45, 195))  # away from the silhouettes (parallax keeps the shell's) and the wrap
     error = np.abs(parallax[inside] - displaced[inside]).max(axis=2)
     assert (error > 40).mean() < 0.01, f"{(error > 40).mean():.2%} of pixels show the wrong checker square"
-    assert np.abs(parallax[inside] - displaced[inside]).mean() < 2.0
-    for other, name in ((flat, "flat plane"), (shell, "shell")):
-        assert np.abs(other[inside] - displaced[inside]).mean() > 20.0, f"the test cannot tell parallax from a {name}"
+    assert np.abs(parallax[inside] - displaced[inside]).mean() < 2.5
+    for other, what in ((flat, "flat plane"), (shell, "shell")):
+        assert np.abs(other[inside] - displaced[inside]).mean() > 15.0, f"the test cannot tell parallax from a {what}"
 
 
 def sub_pixel_truth(gl, scene, settings, size):

@@ -80,21 +80,23 @@ def upload_slope_map(ctx, levels: list[np.ndarray]):
 
 
 class SlopeMaps:
-    """One slope map per height texture, made on first use (parallax only pays for it)."""
+    """Per height texture, made on first use (parallax only pays for it): its slope map and its
+    mean height, where the shell is drawn."""
 
     def __init__(self, ctx):
         self.ctx = ctx
-        self._maps: dict[int, object] = {}
+        self._maps: dict[int, tuple[object, float]] = {}
 
-    def get(self, height_texture):
+    def get(self, height_texture) -> tuple[object, float]:
         key = height_texture.glo
         if key not in self._maps:
-            texture = upload_slope_map(self.ctx, slope_levels(read_height(height_texture)))
+            height = read_height(height_texture)
+            texture = upload_slope_map(self.ctx, slope_levels(height))
             label(texture, f"slope map of height texture {key}")
-            self._maps[key] = texture
+            self._maps[key] = (texture, float(height.mean()))
         return self._maps[key]
 
     def release(self) -> None:
-        for texture in self._maps.values():
+        for texture, _ in self._maps.values():
             texture.release()
         self._maps.clear()

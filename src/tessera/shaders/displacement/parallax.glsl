@@ -1,6 +1,6 @@
-// Displacement per pixel (parallax occlusion mapping): the mesh is drawn as a shell raised to
-// the top of the height slab (mesh.vert under PARALLAX), and each fragment walks its view ray
-// down through the slab until it meets the height field. The hit gives the uv and world
+// Displacement per pixel (parallax occlusion mapping): the mesh is drawn as a shell raised into
+// the height slab, to the height map's mean (mesh.vert under PARALLAX), and each fragment walks
+// its view ray down through the slab, from its top, until it meets the height field. The hit gives the uv and world
 // position the rest of the pass shades with, so what the surface looks like -- mortar
 // grooves, their occlusion, their shadows, their normals -- comes from the height map without
 // a single extra triangle. Silhouettes stay those of the shell.
@@ -11,6 +11,7 @@
 // llvmpipe filters a per-pixel level a third faster that way, and a search needs no blend.
 uniform sampler2D u_parallax_height;
 uniform sampler2D u_parallax_slope;  // (dh/du, dh/dv), mipmapped: tessera.passes.parallax
+uniform float u_parallax_shell;  // where the mesh is drawn in the slab (0..1): the height map's mean
 uniform float u_parallax_texels_per_step;  // ray-march step, in height texels at the pixel's mip
 uniform int u_parallax_max_steps;
 uniform float u_parallax_pixels_per_unit;  // the camera's pixels per world unit at distance 1
@@ -41,15 +42,15 @@ float parallax_height(vec2 uv, float mip) {
     return textureLod(u_parallax_height, image_uv(uv), mip).r;
 }
 
-// March the ray from `eye` through `position` (on the shell, height 1) down to height 0.
-// On return `position` and `uv` are the hit, `height` its height (0..1), `mip` the height
-// map's level the march read, `dpdu`/`dpdv` the base surface's UV frame.
+// March the view ray from `eye` through `position` (on the shell, at height u_parallax_shell)
+// from where it is at height 1 down to height 0: the march begins before the shell when the
+// surface can rise above it. On return `position` and `uv` are the hit, `height` its height
+// (0..1), `mip` the height map's level the march read, `dpdu`/`dpdv` the base surface's UV frame.
 void parallax_march(vec3 eye, vec3 normal, inout vec3 position, inout vec2 uv, out float height, out float mip,
                     out vec3 dpdu, out vec3 dpdv) {
     screen_uv_frame(position, uv, dpdu, dpdv);
     mip = parallax_mip(position, eye);
-    float surface_at_entry = parallax_height(uv, mip);
-    height = surface_at_entry;  // where the march does not run, the shell's own point
+    height = parallax_height(uv, mip);  // where no march runs, the shell's own point
     // The view ray in the surface's own coordinates (du, dv, dh): one inverse per pixel.
     mat3 frame = mat3(dpdu, dpdv, normal * u_displacement);
     if (abs(determinant(frame)) < 1e-20) {
@@ -62,17 +63,20 @@ void parallax_march(vec3 eye, vec3 normal, inout vec3 position, inout vec2 uv, o
     }
     float to_floor = 1.0 / -local.z;       // ray length from height 1 to height 0
     vec2 uv_span = local.xy * to_floor;    // UV travelled meanwhile
+    float shell = 1.0 - u_parallax_shell;  // the march's parameter (0 at height 1) at the shell
+    vec2 uv_top = uv - uv_span * shell;
+    vec3 position_top = position - ray * (to_floor * shell);
     float texels = length(uv_span * vec2(textureSize(u_parallax_height, 0))) * exp2(-mip);
     int steps = clamp(int(ceil(texels / u_parallax_texels_per_step)), 1, u_parallax_max_steps);
     float dt = 1.0 / float(steps);
     // gap = ray height - surface height: positive above the surface.
-    float previous_gap = 1.0 - surface_at_entry;
+    float previous_gap = 1.0 - parallax_height(uv_top, mip);
     float t = 0.0;
     if (previous_gap > 0.0) {
         t = 1.0;
         for (int i = 1; i <= steps; ++i) {
             float ti = float(i) * dt;
-            float gap = (1.0 - ti) - parallax_height(uv + uv_span * ti, mip);
+            float gap = (1.0 - ti) - parallax_height(uv_top + uv_span * ti, mip);
             if (gap <= 0.0) {
                 // the surface lies between the last two samples: intersect the two segments
                 t = ti - dt * gap / (gap - previous_gap);
@@ -81,9 +85,9 @@ void parallax_march(vec3 eye, vec3 normal, inout vec3 position, inout vec2 uv, o
             previous_gap = gap;
         }
     }
-    uv += uv_span * t;
-    position += ray * (to_floor * t);
-    height = t > 0.0 ? 1.0 - t : surface_at_entry;
+    uv = uv_top + uv_span * t;
+    position = position_top + ray * (to_floor * t);
+    height = 1.0 - t;
 }
 
 // The displaced surface's frame at the hit, from the slope map (tessera.passes.parallax): the
