@@ -7,6 +7,7 @@ by the program's hot-reload generation.
 
 from __future__ import annotations
 
+import itertools
 import os
 from dataclasses import dataclass, field
 
@@ -180,8 +181,11 @@ class GpuScene:
     quality benchmark's ground truth, where tessellation at the maximum level alone cannot get
     finer than a pixel."""
 
+    _revisions = itertools.count(1)
+
     def __init__(self, glcontext, scene: Scene, mesh_subdivision: int = 0):
         self.scene = scene
+        self.revision = next(GpuScene._revisions)  # names these uploads in cache keys (shadow maps)
         self.mesh_subdivision = mesh_subdivision
         ctx = glcontext.ctx
         self.defaults = DefaultTextures(ctx)

@@ -61,6 +61,10 @@ class RenderSettings:
     shadow_slope_bias: float = 1.5
     shadow_darkening: float = 0.25
     pcf: bool = True
+    # Shadow maps are redrawn only when what they show changes (light, casters, LOD, settings,
+    # shaders): a static scene's maps are drawn once. False redraws every map every frame, as
+    # the thesis measured its shadow technique (`--no-shadow-cache`).
+    shadow_cache: bool = True
     displacement_scale: float = 1.0
     spot_shadow_map_size: int = 1024
     point_shadow_map_size: int = 512  # per cube face

@@ -26,7 +26,8 @@ def bench(*extra, timeout=240):
 def run(tmp_path_factory):
     folder = tmp_path_factory.mktemp("bench")
     out, table = folder / "r.json", folder / "r.csv"
-    done = bench("--configs", CONFIGS, "--frames", str(FRAMES), "--lod", "fixed:4", "--msaa", "0",
+    # Shadow maps redrawn every frame (the thesis' measurement), so the shadow pass shows.
+    done = bench("--configs", CONFIGS, "--frames", str(FRAMES), "--lod", "fixed:4", "--msaa", "0", "--no-shadow-cache",
                  "--out", str(out), "--csv", str(table))
     assert done.returncode == 0, done.stderr
     return json.loads(out.read_text()), list(csv.DictReader(table.open())), done.stdout
@@ -37,6 +38,7 @@ def test_json_is_valid_and_every_field_is_filled(run):
     validate_bench_json(document, "r.json")
     assert document["settings"]["timing"] == "cpu-finish"  # llvmpipe: CPU clock around glFinish
     assert document["settings"]["vsync"] is False and document["settings"]["size"] == [160, 90]
+    assert document["settings"]["shadow_cache"] is False
     assert document["settings"]["frames"] == FRAMES and document["settings"]["duration_s"] is None
     assert document["device"]["software"] is True and "llvmpipe" in document["device"]["renderer"]
     assert document["gl_debug"]["errors"] == 0

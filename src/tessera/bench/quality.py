@@ -165,6 +165,7 @@ def run_quality(args, plan: QualityPlan, progress=None) -> dict:
             "settings": {"size": list(target.size), "views": plan.views, "view_times_s": times, "repeats": plan.repeats,
                          "techniques": sorted(QUALITY_TECHNIQUES), "normals": settings.normals, "msaa": target.samples,
                          "shadow_lod": settings.shadow_lod, "shadow_map_size": settings.shadow_map_size,
+                         "shadow_cache": settings.shadow_cache,
                          "truth": {"lod": TRUTH_LOD, "mesh_subdivision": plan.truth_subdivision},
                          "timing": timer.method, "scene": args.scene or "default"},
             "results": results,

@@ -49,6 +49,8 @@ def add_render_arguments(parser, *, default_size: str = "1280x720") -> None:
     parser.add_argument("--shadow-map-size", type=int, default=None, metavar="N",
                         help="shadow map resolution (default: the scene file's, 2048 if it says none)")
     parser.add_argument("--no-pcf", action="store_true", help="single shadow-map lookup instead of PCF")
+    parser.add_argument("--no-shadow-cache", action="store_true",
+                        help="redraw every shadow map every frame (default: only when light, casters or settings change)")
     parser.add_argument("--ao-radius", type=float, default=DEFAULT_RADIUS, metavar="M",
                         help=f"ambient-occlusion sampling radius in world units (default {DEFAULT_RADIUS:g})")
     parser.add_argument("--ao-intensity", type=float, default=DEFAULT_INTENSITY, metavar="K",
@@ -74,6 +76,7 @@ def settings_from_args(args, scene=None):
                           shadow_lod=shadow_lod, normals=args.normals, msaa=args.msaa,
                           shadow_map_size=map_size, shadow_bias=shadows.depth_bias, shadow_slope_bias=shadows.slope_bias,
                           shadow_darkening=shadows.darkening, pcf=shadows.pcf and not args.no_pcf,
+                          shadow_cache=not getattr(args, "no_shadow_cache", False),
                           ao_radius=getattr(args, "ao_radius", DEFAULT_RADIUS),
                           ao_intensity=getattr(args, "ao_intensity", DEFAULT_INTENSITY))
 

@@ -195,7 +195,8 @@ def measure(args, plan, *, progress: bool | None = None) -> dict:
             "size": list(surface.size), "duration_s": plan.duration_s, "frames": plan.frames,
             "warmup_s": plan.warmup_s, "vsync": False, "lod": str(base_settings.lod_policy), "shadow_lod": base_settings.shadow_lod or "camera",
             "normals": base_settings.normals, "msaa": surface.samples, "view": base_settings.view,
-            "shadow_map_size": base_settings.shadow_map_size, "pcf": base_settings.pcf, "timing": timer.method,
+            "shadow_map_size": base_settings.shadow_map_size, "pcf": base_settings.pcf,
+            "shadow_cache": base_settings.shadow_cache, "timing": timer.method,
             "window": bool(args.window), "orbit": plan.orbit, "scene": args.scene or "default",
             "configs": [c.name for c in plan.configs],
         }

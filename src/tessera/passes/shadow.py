@@ -68,9 +68,16 @@ def depth_draw_pass(programs, frame, light: LightView) -> DrawPass:
                     displacement_scale=settings.displacement_scale)
 
 
-def render_depth(ctx, programs, frame, gpu_scene: GpuScene, fbo, map_size: int, light: LightView) -> None:
+def render_depth(ctx, programs, frame, gpu_scene: GpuScene, fbo, map_size: int, light: LightView) -> bool:
     """Clear `fbo`'s depth and draw the scene's casters into it from `light`, with the
-    slope-scaled polygon-offset bias of the settings. Sets (and resets) all the state it uses."""
+    slope-scaled polygon-offset bias of the settings. Sets (and resets) all the state it uses.
+
+    With the shadow cache on, a map that already holds this very render is left as it is: the
+    framebuffer remembers (in `extra`) the key of what it holds. Returns whether it drew."""
+    draw = depth_draw_pass(programs, frame, light)
+    key = depth_content_key(frame, gpu_scene, draw, light, map_size, fbo)
+    if frame.settings.shadow_cache and key is not None and fbo.extra == key:
+        return False
     with pass_group(ctx, light.name):
         fbo.use()
         ctx.viewport = (0, 0, map_size, map_size)
@@ -79,8 +86,24 @@ def render_depth(ctx, programs, frame, gpu_scene: GpuScene, fbo, map_size: int, 
         ctx.depth_func = "<"
         ctx.polygon_offset = (frame.settings.shadow_slope_bias, 1.0)  # slope-scaled bias
         ctx.patch_vertices = 3
-        draw_scene(gpu_scene, depth_draw_pass(programs, frame, light))
+        draw_scene(gpu_scene, draw)
         ctx.polygon_offset = (0.0, 0.0)
+    fbo.extra = key
+    return True
+
+
+def depth_content_key(frame, gpu_scene: GpuScene, draw: DrawPass, light: LightView, map_size: int, fbo) -> tuple | None:
+    """Everything a depth render depends on, or None where it depends on the camera (displaced
+    casters tessellated as the camera sees them): equal keys draw equal maps."""
+    settings = frame.settings
+    displaced = frame.technique("displacement")
+    if displaced and frame.lod.tessellates and frame.shadow_lod is None:
+        return None
+    programs = tuple((id(shader), shader.generation) for shader in (draw.plain, draw.tessellated) if shader is not None)
+    lod = (str(frame.lod), str(frame.shadow_lod), settings.displacement_scale) if displaced else None
+    view_proj = tuple(value for column in light.view_proj.to_list() for value in column)
+    return (fbo.glo, map_size, gpu_scene.revision, view_proj, tuple(light.eye), light.lod_view.pixels_per_unit,
+            lod, settings.shadow_slope_bias, programs)
 
 
 def set_depth_filter(texture, pcf: bool) -> None:

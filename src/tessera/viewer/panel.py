@@ -253,6 +253,9 @@ class Panel:
         changed, pcf = imgui.checkbox("PCF (sampler2DShadow)", s.pcf)
         if changed:
             state.update_settings(pcf=pcf)
+        changed, cache = imgui.checkbox("shadow cache (static maps drawn once)", s.shadow_cache)
+        if changed:
+            state.update_settings(shadow_cache=cache)
 
     def _local_lights_and_ao(self, state: ViewerState) -> None:
         """The thesis' future work: point/spot light shadow maps and ambient occlusion."""
