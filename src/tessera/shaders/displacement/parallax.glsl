@@ -50,16 +50,13 @@ void parallax_march(vec3 eye, vec3 normal, inout vec3 position, inout vec2 uv, o
                     out vec3 dpdu, out vec3 dpdv) {
     screen_uv_frame(position, uv, dpdu, dpdv);
     mip = parallax_mip(position, eye);
-    height = parallax_height(uv, mip);  // where no march runs, the shell's own point
     // The view ray in the surface's own coordinates (du, dv, dh): one inverse per pixel.
     mat3 frame = mat3(dpdu, dpdv, normal * u_displacement);
-    if (abs(determinant(frame)) < 1e-20) {
-        return;
-    }
     vec3 ray = normalize(position - eye);
-    vec3 local = inverse(frame) * ray;
+    vec3 local = abs(determinant(frame)) < 1e-20 ? vec3(0.0) : inverse(frame) * ray;
     if (local.z > -1e-4) {
-        return;  // grazing, or seen from behind: nothing to march through
+        height = parallax_height(uv, mip);  // grazing, or seen from behind: the shell's own point
+        return;
     }
     float to_floor = 1.0 / -local.z;       // ray length from height 1 to height 0
     vec2 uv_span = local.xy * to_floor;    // UV travelled meanwhile

@@ -115,7 +115,13 @@ void main() {
     float visibility = 1.0;  // share of the sun that reaches the fragment
     float shadow = 1.0;      // the factor on its diffuse light: the seed's darkening in shadow
 #ifdef SHADOWS
-    visibility = shadow_visibility(position, normal);
+#ifdef LIGHTING
+    // Facing away from the sun, its diffuse and specular light are zero whatever the map says.
+    bool sun_matters = dot(normal, u_sun_direction) < 0.0;
+#else
+    bool sun_matters = true;  // unlit: the shadow darkens the texture itself
+#endif
+    visibility = sun_matters ? shadow_visibility(position, normal) : 0.0;
     shadow = mix(u_shadow_darkening, 1.0, visibility);
 #endif
     vec3 direct = vec3(0.0);
