@@ -13,7 +13,7 @@ sleep 1
 echo "== machine: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), LP_NUM_THREADS=${LP_NUM_THREADS:-unset}"
 echo "== glmark2 --off-screen -s 1280x720 -b shadow"
 DISPLAY=$display glmark2 --off-screen -s 1280x720 -b shadow 2>&1 | grep -E "GL_RENDERER|\[shadow\]"
-for lod in screen seed; do
+for lod in parallax screen seed; do
   echo "== .venv/bin/tessera bench --configs displacement+lighting+shadows+normalmap --frames $frames --warmup 0 --size 1280x720 --lod $lod"
   .venv/bin/tessera bench --configs displacement+lighting+shadows+normalmap --frames "$frames" --warmup 0 \
       --size 1280x720 --lod "$lod" --quiet 2>&1 | grep -E "llvmpipe|config|displacement|cpu-finish" | cut -c1-170

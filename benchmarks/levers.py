@@ -36,8 +36,10 @@ class Lever:
 
 
 def levers() -> list[Lever]:
-    base = dict(techniques=ALL_FOUR, lod="screen:4", normals="height", shadow_lod="screen:16")
-    parallax = dict(techniques=ALL_FOUR, lod="parallax", shadow_lod="screen:16")
+    # Shadow maps redrawn every frame, so each lever's effect on the shadow pass shows; the
+    # cache itself is the last lever.
+    base = dict(techniques=ALL_FOUR, lod="screen:4", normals="height", shadow_lod="screen:16", shadow_cache=False)
+    parallax = dict(techniques=ALL_FOUR, lod="parallax", shadow_lod="screen:16", shadow_cache=False)
     return [
         Lever("textures: compressed vs decoded once (software)",
               Side("BC7/BC5 sampled", base, {"TESSERA_TEXTURES": "compressed"}),
@@ -63,6 +65,11 @@ def levers() -> list[Lever]:
               Side("trilinear", parallax, parallax_trilinear=True), Side("nearest mip", parallax)),
         Lever("parallax march step: 1 vs 2 texels",
               Side("1 texel", parallax), Side("2 texels", {**parallax, "lod": "parallax:2"})),
+        Lever("shadow maps: redrawn every frame vs drawn once (static light), parallax",
+              Side("redrawn", parallax), Side("cached", {**parallax, "shadow_cache": True})),
+        Lever("shadow maps: redrawn every frame vs drawn once (static light), seed",
+              Side("redrawn", {**base, "lod": "seed", "normals": "gs"}),
+              Side("cached", {**base, "lod": "seed", "normals": "gs", "shadow_cache": True})),
     ]
 
 

@@ -33,6 +33,15 @@ def validate_quality_json(obj, path: Path) -> dict:
     return obj
 
 
+# Marker per LOD kind: the screen policy's settings are one curve (joined by their pixel
+# target); the others are single points that a line between them would misrepresent.
+KIND_MARKERS = {"screen": "o", "seed": "s", "fixed": "^", "parallax": "D"}
+
+
+def lod_kind(lod: str) -> str:
+    return lod.split(":", 1)[0]
+
+
 def quality_chart(documents: list[tuple[str, dict]]) -> Chart:
     figure = _figure()
     axes = figure.add_subplot()
@@ -40,10 +49,15 @@ def quality_chart(documents: list[tuple[str, dict]]) -> Chart:
     for label, document in documents:
         settings = document["settings"]
         points = sorted(document["results"], key=lambda r: r["frame_ms"]["mean"])
-        xs = [r["frame_ms"]["mean"] for r in points]
-        ys = [r["psnr_db"] if math.isfinite(r["psnr_db"]) else float("nan") for r in points]
-        axes.plot(xs, ys, marker="o", label=f"{label} ({settings['size'][0]}x{settings['size'][1]}, normals {settings.get('normals', '?')}, shadow LOD {settings.get('shadow_lod') or 'as camera'}, {settings['timing']})")
-        for r, x, y in zip(points, xs, ys):
+        series = f"{label} ({settings['size'][0]}x{settings['size'][1]}, normals {settings.get('normals', '?')}, shadow LOD {settings.get('shadow_lod') or 'as camera'}, {settings['timing']})"
+        screen = [r for r in points if lod_kind(r["lod"]) == "screen"]
+        line = axes.plot([r["frame_ms"]["mean"] for r in screen], [_finite(r["psnr_db"]) for r in screen],
+                         marker=KIND_MARKERS["screen"], label=series)[0]
+        for r in points:
+            x, y = r["frame_ms"]["mean"], _finite(r["psnr_db"])
+            if lod_kind(r["lod"]) != "screen":
+                axes.plot([x], [y], linestyle="none", marker=KIND_MARKERS.get(lod_kind(r["lod"]), "x"),
+                          color=line.get_color(), markersize=7)
             axes.annotate(r["lod"], (x, y), textcoords="offset points", xytext=(4, 4), fontsize=8)
             rows.append([label, r["lod"], f"{r['psnr_db']:.2f}", f"{r['ssim']:.4f}", str(r["primitives"]),
                          f"{r['frame_ms']['mean']:.1f}", f"{r['frame_ms']['p50']:.1f}", f"{r['frame_ms']['p95']:.1f}", r["timing"]])
@@ -51,8 +65,13 @@ def quality_chart(documents: list[tuple[str, dict]]) -> Chart:
     axes.set_xlabel("mean frame time, ms (log scale)")
     axes.set_ylabel("PSNR against the ground truth, dB")
     axes.grid(True, which="both", alpha=0.3)
-    axes.legend(loc="lower right", fontsize=8)
+    axes.legend(loc="best", fontsize=8)
     caption = ("Each point is one LOD setting: image quality (higher is better) against frame time (left is cheaper). "
-               "Ground truth: every tessellated edge at most one pixel, on pre-subdivided meshes.")
+               "The line joins the screen policy's pixel targets; squares: the thesis' rule (seed), triangles: fixed "
+               "levels, diamonds: parallax. Ground truth: every tessellated edge at most one pixel, on pre-subdivided meshes.")
     headers = ["device", "LOD", "PSNR dB", "SSIM", "primitives", "frame ms mean", "p50", "p95", "timing"]
     return Chart("quality-vs-time", "Quality against cost per LOD setting", caption, _png(figure), headers, rows)
+
+
+def _finite(value: float) -> float:
+    return value if math.isfinite(value) else float("nan")
