@@ -41,11 +41,10 @@ BACKGROUND = (0.55, 0.68, 0.85)  # a pale sky, so unlit silhouettes read against
 class RenderSettings:
     techniques: frozenset = field(default_factory=lambda: frozenset(TECHNIQUES))
     view: str = "lit"
-    # Displacement per pixel by default: at 1280x720 on llvmpipe, `parallax` measured 31.8 dB
-    # PSNR against the sub-pixel truth at 88 ms a frame, where the thesis' tessellation rule
-    # (`seed`) gave 30.7 dB at 537 ms and the best tessellated setting at seed's quality
-    # (`screen:5`) about 0.8x seed's time (benchmarks/README.md). `screen[:PX]`, `seed` and
-    # `fixed:N` tessellate, as the thesis does.
+    # Displacement per pixel by default (benchmarks/README.md, llvmpipe, against the sub-pixel
+    # truth): at 640x360 `parallax` gave 35.3 dB PSNR at 28 ms a frame where the thesis'
+    # tessellation rule (`seed`) gave 35.1 dB at 370 ms; at 1280x720 34.9 dB at 76 ms against
+    # 30.3 dB at 458 ms. `screen[:PX]`, `seed` and `fixed:N` tessellate, as the thesis does.
     lod: str = "parallax"
     # The shadow pass' own LOD, in shadow-map texels per edge; None: tessellate as the camera
     # sees. Measured (benchmarks/README.md): same PSNR as None, a quarter of the shadow pass.
