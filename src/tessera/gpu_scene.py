@@ -52,7 +52,7 @@ class GpuObject:
 
     @property
     def displaced(self) -> bool:
-        return self.has_height_map and self.material.displacement > 0.0
+        return self.has_height_map and self.material.displacement != 0.0  # negative: pushed in
 
     def vertex_array(self, shader) -> moderngl.VertexArray:
         key = (id(shader), shader.generation)
@@ -92,6 +92,7 @@ def texels_per_unit(mesh: Mesh, model: glm.mat4, tiling: tuple[float, float], te
 def world_bounds(mesh: Mesh, model: glm.mat4, margin: float) -> tuple[glm.vec3, glm.vec3]:
     lo, hi = mesh.bounds()
     corners = [glm.vec3(model * glm.vec4(x, y, z, 1.0)) for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+    margin = abs(margin)  # a negative displacement pushes the surface in by as much
     low = glm.vec3(min(c.x for c in corners), min(c.y for c in corners), min(c.z for c in corners)) - margin
     high = glm.vec3(max(c.x for c in corners), max(c.y for c in corners), max(c.z for c in corners)) + margin
     return low, high
@@ -202,7 +203,7 @@ class GpuScene:
 
     def _upload(self, ctx, obj: SceneObject) -> GpuObject:
         mesh = object_mesh(obj, self._models)
-        if self.mesh_subdivision and obj.material.height is not None and obj.material.displacement > 0.0:
+        if self.mesh_subdivision and obj.material.height is not None and obj.material.displacement != 0.0:
             from tessera.scene.mesh_ops import subdivide
 
             mesh = subdivide(mesh, self.mesh_subdivision)
@@ -283,12 +284,20 @@ def draw_scene(gpu_scene: GpuScene, draw: DrawPass) -> None:
             slope_map, mean_height = gpu_scene.slope_maps.get(obj.height)
             obj.height.use(PARALLAX_HEIGHT_UNIT)
             slope_map.use(PARALLAX_SLOPE_UNIT)
-            set_uniforms(program, {"u_parallax_shell": mean_height})
+            set_uniforms(program, parallax_shell_uniforms(mean_height, displacement))
         vao = obj.vertex_array(shader)
         if displaced and draw.patches:
             draw_patches(vao, obj.index_count, draw.patches_per_draw)
         else:
             vao.render(moderngl.TRIANGLES, vertices=obj.index_count)
+
+
+def parallax_shell_uniforms(mean_height: float, displacement: float) -> dict:
+    """Where the parallax shell lies: in world units along the normal (the vertex shaders), and
+    as a height in the slab measured from its bottom (the march: with a negative displacement
+    height 1 is the lowest point, so the march reads 1 - height)."""
+    return {"u_parallax_shell_offset": displacement * mean_height,
+            "u_parallax_shell": mean_height if displacement >= 0.0 else 1.0 - mean_height}
 
 
 def object_uniforms(obj: GpuObject, displacement: float) -> dict:

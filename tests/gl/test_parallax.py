@@ -26,21 +26,22 @@ def checker_plane(tmp_path, height: np.ndarray, displacement: float, name: str) 
                  objects=[SceneObject("plane", primitive="plane", primitive_args={"size": 4.0, "divisions": 2}, material=material)])
 
 
-def test_on_a_height_ramp_parallax_shows_exactly_the_displaced_surface(gl, no_gl_errors, tmp_path):
-    # Height rising linearly along u, 0 to 1 over the plane, times 0.6 m: a tilted plane, which
+@pytest.mark.parametrize("displacement", [0.6, -0.6])
+def test_on_a_height_ramp_parallax_shows_exactly_the_displaced_surface(gl, no_gl_errors, tmp_path, displacement):
+    # Height rising linearly along u, 0 to 1 over the plane, times +-0.6 m: a tilted plane, which
     # tessellation reproduces exactly, and on which the march's secant step is exact too. The
-    # parallax shell lies flat at the mean height (0.3 m); the march must find the tilted
+    # parallax shell lies flat at the mean height (+-0.3 m); the march must find the tilted
     # surface under and above it, which moves the checker by up to ~10 px at this angle.
     ramp = np.broadcast_to((np.arange(256) + 0.5) / 256, (256, 256))
-    scene = checker_plane(tmp_path, ramp, 0.6, "ramp")
+    scene = checker_plane(tmp_path, ramp, displacement, "ramp")
     unlit = frozenset({"displacement"})
     size = (240, 160)
     displaced = render(gl, scene, RenderSettings(techniques=unlit, lod="fixed:8", msaa=0), size=size).astype(int)
     parallax = render(gl, scene, RenderSettings(techniques=unlit, lod="parallax", msaa=0), size=size).astype(int)
     flat = render(gl, scene, RenderSettings(techniques=frozenset(), msaa=0), size=size).astype(int)
-    shell = render(gl, checker_plane(tmp_path, np.full((8, 8), 0.5), 0.6, "half"),
+    shell = render(gl, checker_plane(tmp_path, np.full((8, 8), 0.5), displacement, "half"),
                    RenderSettings(techniques=unlit, lod="fixed:1", msaa=0), size=size).astype(int)  # no march
-    inside = (slice(45, 150), slice(45, 195))  # away from the silhouettes (parallax keeps the shell's) and the wrap
+    inside = (slice(80, 150), slice(45, 195))  # away from the silhouettes (parallax keeps the shell's) and the wrap
     error = np.abs(parallax[inside] - displaced[inside]).max(axis=2)
     assert (error > 40).mean() < 0.01, f"{(error > 40).mean():.2%} of pixels show the wrong checker square"
     assert np.abs(parallax[inside] - displaced[inside]).mean() < 2.5

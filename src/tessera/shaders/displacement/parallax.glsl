@@ -11,7 +11,7 @@
 // llvmpipe filters a per-pixel level a third faster that way, and a search needs no blend.
 uniform sampler2D u_parallax_height;
 uniform sampler2D u_parallax_slope;  // (dh/du, dh/dv), mipmapped: tessera.passes.parallax
-uniform float u_parallax_shell;  // where the mesh is drawn in the slab (0..1): the height map's mean
+uniform float u_parallax_shell;  // the shell's height above the slab's bottom, 0..1 (gpu_scene.parallax_shell_uniforms)
 uniform float u_parallax_texels_per_step;  // ray-march step, in height texels at the pixel's mip
 uniform int u_parallax_max_steps;
 uniform float u_parallax_pixels_per_unit;  // the camera's pixels per world unit at distance 1
@@ -38,8 +38,11 @@ float parallax_mip(vec3 position, vec3 eye) {
     return log2(max(u_height_texels_per_unit * distance(position, eye) / max(u_parallax_pixels_per_unit, 1e-6), 1.0));
 }
 
+// The surface's height above the slab's bottom, 0..1: the map's value, or with a negative
+// displacement (the surface pushed in) one minus it, height 1 being the lowest point then.
 float parallax_height(vec2 uv, float mip) {
-    return textureLod(u_parallax_height, image_uv(uv), mip).r;
+    float h = textureLod(u_parallax_height, image_uv(uv), mip).r;
+    return u_displacement < 0.0 ? 1.0 - h : h;
 }
 
 // March the view ray from `eye` through `position` (on the shell, at height u_parallax_shell)
@@ -51,7 +54,7 @@ void parallax_march(vec3 eye, vec3 normal, inout vec3 position, inout vec2 uv, o
     screen_uv_frame(position, uv, dpdu, dpdv);
     mip = parallax_mip(position, eye);
     // The view ray in the surface's own coordinates (du, dv, dh): one inverse per pixel.
-    mat3 frame = mat3(dpdu, dpdv, normal * u_displacement);
+    mat3 frame = mat3(dpdu, dpdv, normal * abs(u_displacement));
     vec3 ray = normalize(position - eye);
     vec3 local = abs(determinant(frame)) < 1e-20 ? vec3(0.0) : inverse(frame) * ray;
     if (local.z > -1e-4) {

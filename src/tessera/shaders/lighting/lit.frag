@@ -88,7 +88,7 @@ void main() {
 #ifdef SHADOWS
     if (u_shadow_coarse_casters && gl_FrontFacing) {
 #if defined(PARALLAX)
-        float below_caster = max(u_parallax_shell - height, 0.0) * u_displacement;  // the shell is this far up
+        float below_caster = max(u_parallax_shell - height, 0.0) * abs(u_displacement);  // the shell is this far up
 #else
         float below_caster = u_max_displacement;  // a coarser tessellation: at most this far
 #endif

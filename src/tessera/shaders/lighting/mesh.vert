@@ -4,8 +4,7 @@
 #include "camera.glsl"
 
 #ifdef PARALLAX
-uniform float u_displacement;   // the height slab's thickness
-uniform float u_parallax_shell; // the shell's height in it (0..1): the height map's mean
+uniform float u_parallax_shell_offset;  // displacement x the height map's mean: where the shell lies
 #endif
 
 out Fragment {
@@ -16,7 +15,7 @@ void main() {
     vec4 world = u_model * vec4(in_position, 1.0);
     frag.normal = normalize(u_normal_matrix * in_normal);
 #ifdef PARALLAX
-    world.xyz += frag.normal * (u_displacement * u_parallax_shell);
+    world.xyz += frag.normal * u_parallax_shell_offset;
 #endif
     frag.position = world.xyz;
     frag.tangent = normalize(mat3(u_model) * in_tangent.xyz);

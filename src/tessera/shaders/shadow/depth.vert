@@ -5,14 +5,13 @@
 #include "camera.glsl"
 
 #ifdef PARALLAX
-uniform float u_displacement;
-uniform float u_parallax_shell;
+uniform float u_parallax_shell_offset;
 #endif
 
 void main() {
     vec4 world = u_model * vec4(in_position, 1.0);
 #ifdef PARALLAX
-    world.xyz += normalize(u_normal_matrix * in_normal) * (u_displacement * u_parallax_shell);
+    world.xyz += normalize(u_normal_matrix * in_normal) * u_parallax_shell_offset;
 #endif
     gl_Position = u_view_proj * world;
 }
