@@ -67,7 +67,8 @@ def test_demo_without_display_renders_headless_and_says_where(tmp_path):
 
 
 def test_bad_flags_are_one_line_errors(tmp_path):
-    for args in (["--lod", "nonsense"], ["--techniques", "bloom"], ["--out", str(tmp_path / "missing" / "x.png")],
+    for args in (["--lod", "nonsense"], ["--lod", "parallax:0"], ["--lod", "parallax:x"], ["--techniques", "bloom"],
+                 ["--out", str(tmp_path / "missing" / "x.png")],
                  ["--scene", str(tmp_path / "nope.toml")], ["--out", str(tmp_path / "x.jpg")]):
         result = tessera("render", "--size", "32x18", *args)
         assert result.returncode == 2, args

@@ -39,8 +39,9 @@ def add_render_arguments(parser, *, default_size: str = "1280x720") -> None:
                         help="displacement detail: parallax[:T] (default: per-pixel ray march, T height texels per step), "
                              "or tessellation: screen[:PX] (PX pixels per triangle edge), seed (the thesis' rule), fixed:N")
     parser.add_argument("--shadow-lod", default=defaults.shadow_lod, metavar="POLICY",
-                        help=f"LOD policy of the shadow pass, screen:PX in shadow-map texels (default {defaults.shadow_lod}); "
-                             "`camera`: tessellate shadows as the camera sees")
+                        help=f"LOD policy of the shadow pass for tessellated --lod policies, screen:PX in shadow-map texels "
+                             f"(default {defaults.shadow_lod}); `camera`: tessellate shadows as the camera sees. "
+                             "With --lod parallax shadows are cast by the parallax shells")
     parser.add_argument("--normals", default=defaults.normals, choices=NORMAL_PATHS,
                         help="normals after displacement: gs (the thesis' geometry-shader face normals) or height "
                              f"(height-map derivatives, no geometry shader); default {defaults.normals}")
