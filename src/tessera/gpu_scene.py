@@ -194,7 +194,8 @@ class GpuScene:
         self._models: dict = {}
         self.objects = [self._upload(ctx, obj) for obj in scene.objects]
         # Parallax marches read the height map at each pixel's own level: nearest-mip filtering
-        # (one level per lookup) measured 67 -> 49 ms per lit pass on llvmpipe at 1280x720.
+        # (one level per lookup) is cheaper on llvmpipe and costs a search nothing
+        # (benchmarks/README.md, levers).
         self.parallax_sampler = ctx.sampler(filter=(moderngl.LINEAR_MIPMAP_NEAREST, moderngl.LINEAR), anisotropy=1.0)
         label(self.parallax_sampler, "parallax height sampler")
         from tessera.passes.parallax import SlopeMaps

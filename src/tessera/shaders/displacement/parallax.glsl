@@ -1,14 +1,14 @@
 // Displacement per pixel (parallax occlusion mapping): the mesh is drawn as a shell raised into
-// the height slab, to the height map's mean (mesh.vert under PARALLAX), and each fragment walks
-// its view ray down through the slab, from its top, until it meets the height field. The hit gives the uv and world
-// position the rest of the pass shades with, so what the surface looks like -- mortar
-// grooves, their occlusion, their shadows, their normals -- comes from the height map without
-// a single extra triangle. Silhouettes stay those of the shell.
+// its height slab, to the height map's mean (mesh.vert under PARALLAX), and each fragment walks
+// its view ray down through the slab, from the slab's top, until it meets the height field.
+// The hit gives the uv and world position the rest of the pass shades with, so what the
+// surface looks like -- mortar grooves, their occlusion, their normals -- comes from the height
+// map without a single extra triangle. Silhouettes stay those of the shell.
 #include "image_uv.glsl"
 #include "displacement/height_normals.glsl"
 
 // The height map again, through a sampler that picks the nearest mip instead of blending two:
-// llvmpipe filters a per-pixel level a third faster that way, and a search needs no blend.
+// a search needs no blend, and llvmpipe filters one level faster (benchmarks/README.md).
 uniform sampler2D u_parallax_height;
 uniform sampler2D u_parallax_slope;  // (dh/du, dh/dv), mipmapped: tessera.passes.parallax
 uniform float u_parallax_shell;  // the shell's height above the slab's bottom, 0..1 (gpu_scene.parallax_shell_uniforms)
