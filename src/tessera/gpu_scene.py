@@ -18,6 +18,7 @@ import numpy as np
 from tessera.errors import TesseraError
 from tessera.gl.debug import label
 from tessera.gl.uniforms import set_uniforms
+from tessera.passes.parallax import SlopeMaps
 from tessera.scene.mesh import VERTEX_ATTRIBUTES, VERTEX_FORMAT, Mesh
 from tessera.scene.scene import Material, Scene, SceneObject
 
@@ -198,8 +199,6 @@ class GpuScene:
         # (benchmarks/README.md, levers).
         self.parallax_sampler = ctx.sampler(filter=(moderngl.LINEAR_MIPMAP_NEAREST, moderngl.LINEAR), anisotropy=1.0)
         label(self.parallax_sampler, "parallax height sampler")
-        from tessera.passes.parallax import SlopeMaps
-
         self.slope_maps = SlopeMaps(ctx)
 
     def _upload(self, ctx, obj: SceneObject) -> GpuObject:

@@ -121,8 +121,8 @@ def _grey_to_rgba(grey: np.ndarray) -> np.ndarray:
 def mip_chain(image: np.ndarray) -> list[np.ndarray]:
     """The image and its box-filtered reductions down to 1x1 (sizes max(1, n >> level)).
 
-    Each level averages 2x2 texels of the one before (1x2 or 2x1 once a side is 1), in float
-    with rounding, keeping the dtype. An odd last row or column is dropped, as the DDS size
+    Each level averages 2x2 texels of the one before (1x2 or 2x1 once a side is 1), in float,
+    keeping the dtype (integer levels rounded). An odd last row or column is dropped, as the DDS size
     rule max(1, n // 2) implies. Averages are of the stored values: for sRGB colour that is a
     slight darkening at small mips, acceptable for the baked textures.
     """
@@ -141,4 +141,6 @@ def _half(level: np.ndarray) -> np.ndarray:
     if width > 1:
         values = values[:, : width // 2 * 2]
         values = (values[:, 0::2] + values[:, 1::2]) * 0.5
+    if np.issubdtype(level.dtype, np.floating):
+        return values.astype(level.dtype)
     return np.floor(values + 0.5).astype(level.dtype)

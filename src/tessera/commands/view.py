@@ -24,10 +24,8 @@ automation:
 
 
 def add_arguments(parser) -> None:
-    try:
-        from tessera.commands.args import add_render_arguments
-    except ImportError:  # the shared render flags are not written yet
-        add_render_arguments = _fallback_render_arguments
+    from tessera.commands.args import add_render_arguments
+
     add_render_arguments(parser)
     group = parser.add_argument_group("viewer")
     group.add_argument("--time", type=float, default=0.0, metavar="T",
@@ -53,15 +51,3 @@ def _positive_int(text: str) -> int:
     if not text.isdigit() or int(text) < 1:
         raise argparse.ArgumentTypeError(f"must be a whole number from 1, not {text!r}")
     return int(text)
-
-
-def _fallback_render_arguments(parser) -> None:
-    from tessera.commands import args as shared
-
-    parser.add_argument("--scene", metavar="FILE", help="scene file (default: the built-in scene)")
-    parser.add_argument("--techniques", default="all", help="displacement,lighting,shadows,normalmap,text | all | none")
-    parser.add_argument("--view", default="lit", help="lit|wireframe|wireframe-only|normals|tesslevel|shadowmap|tbn")
-    parser.add_argument("--lod", default="parallax", help="parallax[:T] | screen[:PX] | seed | fixed:N")
-    parser.add_argument("--normals", default="gs", choices=("gs", "height"))
-    parser.add_argument("--size", type=shared.size, default=None, help="window size WxH (default 1280x720)")
-    parser.add_argument("--msaa", type=shared.msaa, default=4)

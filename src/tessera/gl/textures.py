@@ -16,9 +16,11 @@ carry x and y only: the shader rebuilds z = sqrt(1 - x^2 - y^2).
 from __future__ import annotations
 
 import os
+from contextlib import contextmanager
 from pathlib import Path
 
 import moderngl
+import numpy as np
 
 from tessera.assets.dds import FORMATS, DDSTexture, PixelFormat, load_dds
 from tessera.assets.images import ImageData, load_image
@@ -34,6 +36,33 @@ _GL_TEXTURE_BINDING_2D = 0x8069
 _GL_TEXTURE_BASE_LEVEL = 0x813C
 _GL_TEXTURE_MAX_LEVEL = 0x813D
 _GL_NO_ERROR = 0
+
+
+@contextmanager
+def bound_on_scratch_unit(GL, ctx: moderngl.Context, glo: int):
+    """Bind 2D texture `glo` for raw GL calls on moderngl's scratch unit
+    (ctx.default_texture_unit, where moderngl itself binds to write), so the units passes use
+    keep their textures; that unit's previous binding comes back afterwards."""
+    GL.glActiveTexture(_GL_TEXTURE0 + ctx.default_texture_unit)
+    previous = int(GL.glGetIntegerv(_GL_TEXTURE_BINDING_2D))
+    GL.glBindTexture(_GL_TEXTURE_2D, glo)
+    try:
+        yield
+    finally:
+        GL.glBindTexture(_GL_TEXTURE_2D, previous)
+
+
+def read_red(texture: moderngl.Texture, level: int = 0) -> np.ndarray:
+    """One level's red channel as float32 rows: the driver converts any format, compressed ones
+    included (moderngl's read() returns the stored bytes only)."""
+    from OpenGL import GL
+
+    width, height = max(1, texture.size[0] >> level), max(1, texture.size[1] >> level)
+    pixels = bytearray(width * height * 4)
+    with bound_on_scratch_unit(GL, texture.ctx, texture.glo):
+        GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 4)
+        GL.glGetTexImage(_GL_TEXTURE_2D, level, _GL_FORMATS[1], _GL_TYPES["f4"], pixels)
+    return np.frombuffer(bytes(pixels), dtype=np.float32).reshape(height, width)
 
 
 class OwnedTexture(moderngl.Texture):
@@ -110,16 +139,11 @@ def _check_supported(glcontext, name: str, fmt: PixelFormat, width: int, height:
 
 
 def _upload_compressed(glcontext, name: str, fmt: PixelFormat, sizes, levels) -> OwnedTexture:
-    """One glCompressedTexImage2D per level, bound on moderngl's scratch unit
-    (ctx.default_texture_unit, where moderngl itself binds to write), so the units passes use
-    keep their textures; that unit's previous binding is restored."""
+    """One glCompressedTexImage2D per level, bound on moderngl's scratch unit."""
     GL = glcontext.GL
     _clear_gl_errors(GL)  # so a failure below is this upload's, not an earlier call's
-    GL.glActiveTexture(_GL_TEXTURE0 + glcontext.ctx.default_texture_unit)
-    previous = int(GL.glGetIntegerv(_GL_TEXTURE_BINDING_2D))
     glo = int(GL.glGenTextures(1))
-    GL.glBindTexture(_GL_TEXTURE_2D, glo)
-    try:
+    with bound_on_scratch_unit(GL, glcontext.ctx, glo):
         for level, ((width, height), data) in enumerate(zip(sizes, levels)):
             # PyOpenGL's wrapper takes the data and passes len(data) as imageSize itself.
             GL.glCompressedTexImage2D(_GL_TEXTURE_2D, level, fmt.gl_internal_format, width, height,
@@ -127,8 +151,6 @@ def _upload_compressed(glcontext, name: str, fmt: PixelFormat, sizes, levels) ->
         GL.glTexParameteri(_GL_TEXTURE_2D, _GL_TEXTURE_BASE_LEVEL, 0)
         GL.glTexParameteri(_GL_TEXTURE_2D, _GL_TEXTURE_MAX_LEVEL, len(sizes) - 1)
         error = GL.glGetError()
-    finally:
-        GL.glBindTexture(_GL_TEXTURE_2D, previous)
     if error != _GL_NO_ERROR:
         GL.glDeleteTextures(1, [glo])
         raise TesseraError(name, f"the driver refused the {fmt.name} data (GL error 0x{error:x})")
@@ -175,10 +197,7 @@ def define_levels(texture: moderngl.Texture, sizes, levels, internal_format: int
     gl_format = (_GL_UNSIGNED_INTEGER_FORMATS if dtype in ("u1", "u2") else _GL_FORMATS)[components]
     gl_type = _GL_TYPES[dtype]
     internal = internal_format
-    GL.glActiveTexture(_GL_TEXTURE0 + texture.ctx.default_texture_unit)
-    previous = int(GL.glGetIntegerv(_GL_TEXTURE_BINDING_2D))
-    GL.glBindTexture(_GL_TEXTURE_2D, texture.glo)
-    try:
+    with bound_on_scratch_unit(GL, texture.ctx, texture.glo):
         GL.glPixelStorei(GL.GL_UNPACK_ALIGNMENT, 1)
         if internal is None:
             internal = int(GL.glGetTexLevelParameteriv(_GL_TEXTURE_2D, 0, GL.GL_TEXTURE_INTERNAL_FORMAT))
@@ -187,8 +206,6 @@ def define_levels(texture: moderngl.Texture, sizes, levels, internal_format: int
             GL.glTexImage2D(_GL_TEXTURE_2D, level, internal, width, height, 0, gl_format, gl_type, levels[level])
         GL.glTexParameteri(_GL_TEXTURE_2D, _GL_TEXTURE_BASE_LEVEL, 0)
         GL.glTexParameteri(_GL_TEXTURE_2D, _GL_TEXTURE_MAX_LEVEL, len(levels) - 1)
-    finally:
-        GL.glBindTexture(_GL_TEXTURE_2D, previous)
 
 
 def _set_sampling(texture: moderngl.Texture, mip_count: int) -> None:
@@ -202,7 +219,7 @@ def _set_sampling(texture: moderngl.Texture, mip_count: int) -> None:
 _GL_TEXTURE_WIDTH = 0x1000
 _GL_TEXTURE_HEIGHT = 0x1001
 _GL_UNSIGNED_BYTE = 0x1401
-_GL_READ_FORMATS = {1: 0x1903, 2: 0x8227, 3: 0x1907, 4: 0x1908}  # GL_RED, GL_RG, GL_RGB, GL_RGBA
+_GL_READ_FORMATS = _GL_FORMATS  # glGetTexImage takes the same GL_RED ... GL_RGBA
 
 
 def is_compressed(texture: moderngl.Texture) -> bool:
@@ -219,11 +236,8 @@ def decompressed_copy(glcontext, texture: moderngl.Texture) -> moderngl.Texture:
     if fmt.dtype != "f1" or fmt.components not in _GL_READ_FORMATS:
         return texture
     GL = glcontext.GL
-    GL.glActiveTexture(_GL_TEXTURE0 + glcontext.ctx.default_texture_unit)
-    previous = int(GL.glGetIntegerv(_GL_TEXTURE_BINDING_2D))
-    GL.glBindTexture(_GL_TEXTURE_2D, texture.glo)
     levels, sizes = [], []
-    try:
+    with bound_on_scratch_unit(GL, glcontext.ctx, texture.glo):
         for level in range(32):
             width = int(GL.glGetTexLevelParameteriv(_GL_TEXTURE_2D, level, _GL_TEXTURE_WIDTH))
             height = int(GL.glGetTexLevelParameteriv(_GL_TEXTURE_2D, level, _GL_TEXTURE_HEIGHT))
@@ -234,8 +248,6 @@ def decompressed_copy(glcontext, texture: moderngl.Texture) -> moderngl.Texture:
             GL.glGetTexImage(_GL_TEXTURE_2D, level, _GL_READ_FORMATS[fmt.components], _GL_UNSIGNED_BYTE, pixels)
             levels.append(bytes(pixels))
             sizes.append((width, height))
-    finally:
-        GL.glBindTexture(_GL_TEXTURE_2D, previous)
     internal = 0x8C43 if fmt.srgb and fmt.components == 4 else None  # GL_SRGB8_ALPHA8
     copy = glcontext.ctx.texture(sizes[0], fmt.components, levels[0], alignment=1, internal_format=internal)
     define_levels(copy, sizes, levels, internal, fmt.components, "f1")

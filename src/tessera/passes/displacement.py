@@ -56,6 +56,11 @@ class LodPolicy:
         return float(gl_max_level)
 
 
+def lod_kind(lod: str) -> str:
+    """The policy's kind from its text (`screen:12` -> `screen`), without validating it."""
+    return lod.split(":", 1)[0]
+
+
 def parse_lod(text: str) -> LodPolicy:
     """`screen`, `screen:PX`, `seed`, `fixed:N`, `parallax`, `parallax:T` -> LodPolicy
     (TesseraError on anything else)."""

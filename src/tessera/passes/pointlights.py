@@ -23,8 +23,9 @@ import numpy as np
 
 from tessera.gl.debug import label
 from tessera.gl.targets import unbind_framebuffers
+from tessera.gl.uniforms import UniformBlock
 from tessera.passes.displacement import LodView
-from tessera.passes.shadow import LightView, render_depth, set_depth_filter, shadow_slots
+from tessera.passes.shadow import LightView, depth_draw_pass, render_depth, set_depth_filter, shadow_slots
 
 MAX_POINT_LIGHTS = 8
 MAX_SHADOWED_POINTS = 2
@@ -111,12 +112,9 @@ class PointLights:
         self.ctx = glcontext.ctx
         self.programs = programs
         self.scene = scene  # lights are read live, so an edit (the viewer's panel) shows next frame
-        self.block = self.ctx.buffer(reserve=len(pack_block([], [], 1)), dynamic=True)
-        self.uploaded = b""  # the block's contents, so an unchanged frame uploads nothing
-        label(self.block, "point lights")
+        self.block = UniformBlock(self.ctx, len(pack_block([], [], 1)), POINT_LIGHT_BINDING, "point lights")
         self.maps: list[CubeShadowMap] = []
         self.map_size = 0
-        self.shadows_drawn = False
 
     @property
     def lights(self) -> list:
@@ -146,18 +144,13 @@ class PointLights:
 
     def compile(self, frame, gpu_scene) -> None:
         """Build the depth programs the shadow faces use (the renderer's prepare step)."""
-        from tessera.passes.shadow import depth_draw_pass
-
         if any(s >= 0 for s in self.slots):
             depth_draw_pass(self.programs, frame, face_views((0, 0, 0), 1.0, 16)[0])
 
     def bind(self, frame, with_shadows: bool) -> dict:
         """Upload the block, bind it and the cube maps; returns the lit pass' uniforms."""
         data = pack_block(self.lights, self.slots if with_shadows else [-1] * len(self.lights), self.map_size or 1)
-        if data != self.uploaded:
-            self.block.write(data)
-            self.uploaded = data
-        self.block.bind_to_uniform_block(POINT_LIGHT_BINDING)
+        self.block.upload_and_bind(data)
         if with_shadows:
             for cube_map, unit in zip(self.maps, POINT_SHADOW_UNITS):
                 set_depth_filter(cube_map.cube, frame.settings.pcf)

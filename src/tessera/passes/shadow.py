@@ -68,16 +68,16 @@ def depth_draw_pass(programs, frame, light: LightView) -> DrawPass:
                     displacement_scale=settings.displacement_scale)
 
 
-def render_depth(ctx, programs, frame, gpu_scene: GpuScene, fbo, map_size: int, light: LightView) -> bool:
+def render_depth(ctx, programs, frame, gpu_scene: GpuScene, fbo, map_size: int, light: LightView) -> None:
     """Clear `fbo`'s depth and draw the scene's casters into it from `light`, with the
     slope-scaled polygon-offset bias of the settings. Sets (and resets) all the state it uses.
 
     With the shadow cache on, a map that already holds this very render is left as it is: the
-    framebuffer remembers (in `extra`) the key of what it holds. Returns whether it drew."""
+    framebuffer remembers (in `extra`) the key of what it holds."""
     draw = depth_draw_pass(programs, frame, light)
     key = depth_content_key(frame, gpu_scene, draw, light, map_size, fbo)
     if frame.settings.shadow_cache and key is not None and fbo.extra == key:
-        return False
+        return
     with pass_group(ctx, light.name):
         fbo.use()
         ctx.viewport = (0, 0, map_size, map_size)
@@ -89,7 +89,6 @@ def render_depth(ctx, programs, frame, gpu_scene: GpuScene, fbo, map_size: int, 
         draw_scene(gpu_scene, draw)
         ctx.polygon_offset = (0.0, 0.0)
     fbo.extra = key
-    return True
 
 
 def depth_content_key(frame, gpu_scene: GpuScene, draw: DrawPass, light: LightView, map_size: int, fbo) -> tuple | None:
@@ -97,7 +96,7 @@ def depth_content_key(frame, gpu_scene: GpuScene, draw: DrawPass, light: LightVi
     casters tessellated as the camera sees them): equal keys draw equal maps."""
     settings = frame.settings
     displaced = frame.technique("displacement")
-    if displaced and frame.lod.tessellates and frame.shadow_lod is None:
+    if displaced and not coarse_casters(frame):
         return None
     programs = tuple((id(shader), shader.generation) for shader in (draw.plain, draw.tessellated) if shader is not None)
     lod = (str(frame.lod), str(frame.shadow_lod), settings.displacement_scale) if displaced else None
@@ -125,16 +124,17 @@ def shadow_slots(lights, limit: int) -> list[int]:
     return slots
 
 
-def coarse_casters(settings) -> bool:
+def coarse_casters(frame) -> bool:
     """Whether shadow passes draw displaced surfaces coarser than the camera pass does: with a
-    shadow LOD of their own, or as parallax shells (the lookups' bias then covers the height)."""
-    return settings.shadow_lod is not None or not settings.lod_policy.tessellates
+    shadow LOD of their own, or as parallax shells (lookups then lift the receiver onto them)."""
+    return frame.shadow_lod is not None or not frame.lod.tessellates
 
 
-def common_lookup_uniforms(settings) -> dict:
+def common_lookup_uniforms(frame) -> dict:
     """The controls shadow/params.glsl shares between the sun, spot and point lookups."""
+    settings = frame.settings
     return {
-        "u_shadow_coarse_casters": coarse_casters(settings),
+        "u_shadow_coarse_casters": coarse_casters(frame),
         "u_shadow_bias": settings.shadow_bias,
         "u_shadow_darkening": settings.shadow_darkening,
         "u_pcf_taps": PCF_TAPS if settings.pcf else 1,
@@ -201,7 +201,7 @@ class ShadowPass:
         render_depth(self.ctx, self.programs, frame, gpu_scene, self.fbo, self.map_size, self.light_view())
 
     def lookup_uniforms(self, frame, sun_direction: glm.vec3) -> dict:
-        uniforms = common_lookup_uniforms(frame.settings)
+        uniforms = common_lookup_uniforms(frame)
         uniforms.update({
             "u_shadow_map": SHADOW_UNIT,
             "u_light_matrix": self.light_view_proj,

@@ -16,6 +16,7 @@ import numpy as np
 
 from tessera.gl.debug import label
 from tessera.gl.targets import unbind_framebuffers
+from tessera.gl.uniforms import UniformBlock
 from tessera.passes.displacement import LodView
 from tessera.passes.shadow import LightView, depth_draw_pass, render_depth, set_depth_filter, shadow_slots
 
@@ -78,9 +79,7 @@ class SpotLights:
         self.ctx = glcontext.ctx
         self.programs = programs
         self.scene = scene  # lights are read live, so an edit (the viewer's panel) shows next frame
-        self.block = self.ctx.buffer(reserve=len(pack_block([], [], 1)), dynamic=True)
-        self.uploaded = b""  # the block's contents, so an unchanged frame uploads nothing
-        label(self.block, "spot lights")
+        self.block = UniformBlock(self.ctx, len(pack_block([], [], 1)), SPOT_LIGHT_BINDING, "spot lights")
         self.maps: list = []  # (depth texture, framebuffer) per slot
         self.map_size = 0
 
@@ -121,10 +120,7 @@ class SpotLights:
     def bind(self, frame, with_shadows: bool) -> dict:
         slots = self.slots if with_shadows else [-1] * len(self.lights)
         data = pack_block(self.lights, slots, self.map_size or 1)
-        if data != self.uploaded:
-            self.block.write(data)
-            self.uploaded = data
-        self.block.bind_to_uniform_block(SPOT_LIGHT_BINDING)
+        self.block.upload_and_bind(data)
         if with_shadows:
             for (depth, _), unit in zip(self.maps, SPOT_SHADOW_UNITS):
                 set_depth_filter(depth, frame.settings.pcf)

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from tessera.bench.quality import QUALITY_SCHEMA
 from tessera.errors import TesseraError
+from tessera.passes.displacement import lod_kind
 from tessera.report.charts import Chart, _figure, _png
 
 RESULT_KEYS = ("lod", "psnr_db", "ssim", "primitives", "frame_ms", "timing")
@@ -36,10 +37,6 @@ def validate_quality_json(obj, path: Path) -> dict:
 # Marker per LOD kind: the screen policy's settings are one curve (joined by their pixel
 # target); the others are single points that a line between them would misrepresent.
 KIND_MARKERS = {"screen": "o", "seed": "s", "fixed": "^", "parallax": "D"}
-
-
-def lod_kind(lod: str) -> str:
-    return lod.split(":", 1)[0]
 
 
 def quality_chart(documents: list[tuple[str, dict]]) -> Chart:

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from tessera.passes.displacement import parse_lod
+from tessera.passes.displacement import lod_kind, parse_lod
 from tessera.viewer import keys
-from tessera.viewer.state import LOD_KINDS, MSAA_LEVELS, ViewerState, apply_action, lod_kind, msaa_levels
+from tessera.viewer.state import LOD_KINDS, MSAA_LEVELS, ViewerState, apply_action, msaa_levels
 from tessera.viewer.stats import WALL_CLOCK, FrameStats
 
 PANEL_WIDTH = 340

@@ -12,15 +12,12 @@ import dataclasses
 from collections import deque
 from dataclasses import dataclass, field
 
+from tessera.passes.displacement import lod_kind
 from tessera.viewer.camera import CameraController
 
 MSAA_LEVELS = (0, 2, 4, 8)
 LOD_KINDS = ("parallax", "screen", "seed", "fixed")
 LOD_DEFAULTS = {"parallax": "parallax", "screen": "screen", "seed": "seed", "fixed": "fixed:8"}
-
-
-def lod_kind(lod: str) -> str:
-    return lod.split(":", 1)[0]
 
 
 def lod_cycle(start: str) -> list[str]:
