@@ -36,3 +36,9 @@ def test_every_level_is_the_central_difference_of_the_height_level_of_its_size()
 def test_odd_sizes_still_reach_one_texel():
     levels = slope_levels(np.zeros((5, 3), dtype=np.float32))
     assert levels[-1].shape[:2] == (1, 1)
+
+
+def test_level_sizes_are_the_ones_gl_expects_so_the_texture_is_complete():
+    levels = slope_levels(np.zeros((23, 37), dtype=np.float32))
+    assert [lv.shape[:2] for lv in levels] == [(max(1, 23 >> i), max(1, 37 >> i)) for i in range(len(levels))]
+    assert levels[-1].shape[:2] == (1, 1)
