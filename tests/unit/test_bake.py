@@ -171,3 +171,24 @@ def test_stamp_changes_when_the_baker_changes(monkeypatch):
     before = ds.bake_stamp()
     monkeypatch.setattr(ds, "BAKE_VERSION", ds.BAKE_VERSION + 1)
     assert ds.bake_stamp() != before
+
+
+# Modules a bake imports that cannot change its bytes (messages, where the cache is, packages).
+NOT_IN_THE_STAMP = {"tessera/__init__.py", "tessera/errors.py", "tessera/paths.py", "tessera/assets/__init__.py",
+                    "tessera/scene/__init__.py", "tessera/assets/models/__init__.py"}
+
+
+def test_every_module_a_bake_runs_is_in_the_stamp(tmp_path):
+    """A fixed mesh (the inside-out columns of issue 13) must re-bake users' caches: the stamp
+    hashes the code that bakes, so every module a bake imports is in it or known not to matter."""
+    import subprocess
+    import sys
+
+    script = ("import sys, tessera.assets.bake.default_scene as ds; "
+              f"ds.bake(out_dir={str(tmp_path / 'bake')!r}, progress=False); "
+              "print('\\n'.join(m.__file__ for n, m in sys.modules.items() if n.startswith('tessera')))")
+    loaded = subprocess.run([sys.executable, "-c", script], check=True, capture_output=True, text=True).stdout.split()
+    package = Path(ds.__file__).resolve().parents[2]
+    stamped = {p.resolve() for p in ds.stamp_sources()}
+    missing = [str(Path(f).resolve().relative_to(package.parent)) for f in loaded if Path(f).resolve() not in stamped]
+    assert sorted(set(missing) - NOT_IN_THE_STAMP) == []

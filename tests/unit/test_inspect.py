@@ -77,3 +77,28 @@ def _tiny_png() -> bytes:
     buffer = io.BytesIO()
     Image.fromarray(np.full((4, 4, 3), 200, np.uint8)).save(buffer, format="PNG")
     return buffer.getvalue()
+
+
+CUBE_OBJ = """v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1
+f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 4 8 7 3\nf 1 5 8 4\nf 2 3 7 6
+"""
+
+
+def _inside_out(obj_text: str) -> str:
+    """Each face's corners in reverse order: winding (and so the generated normals) turned in."""
+    lines = [("f " + " ".join(reversed(line.split()[1:]))) if line.startswith("f ") else line
+             for line in obj_text.splitlines()]
+    return "\n".join(lines) + "\n"
+
+
+def test_inspect_says_whether_a_model_faces_outward(tmp_path, capsys):
+    (tmp_path / "cube.obj").write_text(CUBE_OBJ)
+    (tmp_path / "inside-out.obj").write_text(_inside_out(CUBE_OBJ))
+    good = inspect_file(tmp_path / "cube.obj")["summary"]["orientation"]
+    assert good == "winding agrees with the normals, no part inside-out (1 part: 1 closed, 0 flat)"
+    bad = inspect_file(tmp_path / "inside-out.obj")["summary"]["orientation"]
+    assert bad.startswith("1 of 1 parts inside-out (negative volume)")
+    scene = tmp_path / "s.toml"
+    scene.write_text('format = "tessera.scene/1"\n[[object]]\nmodel = "inside-out.obj"\n')
+    detail = {f["path"]: f for f in inspect_scene(scene)["files"]}["inside-out.obj"]["detail"]
+    assert detail == "8 vertices, 12 triangles; " + bad

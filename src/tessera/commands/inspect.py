@@ -147,8 +147,12 @@ def _load_for_real(path: Path) -> str:
     if suffix in MODEL_SUFFIXES:
         from tessera.assets.models import load_model
 
+        from tessera.scene import orientation
+
         mesh = load_model(path)
-        return f"{mesh.vertex_count} vertices, {mesh.triangle_count} triangles"
+        counts = f"{mesh.vertex_count} vertices, {mesh.triangle_count} triangles"
+        wrong = orientation.winding_disagreements(mesh) or any(p.outward is False for p in orientation.parts(mesh))
+        return f"{counts}; {orientation.summary(mesh)}" if wrong else counts
     if suffix in FONT_METRICS_SUFFIXES:
         from tessera.assets.bake.font import load_font_metrics
 

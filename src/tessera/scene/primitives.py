@@ -77,30 +77,66 @@ def sphere(radius: float = 0.5, segments: int = 32, rings: int = 16, name: str =
 
 def column(radius: float = 0.3, height: float = 3.0, flutes: int = 12, segments: int = 48, rings: int = 8,
            flute_depth: float = 0.04, name: str = "column") -> Mesh:
-    """A fluted column standing on y = 0: a cylinder whose radius dips `flutes` times around."""
+    """A fluted column standing on y = 0: a cylinder whose radius dips `flutes` times around,
+    closed by a flat cap at each end (a solid: nothing of its inside can show)."""
+    outline = _FluteOutline(radius, flute_depth, flutes)
     positions, normals, uvs = [], [], []
     for r in range(rings + 1):
         y = height * r / rings
         for s in range(segments + 1):
             phi = 2.0 * math.pi * s / segments
-            dip = flute_depth * (0.5 - 0.5 * math.cos(flutes * phi))
-            rad = radius - dip
-            drad = -flute_depth * 0.5 * flutes * math.sin(flutes * phi)  # d rad / d phi
-            px, pz = rad * math.sin(phi), rad * math.cos(phi)
-            # Tangent around the column is d p / d phi; the outward normal is perpendicular to it.
-            tx = drad * math.sin(phi) + rad * math.cos(phi)
-            tz = drad * math.cos(phi) - rad * math.sin(phi)
-            length = math.hypot(tx, tz)
-            positions.append((px, y, pz))
-            normals.append((tz / length, 0.0, -tx / length))
+            (x, z), (nx, nz) = outline.point(phi), outline.normal(phi)
+            positions.append((x, y, z))
+            normals.append((nx, 0.0, nz))
             uvs.append((s / segments, y / height))
     indices = []
     for r in range(rings):
         for s in range(segments):
-            a = r * (segments + 1) + s
+            a = r * (segments + 1) + s  # a + 1 is one step round (towards +X from +Z), b one ring up
             b = a + segments + 1
-            indices += [a, b, a + 1, a + 1, b, b + 1]
+            indices += [a, a + 1, b, a + 1, b + 1, b]  # counter-clockwise seen from outside
+    circumference = 2.0 * math.pi * radius
+    for y, up in ((0.0, -1.0), (height, 1.0)):
+        _add_cap(positions, normals, uvs, indices, y, up, [outline.point(2.0 * math.pi * s / segments)
+                                                          for s in range(segments)], circumference)
     return _mesh(name, positions, normals, uvs, indices)
+
+
+class _FluteOutline:
+    """The column's cross-section: radius(phi) = radius - depth * (1 - cos(flutes * phi)) / 2,
+    phi = 0 on +Z and growing towards +X."""
+
+    def __init__(self, radius: float, depth: float, flutes: int):
+        self.radius, self.depth, self.flutes = radius, depth, flutes
+
+    def point(self, phi: float) -> tuple[float, float]:
+        rad = self.radius - self.depth * (0.5 - 0.5 * math.cos(self.flutes * phi))
+        return rad * math.sin(phi), rad * math.cos(phi)
+
+    def normal(self, phi: float) -> tuple[float, float]:
+        """The outward unit normal (x, z): the tangent d point / d phi turned a quarter away from the axis."""
+        rad = self.radius - self.depth * (0.5 - 0.5 * math.cos(self.flutes * phi))
+        drad = -self.depth * 0.5 * self.flutes * math.sin(self.flutes * phi)  # d rad / d phi
+        tx = drad * math.sin(phi) + rad * math.cos(phi)
+        tz = drad * math.cos(phi) - rad * math.sin(phi)
+        length = math.hypot(tx, tz)
+        return -tz / length, tx / length
+
+
+def _add_cap(positions, normals, uvs, indices, y: float, up: float, ring: list[tuple[float, float]],
+             uv_span: float) -> None:
+    """A flat fan closing the outline `ring` (x, z points in order of growing phi) at height y,
+    facing +Y (up = 1) or -Y (up = -1). UVs are planar with one repeat per `uv_span` metres
+    (the shaft's circumference, so texels keep the shaft's size); u, v and the normal are
+    right-handed on both caps, so neither shows its texture mirrored."""
+    centre = len(positions)
+    for x, z in [(0.0, 0.0), *ring]:
+        positions.append((x, y, z))
+        normals.append((0.0, up, 0.0))
+        uvs.append((0.5 + up * x / uv_span, 0.5 - z / uv_span))
+    for s in range(len(ring)):
+        here, following = centre + 1 + s, centre + 1 + (s + 1) % len(ring)
+        indices += [centre, here, following] if up > 0 else [centre, following, here]
 
 
 PRIMITIVES = {"plane": plane, "box": box, "sphere": sphere, "column": column}

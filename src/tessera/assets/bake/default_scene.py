@@ -35,7 +35,7 @@ from tessera.scene.mesh_ops import generate_tangents
 from tessera.scene.scene import (Ambient, Camera, DirectionalLight, Material, PointLight, Scene, SceneObject,
                                  ShadowSettings, SpotLight, Transform)
 
-BAKE_VERSION = 2  # 2: point and spot lights (issue 8)
+BAKE_VERSION = 3  # 2: point and spot lights (issue 8); 3: column shafts outward and capped (issue 13)
 SCENE_FILE = "scene.toml"
 MANIFEST_FILE = "manifest.json"
 MANIFEST_FORMAT = "tessera.default-scene/1"
@@ -246,15 +246,21 @@ def bake_stamp() -> str:
     """A hash of everything that decides the output bytes: our baking code and the libraries' versions."""
     import PIL
 
-    package = Path(__file__).resolve().parent.parent.parent  # src/tessera
-    sources = sorted((package / "assets" / "bake").glob("*.py")) + [
-        package / "assets" / "dds.py", package / "assets" / "images.py", package / "scene" / "primitives.py",
-        package / "scene" / "mesh_ops.py", package / "scene" / "loader.py", package / "io.py"]
     versions = f"{BAKE_VERSION} {np.__version__} {PIL.__version__} {_version('etcpak')}"  # etcpak: BC7/BC5 bytes
     digest = hashlib.sha256(versions.encode())
-    for source in sources:
+    for source in stamp_sources():
         digest.update(source.name.encode() + b"\0" + source.read_bytes())
     return digest.hexdigest()[:16]
+
+
+def stamp_sources() -> list[Path]:
+    """The code files whose bytes decide the bake's: a change in any of them (a fixed mesh, a
+    new texture) gives a new stamp, so every user's cache bakes afresh on next use."""
+    package = Path(__file__).resolve().parent.parent.parent  # src/tessera
+    return sorted((package / "assets" / "bake").glob("*.py")) + [
+        package / "assets" / "dds.py", package / "assets" / "images.py", package / "scene" / "primitives.py",
+        package / "scene" / "mesh.py", package / "scene" / "mesh_ops.py", package / "scene" / "loader.py",
+        package / "scene" / "scene.py", package / "io.py"]
 
 
 def _version(distribution: str) -> str:

@@ -36,6 +36,8 @@ def load_model(path: str | os.PathLike, *, max_vertices: int = DEFAULT_BUDGET.ma
 def inspect_model(path: str | os.PathLike) -> dict:
     """What `tessera inspect` shows for a model: counts and bounds of the loaded mesh, the
     attributes the *file* holds (before generation), materials and texture references."""
+    from tessera.scene import orientation
+
     path = Path(path)
     model = read_model(path, DEFAULT_BUDGET)
     mesh = assemble(model, str(path), DEFAULT_BUDGET)
@@ -50,6 +52,7 @@ def inspect_model(path: str | os.PathLike) -> dict:
         "material_count": len(mesh.materials),
         "materials": [m.name for m in mesh.materials],
         "textures": list(model.textures),
+        "orientation": orientation.summary(mesh),  # an inside-out model lights plausibly and shows its inside
         **model.details,
     }
 
