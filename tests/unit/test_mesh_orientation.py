@@ -132,3 +132,13 @@ def test_primitive_parameters_stay_readable_by_the_scene_loader():
         for parameter in inspect.signature(function).parameters.values():
             if parameter.name != "name":
                 assert type(parameter.default) in (int, float, tuple), f"{function.__name__}({parameter.name})"
+
+
+def test_a_part_of_nothing_but_slivers_is_open_and_flat():
+    """Damaged files can weld a part's corners together: the checks must still answer."""
+    positions = np.array([[0, 0, 0], [0, 0, 0], [1, 0, 0]], np.float32)
+    sliver = Mesh("sliver", positions, np.tile([0.0, 1.0, 0.0], (3, 1)).astype(np.float32),
+                  np.zeros((3, 2), np.float32), np.zeros((3, 4), np.float32), np.array([0, 1, 2], np.uint32))
+    (part,) = orientation.parts(sliver)
+    assert not part.closed and part.flat and orientation.winding_disagreements(sliver) == 0
+    assert orientation.summary(sliver).endswith("(1 part: 0 closed, 1 flat)")

@@ -108,9 +108,11 @@ def _part(positions: np.ndarray, corners: np.ndarray) -> Part:
     volume = float(np.einsum("ij,ij->i", p[:, 0], np.cross(p[:, 1], p[:, 2])).sum() / 6.0)
     total = faces.sum(axis=0)
     facing = total / max(float(np.linalg.norm(total)), 1e-30)
-    size = float(np.linalg.norm(np.ptp(positions.reshape(-1, 3), axis=0)))
+    size = max(float(np.linalg.norm(np.ptp(positions.reshape(-1, 3), axis=0))), 1e-30)
+    # A closed solid's face normals sum to ~0: no plane to measure against, so not flat.
     thickness = float(np.abs(p.reshape(-1, 3) @ facing).max()) if np.linalg.norm(total) > 0 else size
-    flat = thickness <= FLAT_TOLERANCE * max(size, 1e-30)
+    no_area = float(np.linalg.norm(faces, axis=1).sum()) <= 1e-12 * size * size  # slivers only
+    flat = no_area or thickness <= FLAT_TOLERANCE * size
     return Part(len(corners), _closed(corners), flat, volume, tuple(float(v) for v in facing))
 
 
@@ -118,6 +120,8 @@ def _closed(corners: np.ndarray) -> bool:
     """Every directed edge once, and its reverse once: closed and consistently wound.
     Triangles with two corners welded together (a sphere's poles) have no area and no say."""
     corners = corners[(corners[:, 0] != corners[:, 1]) & (corners[:, 1] != corners[:, 2]) & (corners[:, 2] != corners[:, 0])]
+    if len(corners) == 0:
+        return False  # nothing but slivers: no surface to close
     directed = np.concatenate([corners[:, [0, 1]], corners[:, [1, 2]], corners[:, [2, 0]]])
     n = int(corners.max()) + 1
     forward = np.sort(directed[:, 0] * n + directed[:, 1])
