@@ -14,6 +14,7 @@ from tessera.bench.matrix import BENCH_TECHNIQUES
 from tessera.bench.schema import FRAME_MS_KEYS, PASS_NAMES, validate_bench_json
 
 FRAMES = 3
+ROUNDS = 2
 CONFIGS = "base,displacement+lighting,lighting+shadows"
 
 
@@ -28,7 +29,7 @@ def run(tmp_path_factory):
     out, table = folder / "r.json", folder / "r.csv"
     # Shadow maps redrawn every frame (the thesis' measurement), so the shadow pass shows.
     done = bench("--configs", CONFIGS, "--frames", str(FRAMES), "--lod", "fixed:4", "--msaa", "0", "--no-shadow-cache",
-                 "--out", str(out), "--csv", str(table))
+                 "--repeat", str(ROUNDS), "--out", str(out), "--csv", str(table))
     assert done.returncode == 0, done.stderr
     return json.loads(out.read_text()), list(csv.DictReader(table.open())), done.stdout
 
@@ -43,8 +44,16 @@ def test_json_is_valid_and_every_field_is_filled(run):
     assert document["device"]["software"] is True and "llvmpipe" in document["device"]["renderer"]
     assert document["gl_debug"]["errors"] == 0
     assert [r["config"] for r in document["results"]] == CONFIGS.split(",")
+    assert document["settings"]["repeat"] == ROUNDS and document["schema"] == "tessera.bench/2"
+    busy = document["device"]["busy"]
+    assert busy["own_cpu_s"] > 0 and busy["other_cpu_share"] is not None and busy["cpus"] >= 1
+    assert "llvmpipe" in document["device"]["driver"]
     for result in document["results"]:
-        assert result["frames"] == FRAMES and result["timing"] == "cpu-finish"
+        assert result["frames"] == FRAMES * ROUNDS and result["timing"] == "cpu-finish"
+        assert [r["frames"] for r in result["rounds"]] == [FRAMES] * ROUNDS
+        p50s = sorted(r["frame_ms"]["p50"] for r in result["rounds"])
+        across = result["across_rounds"]
+        assert (across["ci_low_ms"], across["ci_high_ms"]) == (p50s[0], p50s[-1]) and across["ci_level"] == 0.5
         assert all(result["frame_ms"][k] > 0 for k in FRAME_MS_KEYS if k != "std")
         assert set(result["passes_ms"]) >= set(PASS_NAMES)
         assert result["passes_ms"]["main"] > 0 and result["primitives"] > 0
@@ -71,6 +80,10 @@ def test_csv_and_table_carry_the_same_results(run):
         assert float(row["fps"]) == pytest.approx(result["fps"], rel=1e-4)
         assert row["config"] in stdout
     assert "cpu-finish" in stdout and document["device"]["renderer"] in stdout
+    assert "95% CI" in stdout and "(50.0%)" in stdout  # two rounds: min..max is a 50 % interval, and says so
+    assert "machine during the run: other processes" in stdout
+    for line in document["warnings"]:
+        assert f"warning: {line}" in stdout
 
 
 def test_bench_matrix_uses_the_renderer_registry():

@@ -176,3 +176,61 @@ def test_gl_debug_counts_are_per_configuration():
     results = run_benchmark(BenchPlan(parse_configs("base,lighting"), frames=2, warmup_s=0.0), hooks, timer, clock=clock)
     # What switching to a configuration causes is billed to that configuration.
     assert [r["gl_debug"] for r in results] == [{"errors": 0, "warnings": 0}, {"errors": 0, "warnings": 2}]
+
+
+def test_rounds_rotate_the_order_and_each_result_keeps_its_rounds():
+    clock = FakeClock()
+    timer = CpuFinishTimer(FakeGLContext(clock, 0.0), count_primitives=False, clock=clock)
+    renderer = FakeRenderer(clock, timer)
+    order = []
+
+    def apply(config):
+        renderer.techniques = config.techniques
+        order.append(config.name)
+
+    plan = BenchPlan(parse_configs("base,lighting,shadows"), frames=5, warmup_s=0.0, repeat=4)
+    results = run_benchmark(plan, Hooks(apply_config=apply, draw=renderer.draw), timer, clock=clock)
+    assert order == ["base", "lighting", "shadows", "lighting", "shadows", "base",
+                     "shadows", "base", "lighting", "base", "lighting", "shadows"]
+    assert [r["config"] for r in results] == ["base", "lighting", "shadows"]  # results in the list's order
+    base, lighting, shadows = results
+    assert [r["position"] for r in lighting["rounds"]] == [1, 0, 2, 1]
+    assert [r["round"] for r in lighting["rounds"]] == [0, 1, 2, 3]
+    assert lighting["frames"] == 20 and all(r["frames"] == 5 for r in lighting["rounds"])
+    across = shadows["across_rounds"]
+    assert across["rounds"] == 4 and across["median_ms"] == pytest.approx(5.0)  # 2 ms main + 3 ms shadow
+    assert across["cv"] == pytest.approx(0.0, abs=1e-9) and across["ci_low_ms"] == pytest.approx(5.0)
+    assert across["ci_level"] == pytest.approx(0.875) and across["ci_method"] == "order-statistics"
+    assert shadows["relative_cost"] == pytest.approx(2.5)
+    assert [r["relative_cost"] for r in shadows["rounds"]] == pytest.approx([2.5] * 4)
+
+
+class DriftingRenderer(FakeRenderer):
+    """Every frame costs more than the one before: a machine that slows down during the run."""
+
+    def draw(self, t):
+        super().draw(t)
+        self.clock.advance_ms(0.01 * len(self.times))
+
+
+def test_round_relative_costs_pair_each_config_with_the_base_of_its_own_round():
+    clock = FakeClock()
+    timer = CpuFinishTimer(FakeGLContext(clock, 0.0), count_primitives=False, clock=clock)
+    renderer = DriftingRenderer(clock, timer)
+
+    def apply(config):
+        renderer.techniques = config.techniques
+
+    plan = BenchPlan(parse_configs("base,lighting"), frames=10, warmup_s=0.0, repeat=3)
+    base, lighting = run_benchmark(plan, Hooks(apply_config=apply, draw=renderer.draw), timer, clock=clock)
+    for b, r in zip(base["rounds"], lighting["rounds"]):
+        assert r["relative_cost"] == pytest.approx(r["frame_ms"]["mean"] / b["frame_ms"]["mean"])
+    # the drift makes later rounds slower: the rounds scatter and the CV says so
+    assert base["across_rounds"]["cv"] > 0.01
+    assert base["across_rounds"]["ci_low_ms"] < base["across_rounds"]["median_ms"] < base["across_rounds"]["ci_high_ms"]
+
+
+def test_progress_counts_steps_over_all_rounds():
+    results, _, progress = run("base,lighting", frames=2, warmup_s=0.0, repeat=3)
+    assert {p[0] for p in progress} == set(range(6))
+    assert all(len(r["rounds"]) == 3 for r in results)

@@ -272,7 +272,7 @@ def _caps(**changes):
     from tessera.gl.context import Capabilities, REPORTED_EXTENSIONS
 
     base = Capabilities(vendor="Mesa", renderer="llvmpipe (test)", gl_version="4.5 (Core Profile) Mesa",
-                        version_code=450, glsl_version="4.50", context_kind="headless-egl", software=True,
+                        version_code=450, glsl_version="4.50", context_kind="headless-egl", driver="llvmpipe", software=True,
                         max_tess_gen_level=64, max_patch_vertices=32, max_texture_size=16384, max_samples=8,
                         extensions={key: True for key in REPORTED_EXTENSIONS})
     return dataclasses.replace(base, **changes)

@@ -1,5 +1,13 @@
 """The measuring loop: per configuration a warm-up, then a measured run, then statistics.
 
+Rounds (`repeat`): the whole configuration list is measured `repeat` times, and each round
+starts one configuration later in the list (round r runs configs[r:] + configs[:r]), so a drift
+of the machine over the run (a background job, thermal throttling) is spread over every
+configuration instead of landing on whichever runs last; with as many rounds as configurations
+each one runs once in every position. Every round has its own warm-up, since the switch to a
+configuration changes what is cached. A result holds its figures pooled over all rounds' frames,
+each round's own figures, and the across-rounds median with its CI (tessera.bench.stability).
+
 The loop knows nothing about GL or the renderer: it is given a `draw(t)` that renders one frame
 at orbit time `t` through the timer, a `present()` (a window's swap; nothing headless), a way to
 switch configurations, and a clock. That keeps it testable with a fake renderer and keeps the
@@ -19,6 +27,7 @@ from dataclasses import dataclass
 
 from tessera.bench.matrix import BASE_NAME, Config
 from tessera.bench.schema import PASS_NAMES
+from tessera.bench.stability import ROUND_STATISTIC, across_rounds
 from tessera.bench.stats import add_relative_costs, summarize_run
 
 PROGRESS_INTERVAL_S = 0.1  # progress callbacks at most this often: they must not cost frame time
@@ -31,9 +40,11 @@ class BenchPlan:
     frames: int | None = None  # measured frames per configuration (takes precedence)
     warmup_s: float = 1.0  # at least one un-timed frame is always drawn (variant compiles, uploads)
     orbit_step_s: float | None = None  # None: the orbit follows wall time
+    repeat: int = 1  # rounds over the whole configuration list
 
     def __post_init__(self):
         assert self.configs, "no configurations"
+        assert self.repeat >= 1
         assert self.frames is not None or (self.duration_s is not None and self.duration_s > 0)
         assert self.frames is None or self.frames >= 1
         assert self.warmup_s >= 0
@@ -41,6 +52,30 @@ class BenchPlan:
     @property
     def orbit(self) -> str:
         return "wall-clock" if self.orbit_step_s is None else f"fixed-step:{self.orbit_step_s:g}s"
+
+    def round_order(self, round_index: int) -> list[Config]:
+        """Round r starts at configuration r (mod the count): each position is shared out evenly."""
+        shift = round_index % len(self.configs)
+        return [*self.configs[shift:], *self.configs[:shift]]
+
+    @property
+    def steps(self) -> int:
+        """Measured (round, configuration) runs in the whole benchmark."""
+        return self.repeat * len(self.configs)
+
+
+@dataclass
+class RoundRun:
+    """The raw measurements of one configuration in one round."""
+
+    round: int
+    position: int  # where in the round's order it ran
+    frame_ms: list[float]
+    seconds: float
+    passes: list[dict]
+    primitives: list[dict]
+    host_ms: list[float]
+    gl_debug: dict
 
 
 @dataclass
@@ -51,7 +86,7 @@ class Hooks:
     draw: Callable[[float], None]  # one frame at orbit time t, bracketed by the timer
     present: Callable[[], None] = lambda: None
     debug_counts: Callable[[], dict] = lambda: {"errors": 0, "warnings": 0}
-    progress: Callable[[int, Config, str, float], None] | None = None  # (index, config, phase, 0..1)
+    progress: Callable[[int, Config, str, float], None] | None = None  # (step, config, phase, 0..1)
 
 
 class Runner:
@@ -63,25 +98,48 @@ class Runner:
         self._last_progress = float("-inf")
 
     def run(self) -> list[dict]:
-        results = [self._run_config(i, config) for i, config in enumerate(self.plan.configs)]
+        runs: dict[str, list[RoundRun]] = {config.name: [] for config in self.plan.configs}
+        step = 0
+        for round_index in range(self.plan.repeat):
+            for position, config in enumerate(self.plan.round_order(round_index)):
+                runs[config.name].append(self._run_config(step, config, round_index, position))
+                step += 1
+        results = [self._result(config, runs[config.name]) for config in self.plan.configs]
         add_relative_costs(results, BASE_NAME)
         return results
 
-    def _run_config(self, index: int, config: Config) -> dict:
+    def _run_config(self, step: int, config: Config, round_index: int, position: int) -> RoundRun:
         before = dict(self.hooks.debug_counts())  # a switch that warns is billed to its configuration
         self.hooks.apply_config(config)
-        self._warm_up(index, config)
-        frame_ms, present_ms, first, seconds, records = self._measure(index, config)
+        self._warm_up(step, config)
+        frame_ms, present_ms, first, seconds, records = self._measure(step, config)
         records.update((r.index, r) for r in self.timer.drain())  # results still in flight
         frames = [records[first + i] for i in range(len(frame_ms))]
         host_ms = [max(0.0, total - rec.wait_ms - present) for total, rec, present in zip(frame_ms, frames, present_ms)]
         after = self.hooks.debug_counts()
+        return RoundRun(round_index, position, frame_ms, seconds, [r.passes_ms for r in frames],
+                        [r.primitives for r in frames], host_ms,
+                        {k: int(after[k]) - int(before[k]) for k in ("errors", "warnings")})
+
+    def _result(self, config: Config, runs: list[RoundRun]) -> dict:
+        """Pooled figures over every round's frames, each round's own, and the across-rounds CI."""
+        def pooled(field: str) -> list:
+            return [item for run in runs for item in getattr(run, field)]
+
         result = {"config": config.name, "techniques": config.ordered_techniques}
-        result.update(summarize_run(frame_ms, seconds, [r.passes_ms for r in frames], [r.primitives for r in frames],
-                                    host_ms, PASS_NAMES))
+        result.update(summarize_run(pooled("frame_ms"), sum(run.seconds for run in runs), pooled("passes"),
+                                    pooled("primitives"), pooled("host_ms"), PASS_NAMES))
         result["timing"] = self.timer.method
-        result["gl_debug"] = {k: int(after[k]) - int(before[k]) for k in ("errors", "warnings")}
+        result["gl_debug"] = {k: sum(run.gl_debug[k] for run in runs) for k in ("errors", "warnings")}
+        result["rounds"] = [self._round_summary(run) for run in runs]
+        result["across_rounds"] = across_rounds([r["frame_ms"][ROUND_STATISTIC] for r in result["rounds"]])
         return result
+
+    @staticmethod
+    def _round_summary(run: RoundRun) -> dict:
+        summary = summarize_run(run.frame_ms, run.seconds, run.passes, run.primitives, run.host_ms, PASS_NAMES)
+        del summary["primitives_by_pass"]  # the pooled result has it; per round it only repeats
+        return {"round": run.round, "position": run.position, **summary, "gl_debug": run.gl_debug}
 
     def _orbit_time(self, frame: int, elapsed_s: float) -> float:
         step = self.plan.orbit_step_s

@@ -14,6 +14,9 @@ Definitions (also in docs/benchmark.md; tests/unit/test_stats.py checks them on 
   slowest frame time; it is never above 1000 / p99.
 * relative cost: mean frame time of a configuration / mean frame time of "base" (so base is
   1.0 and 2.5 means the techniques make a frame 2.5x as expensive); None without a base run.
+  Each round's relative cost divides by the base of the same round.
+
+Figures across repeated rounds (median, CI, CV) are in tessera.bench.stability and intervals.
 """
 
 from __future__ import annotations
@@ -109,7 +112,13 @@ def _names(rows: Sequence[Mapping]) -> list[str]:
 
 
 def add_relative_costs(results: list[dict], base_name: str) -> None:
+    """Pooled relative costs, and per round against the base of the *same* round (when results
+    have rounds): the pairing cancels what the machine did to that round as a whole."""
     base = next((r for r in results if r["config"] == base_name), None)
     base_mean = base["frame_ms"]["mean"] if base else None
+    base_rounds = {r["round"]: r["frame_ms"]["mean"] for r in base.get("rounds", ())} if base else {}
     for result in results:
         result["relative_cost"] = relative_cost(result["frame_ms"]["mean"], base_mean)
+        for round_result in result.get("rounds", ()):
+            round_result["relative_cost"] = relative_cost(round_result["frame_ms"]["mean"],
+                                                          base_rounds.get(round_result["round"]))

@@ -16,9 +16,16 @@ at least one frame), then a measured run of --duration seconds or --frames frame
 camera orbits (in real time by default, or --orbit-step seconds per frame). Vsync is off and the
 text overlay is off. On a software rasterizer (llvmpipe) passes are timed with the CPU clock
 around glFinish ("cpu-finish"); on hardware with GPU timer queries read without stalling
-("gpu-timer"). Results: a table on stdout, --out JSON (schema tessera.bench/1), --csv.
+("gpu-timer"). Results: a table on stdout, --out JSON (schema tessera.bench/2), --csv.
+
+--repeat N measures the whole configuration list N times, each round starting one configuration
+later, and reports per configuration the median of the rounds' median frame times with a
+distribution-free (order-statistic) confidence interval and the rounds' CV; warning lines follow
+when the rounds scatter (CV > 5 %) or the machine was busy. `tessera compare` tells two such
+runs apart.
 
   tessera bench --configs seed --duration 2 --size 640x360 --out r.json
+  tessera bench --configs seed --repeat 6 --frames 60 --orbit-step 0.05 --out r.json
   tessera bench --configs all --out all.json --csv all.csv
   tessera bench --configs base,displacement+lighting --frames 300 --orbit-step 0.02
 """
@@ -43,10 +50,14 @@ def _non_negative_float(text: str) -> float:
     return _seconds(text, allow_zero=True)
 
 
-def _positive_int(text: str) -> int:
+def _positive_int(text: str, unit: str = "frames") -> int:
     if not text.isdigit() or int(text) < 1:
-        raise argparse.ArgumentTypeError(f"must be a whole number of frames >= 1, not {text!r}")
+        raise argparse.ArgumentTypeError(f"must be a whole number of {unit} >= 1, not {text!r}")
     return int(text)
+
+
+def _positive_rounds(text: str) -> int:
+    return _positive_int(text, "rounds")
 
 
 def add_arguments(parser) -> None:
@@ -62,12 +73,16 @@ def add_arguments(parser) -> None:
                         help="measure N frames per configuration instead of --duration")
     parser.add_argument("--warmup", type=_non_negative_float, default=1.0, metavar="S",
                         help="warm-up seconds per configuration before measuring (default 1; at least one frame)")
+    parser.add_argument("--repeat", type=_positive_rounds, default=1, metavar="N",
+                        help="measure the whole configuration list N times, rotating its order each round, and "
+                             "report each configuration's median with a 95 %% CI and CV (default 1; 6+ for a full "
+                             "95 %% interval)")
     parser.add_argument("--orbit-step", type=_positive_float, default=None, metavar="S",
                         help="advance the camera orbit S seconds per frame (default: with wall time, as the thesis)")
     parser.add_argument("--timing", choices=("auto", "cpu-finish", "gpu-timer"), default="auto",
                         help="auto (default): cpu-finish on software rasterizers, gpu-timer on hardware")
     parser.add_argument("--window", action="store_true", help="measure in a window (needs a display) instead of headless")
-    parser.add_argument("--out", metavar="FILE.json", help="write the results as JSON (schema tessera.bench/1)")
+    parser.add_argument("--out", metavar="FILE.json", help="write the results as JSON (schema tessera.bench/2)")
     parser.add_argument("--csv", metavar="FILE.csv", help="write one CSV row per configuration")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--quality", action="store_true",
@@ -97,10 +112,11 @@ def run(args) -> int:
     for path in (args.out, args.csv):
         _check_writable(path)
     plan = BenchPlan(configs, duration_s=None if args.frames else args.duration, frames=args.frames,
-                     warmup_s=args.warmup, orbit_step_s=args.orbit_step)
+                     warmup_s=args.warmup, orbit_step_s=args.orbit_step, repeat=args.repeat)
     document = measure(args, plan)
     _write_outputs(args, document)
     _print_table(document)
+    _print_warnings(document)
     errors = document["gl_debug"]["errors"]
     if errors:
         raise TesseraError("OpenGL", f"{errors} KHR_debug error(s) during the benchmark; the numbers are suspect"
@@ -159,9 +175,10 @@ def _check_writable(path: str | None) -> None:
 def measure(args, plan, *, progress: bool | None = None) -> dict:
     """Run the plan on a fresh context (headless or a window) and return the result document."""
     from tessera import __version__
-    from tessera.bench.device import device_info
+    from tessera.bench.device import CpuUsage, device_info
     from tessera.bench.runner import Hooks, run_benchmark
     from tessera.bench.schema import build_document
+    from tessera.bench.stability import warnings
     from tessera.commands.args import scene_from_args, settings_from_args
     from tessera.gl.timing import choose_timer
     from tessera.renderer import Renderer
@@ -190,7 +207,9 @@ def measure(args, plan, *, progress: bool | None = None) -> dict:
         with _ProgressBar(plan, enabled=show) as bar:
             hooks = Hooks(apply_config=apply_config, draw=draw, present=surface.present,
                           debug_counts=glcontext.debug.counts, progress=bar.update)
+            usage_start = CpuUsage.now()
             results = run_benchmark(plan, hooks, timer)
+            busy = CpuUsage.now().busy_since(usage_start)
         settings = {
             "size": list(surface.size), "duration_s": plan.duration_s, "frames": plan.frames,
             "warmup_s": plan.warmup_s, "vsync": False, "lod": str(base_settings.lod_policy), "shadow_lod": base_settings.shadow_lod or "camera",
@@ -198,11 +217,15 @@ def measure(args, plan, *, progress: bool | None = None) -> dict:
             "shadow_map_size": base_settings.shadow_map_size, "pcf": base_settings.pcf,
             "shadow_cache": base_settings.shadow_cache, "timing": timer.method,
             "window": bool(args.window), "orbit": plan.orbit, "scene": args.scene or "default",
-            "configs": [c.name for c in plan.configs],
+            "configs": [c.name for c in plan.configs], "repeat": plan.repeat, "round_order": "rotated",
         }
-        return build_document(tessera_version=__version__, created=datetime.now(timezone.utc).isoformat(timespec="seconds"),
-                              device=device_info(glcontext.caps, glcontext.kind), settings=settings,
-                              results=results, gl_debug=glcontext.debug.counts())
+        device = device_info(glcontext.caps, glcontext.kind)
+        device["busy"] = busy
+        document = build_document(tessera_version=__version__,
+                                  created=datetime.now(timezone.utc).isoformat(timespec="seconds"),
+                                  device=device, settings=settings, results=results, gl_debug=glcontext.debug.counts())
+        document["warnings"] = warnings(document)
+        return document
     finally:
         if timer is not None:
             timer.release()
@@ -331,10 +354,10 @@ class _ProgressBar:
             self.progress = Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.percentage:>3.0f}%"),
                                      TimeRemainingColumn(), console=Console(stderr=True), transient=True)
             self.progress.__enter__()
-            self.task = self.progress.add_task("starting", total=self.per_config * len(self.plan.configs))
+            self.task = self.progress.add_task("starting", total=self.per_config * self.plan.steps)
         return self
 
-    def update(self, index, config, phase, fraction) -> None:
+    def update(self, step, config, phase, fraction) -> None:
         if self.progress is None:
             return
         if self.timed:
@@ -342,8 +365,10 @@ class _ProgressBar:
             done = warm * fraction if phase == "warm-up" else warm + self.plan.duration_s * fraction
         else:
             done = 0.0 if phase == "warm-up" else fraction
-        description = f"[{index + 1}/{len(self.plan.configs)}] {config.name} ({phase})"
-        self.progress.update(self.task, completed=index * self.per_config + done, description=description)
+        rounds = self.plan.repeat
+        where = f"round {step // len(self.plan.configs) + 1}/{rounds} " if rounds > 1 else ""
+        description = f"[{step + 1}/{self.plan.steps}] {where}{config.name} ({phase})"
+        self.progress.update(self.task, completed=step * self.per_config + done, description=description)
 
     def __exit__(self, *exc):
         if self.progress is not None:
@@ -374,19 +399,49 @@ def _print_table(document: dict) -> None:
 
     settings, device = document["settings"], document["device"]
     run = f"{settings['frames']} frames" if settings["frames"] else f"{settings['duration_s']:g} s"
-    title = (f"{device['renderer']} — {'x'.join(map(str, settings['size']))}, {run} per configuration after "
+    repeat = settings.get("repeat", 1)
+    rounds = f"{repeat} rounds (order rotated each round) x " if repeat > 1 else ""
+    title = (f"{device['renderer']} — {'x'.join(map(str, settings['size']))}, {rounds}{run} per configuration after "
              f"{settings['warmup_s']:g} s warm-up, vsync off, LOD {settings['lod']}, MSAA {settings['msaa']}, "
              f"{'window' if settings['window'] else 'headless'}")
     table = Table(title=title, caption=f"times in ms; timing: {settings['timing']} = {TIMING_EXPLAINED[settings['timing']]}; "
+                                       f"{ROUNDS_EXPLAINED if repeat > 1 else ONE_ROUND_EXPLAINED}; "
                                        "host = frame time not spent waiting for the GPU; prims = primitives per frame, main pass")
-    for header in ("config", "frames", "FPS", "1% low", "p50", "p95", "p99", "shadow", "main", "overlay",
+    for header in ("config", "frames", "FPS", "1% low", "p50", "95% CI", "CV", "p95", "p99", "shadow", "main", "overlay",
                    "prims", "×base", "host"):
         table.add_column(header, justify="left" if header == "config" else "right", no_wrap=True)
     for r in document["results"]:
-        f, p = r["frame_ms"], r["passes_ms"]
+        f, p, across = r["frame_ms"], r["passes_ms"], r["across_rounds"]
         cost = "—" if r["relative_cost"] is None else f"{r['relative_cost']:.2f}"
-        table.add_row(r["config"], str(r["frames"]), f"{r['fps']:.1f}", f"{r['low1_fps']:.1f}", f"{f['p50']:.2f}",
+        table.add_row(r["config"], str(r["frames"]), f"{r['fps']:.1f}", f"{r['low1_fps']:.1f}", f"{across['median_ms']:.2f}",
+                      ci_text(across), "—" if across["cv"] is None else f"{across['cv']:.1%}",
                       f"{f['p95']:.2f}", f"{f['p99']:.2f}", f"{p['shadow']:.2f}", f"{p['main']:.2f}",
                       f"{p['overlay']:.2f}", f"{r['primitives']:,}", cost, f"{r['host_ms']:.2f}")
     # Never squeeze the numbers into an 80-column terminal or pipe: a wrapped line beats "34…".
     Console(width=max(200, Console().width)).print(table)
+
+
+ROUNDS_EXPLAINED = ("p50 = median of the rounds' median frame times; 95% CI = distribution-free order-statistic "
+                    "interval of that median (its real confidence in brackets where the rounds are too few for 95%: "
+                    "5 rounds give min..max at 93.8%); CV = std/mean of the rounds' medians; the other columns pool "
+                    "every round's frames")
+ONE_ROUND_EXPLAINED = "one round: no CI or CV (use --repeat 6 for a 95% CI)"
+
+
+def ci_text(across: dict) -> str:
+    """'12.10–12.95', with the real confidence appended when it is below 95 %."""
+    if across["ci_low_ms"] is None:
+        return "—"
+    text = f"{across['ci_low_ms']:.2f}–{across['ci_high_ms']:.2f}"
+    return text if across["ci_level"] >= 0.95 - 1e-9 else f"{text} ({across['ci_level']:.1%})"
+
+
+def _print_warnings(document: dict) -> None:
+    for line in document["warnings"]:
+        print(f"warning: {line}")
+    busy = document["device"].get("busy") or {}
+    if busy.get("other_cpu_share") is not None:
+        load = busy.get("load_average_start")
+        print(f"machine during the run: other processes {busy['other_cpu_share']:.1%} of {busy['cpus']} CPUs' time"
+              + (f", load average {load[0]:g} at the start" if load else "")
+              + (f", CPU governor {document['device']['cpu_governor']}" if document["device"].get("cpu_governor") else ""))

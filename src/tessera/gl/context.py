@@ -48,6 +48,7 @@ class Capabilities:
     version_code: int
     glsl_version: str
     context_kind: str
+    driver: str
     software: bool
     max_tess_gen_level: int
     max_patch_vertices: int
@@ -102,6 +103,7 @@ def read_capabilities(ctx: moderngl.Context, kind: str, GL) -> Capabilities:
         version_code=ctx.version_code,
         glsl_version=_gl_string(GL, _GL_SHADING_LANGUAGE_VERSION),
         context_kind=kind,
+        driver=driver_name(info.get("GL_VENDOR", ""), renderer, info.get("GL_VERSION", "")),
         software=any(s in renderer.lower() for s in SOFTWARE_RENDERERS),
         max_tess_gen_level=integer(_GL_MAX_TESS_GEN_LEVEL),
         max_patch_vertices=integer(_GL_MAX_PATCH_VERTICES),
@@ -109,6 +111,37 @@ def read_capabilities(ctx: moderngl.Context, kind: str, GL) -> Capabilities:
         max_samples=integer(_GL_MAX_SAMPLES),
         extensions={key: name in extensions for key, name in REPORTED_EXTENSIONS.items()},
     )
+
+
+# Renderer-string fragments that name a Mesa driver, checked in order (zink wraps another name).
+_MESA_DRIVERS = ("llvmpipe", "softpipe", "swrast", "virgl", "d3d12", "radeonsi", "r600", "nouveau", "iris", "crocus",
+                 "panfrost", "freedreno", "v3d", "asahi")
+
+
+def driver_name(vendor: str, renderer: str, gl_version: str) -> str:
+    """Which OpenGL driver this is, from the strings every context reports.
+
+    GL has no query for the driver itself; Mesa's renderer strings name it (llvmpipe, zink's
+    "zink (…)" around the Vulkan device it runs on), and vendors' own drivers name the vendor."""
+    lowered = renderer.lower()
+    if lowered.startswith("zink"):
+        inner = renderer[renderer.find("(") + 1:renderer.rfind(")")] if "(" in renderer else ""
+        on = "lavapipe" if "llvmpipe" in inner.lower() else inner or "Vulkan"
+        return f"zink (GL on Vulkan: {on})"
+    for name in _MESA_DRIVERS:
+        if name in lowered or name == vendor.lower():
+            return name
+    if "swiftshader" in lowered:
+        return "swiftshader"
+    if "nvidia" in vendor.lower():
+        return "nvidia"
+    if "mesa" in gl_version.lower():
+        if "amd" in vendor.lower() or "radeon" in lowered:
+            return "radeonsi"
+        if "intel" in lowered or "intel" in vendor.lower():
+            return "iris or crocus (Mesa Intel)"
+        return "mesa"
+    return vendor or "unknown"
 
 
 def _gl_string(GL, name: int) -> str:
