@@ -15,7 +15,7 @@ import sys
 from tessera import __version__
 from tessera.errors import EXIT_USER_ERROR, TesseraError
 
-COMMANDS = ("info", "render", "demo", "view", "inspect", "bake", "bench", "report")
+COMMANDS = ("info", "render", "demo", "view", "inspect", "bake", "bench", "report", "compare")
 
 
 def _available_commands():
