@@ -55,9 +55,40 @@ def test_tables_list_each_configuration_per_device(two_devices):
     assert [(r[0], r[1].split()[0]) for r in fps_rows] == [
         ("base", "llvmpipe"), ("base", "NVIDIA"), ("lighting", "llvmpipe"), ("lighting", "NVIDIA"),
         ("displacement+lighting+shadows+normalmap", "llvmpipe")]
-    assert charts["frame-times"].headers[2:5] == ["p50 ms", "p95 ms", "p99 ms"]
+    assert charts["frame-times"].headers[2:6] == ["p50 ms", "p50 95 % CI", "p95 ms", "p99 ms"]
     passes = charts["passes"].rows[0]
     assert passes[2:6] == ["0.00", "8.00", "0.00", "2.00"]  # shadow, main, overlay, other = mean - passes
+
+
+def test_every_figure_is_the_median_of_rounds_with_its_interval(tmp_path):
+    """sample_document's 3 rounds have p50s 10.0, 10.1, 10.2 (config 0): median 10.1, min..max at 75 %."""
+    path = tmp_path / "r.json"
+    path.write_text(dumps(sample_document(("base", "lighting"), rounds=3)))
+    charts = {c.slug: c for c in all_charts(load_series([path]))}
+    base = charts["frame-times"].rows[0]
+    assert base[2:4] == ["10.10", "10.00–10.20 (75.0%)"] and base[-1] == "1.0%"
+    for slug in ("fps", "frames", "relative-cost"):
+        assert all(re.fullmatch(r"[\d.,]+–[\d.,]+( \(75.0%\))?", row[3]) for row in charts[slug].rows), slug
+    assert "Error bars" in charts["fps"].caption
+
+
+def test_one_round_files_have_no_interval_and_say_so(tmp_path):
+    from test_bench_schema import sample_v1_document
+
+    path = tmp_path / "old.json"
+    path.write_text(dumps(sample_v1_document()))
+    charts = {c.slug: c for c in all_charts(load_series([path]))}
+    assert charts["fps"].rows[0][3] == "— (1 round)" and charts["frame-times"].rows[0][-1] == "— (1 round)"
+
+
+def test_error_bars_span_the_interval():
+    from tessera.report.rounds import estimate, field
+
+    result = sample_document(("base",), rounds=6)["results"][0]
+    e = estimate(result, field("frame_ms", "p50"))
+    assert (e.low, e.value, e.high, e.rounds) == (10.0, pytest.approx(10.25), pytest.approx(10.5), 6)
+    assert e.error() == (pytest.approx(0.25), pytest.approx(0.25)) and e.level == pytest.approx(1 - 2 / 64)
+    assert estimate(None, field("fps")).error() == (0.0, 0.0)
 
 
 def test_same_device_twice_gets_distinct_labels(tmp_path):
@@ -100,3 +131,19 @@ def test_missing_file_and_unwritable_output(two_devices, tmp_path, capsys):
     blocker.write_text("x")
     assert main(["report", str(two_devices[0]), "-o", str(tmp_path / "r.html"), "--png", str(blocker)]) == 2
     assert "not a folder" in capsys.readouterr().err
+
+
+def test_devices_table_and_warnings_say_how_far_to_trust_each_file(tmp_path):
+    from tessera.report.html import build_html
+
+    noisy = sample_document(rounds=5)
+    noisy["warnings"] = ["base: its 5 rounds scatter by CV 11.0% (> 5%)"]
+    noisy["device"]["driver"] = "llvmpipe"
+    path = tmp_path / "noisy.json"
+    path.write_text(dumps(noisy))
+    series = load_series([path])
+    html = build_html(series, all_charts(series))
+    assert '<ul id="warnings"><li><b>' in html and "scatter by CV 11.0% (&gt; 5%)" in html
+    row = re.search(r'<table id="devices-table">.*?<tbody>\s*<tr>(.*?)</tr>', html, re.S).group(1)
+    cells = re.findall(r"<td>(.*?)</td>", row)
+    assert "llvmpipe" in cells and "5" in cells and "1.0% of 2 CPUs" in cells

@@ -68,3 +68,11 @@ def busy_warnings(device: dict) -> list[str]:
     if governor and governor not in GOOD_GOVERNORS:
         lines.append(f"CPU frequency governor is {governor!r}, not 'performance': clocks may change during the run")
     return lines
+
+
+def interval_text(low: float | None, high: float | None, level: float | None, digits: int = 2) -> str:
+    """'12.10–12.95', with the real confidence appended when it is below 95 % ('—' for none)."""
+    if low is None or high is None:
+        return "—"
+    text = f"{low:.{digits}f}–{high:.{digits}f}"
+    return text if level >= LEVEL - 1e-9 else f"{text} ({level:.1%})"

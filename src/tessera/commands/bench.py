@@ -397,6 +397,8 @@ def _print_table(document: dict) -> None:
     from rich.console import Console
     from rich.table import Table
 
+    from tessera.bench.stability import interval_text
+
     settings, device = document["settings"], document["device"]
     run = f"{settings['frames']} frames" if settings["frames"] else f"{settings['duration_s']:g} s"
     repeat = settings.get("repeat", 1)
@@ -414,7 +416,7 @@ def _print_table(document: dict) -> None:
         f, p, across = r["frame_ms"], r["passes_ms"], r["across_rounds"]
         cost = "—" if r["relative_cost"] is None else f"{r['relative_cost']:.2f}"
         table.add_row(r["config"], str(r["frames"]), f"{r['fps']:.1f}", f"{r['low1_fps']:.1f}", f"{across['median_ms']:.2f}",
-                      ci_text(across), "—" if across["cv"] is None else f"{across['cv']:.1%}",
+                      interval_text(across["ci_low_ms"], across["ci_high_ms"], across["ci_level"]), "—" if across["cv"] is None else f"{across['cv']:.1%}",
                       f"{f['p95']:.2f}", f"{f['p99']:.2f}", f"{p['shadow']:.2f}", f"{p['main']:.2f}",
                       f"{p['overlay']:.2f}", f"{r['primitives']:,}", cost, f"{r['host_ms']:.2f}")
     # Never squeeze the numbers into an 80-column terminal or pipe: a wrapped line beats "34…".
@@ -426,14 +428,6 @@ ROUNDS_EXPLAINED = ("p50 = median of the rounds' median frame times; 95% CI = di
                     "5 rounds give min..max at 93.8%); CV = std/mean of the rounds' medians; the other columns pool "
                     "every round's frames")
 ONE_ROUND_EXPLAINED = "one round: no CI or CV (use --repeat 6 for a 95% CI)"
-
-
-def ci_text(across: dict) -> str:
-    """'12.10–12.95', with the real confidence appended when it is below 95 %."""
-    if across["ci_low_ms"] is None:
-        return "—"
-    text = f"{across['ci_low_ms']:.2f}–{across['ci_high_ms']:.2f}"
-    return text if across["ci_level"] >= 0.95 - 1e-9 else f"{text} ({across['ci_level']:.1%})"
 
 
 def _print_warnings(document: dict) -> None:
