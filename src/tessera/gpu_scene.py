@@ -23,7 +23,7 @@ from tessera.scene.mesh import VERTEX_ATTRIBUTES, VERTEX_FORMAT, Mesh
 from tessera.scene.scene import Material, Scene, SceneObject
 
 ALBEDO_UNIT, HEIGHT_UNIT, NORMAL_UNIT = 0, 1, 2
-SPECULAR_UNIT = 8  # the specular/gloss map (3-7 hold the sun's, spots' and point lights' shadow maps)
+# 3-7 hold the sun's, spots' and point lights' shadow maps, 8 a technique's material map
 PARALLAX_HEIGHT_UNIT = 9  # the height map once more, through GpuScene.parallax_sampler
 PARALLAX_SLOPE_UNIT = 10  # its slope map (tessera.passes.parallax)
 
@@ -45,7 +45,6 @@ class GpuObject:
     bounds: tuple[glm.vec3, glm.vec3]
     height_texels_per_unit: float = 1.0
     vaos: dict = field(default_factory=dict)
-    specular_map: moderngl.Texture | None = None  # rgb x specular_color, alpha x shininess (white: as given)
 
     @property
     def index_count(self) -> int:
@@ -227,8 +226,11 @@ class GpuScene:
             has_height_map=material.height is not None, casts_shadows=obj.casts_shadows,
             bounds=world_bounds(mesh, model, material.displacement if material.height else 0.0),
             height_texels_per_unit=texels_per_unit(mesh, model, material.tiling, height.size[0]),
-            specular_map=self.textures.get(material.specular_map) if getattr(material, "specular_map", None) else self.defaults.albedo,
         )
+
+    def material_map(self, path) -> moderngl.Texture:
+        """A material's optional map (loaded once per file), or white where it has none."""
+        return self.textures.get(path) if path else self.defaults.albedo
 
     def bounds(self) -> tuple[glm.vec3, glm.vec3]:
         if not self.objects:
@@ -260,6 +262,9 @@ class DrawPass:
     shadow_casters_only: bool = False
     bind_materials: bool = True
     displacement_scale: float = 1.0
+    # Per object, after its own uniforms: what techniques bind for it (Technique.bind_object:
+    # their material maps and values); each returns uniforms.
+    object_binders: tuple = ()
 
 
 def draw_scene(gpu_scene: GpuScene, draw: DrawPass) -> None:
@@ -280,6 +285,8 @@ def draw_scene(gpu_scene: GpuScene, draw: DrawPass) -> None:
         displacement = obj.material.displacement * draw.displacement_scale if displaced else 0.0
         set_uniforms(program, object_uniforms(obj, displacement))
         bind_textures(obj, draw.bind_materials or displaced)
+        for bind in draw.object_binders:
+            set_uniforms(program, bind(obj))
         if displaced and parallax:
             slope_map, mean_height = gpu_scene.slope_maps.get(obj.height)
             obj.height.use(PARALLAX_HEIGHT_UNIT)
@@ -309,8 +316,6 @@ def object_uniforms(obj: GpuObject, displacement: float) -> dict:
         "u_albedo_color": glm.vec3(*material.albedo_color),
         "u_ambient_k": material.ambient_k,
         "u_diffuse_k": material.diffuse_k,
-        "u_specular_color": glm.vec3(*material.specular_color),
-        "u_shininess": material.shininess,
         "u_displacement": displacement,
         "u_cull_margin": abs(displacement),
         "u_max_displacement": abs(displacement),
@@ -318,7 +323,6 @@ def object_uniforms(obj: GpuObject, displacement: float) -> dict:
         "u_albedo_map": ALBEDO_UNIT,
         "u_height_map": HEIGHT_UNIT,
         "u_normal_map": NORMAL_UNIT,
-        "u_specular_map": SPECULAR_UNIT,
         "u_parallax_height": PARALLAX_HEIGHT_UNIT,
         "u_parallax_slope": PARALLAX_SLOPE_UNIT,
     }
@@ -329,8 +333,6 @@ def bind_textures(obj: GpuObject, materials: bool) -> None:
     if materials:
         obj.albedo.use(ALBEDO_UNIT)
         obj.normal.use(NORMAL_UNIT)
-        if obj.specular_map is not None:
-            obj.specular_map.use(SPECULAR_UNIT)
 
 
 def draw_patches(vao: moderngl.VertexArray, index_count: int, patches_per_draw: int | None) -> None:

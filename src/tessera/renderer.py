@@ -1,8 +1,10 @@
-"""Orders the passes of a frame: shadow, main (lit or a debug view), overlay.
+"""Orders the passes of a frame: depth maps, main (lit or a debug view), overlay.
 
-The shadow section renders the sun's map and, with `pointlights`/`spotlights` on, the cube and
-perspective maps of the local lights that cast; the main pass is one geometry pass, followed by
-SSAO, blur and composite when `ao` is on (passes/ao.py).
+The renderer knows techniques only through the contract (passes/technique.py) and the registry
+(passes/registry.py), and names none: each technique taking part in the frame renders its
+depth maps first (shadow maps), binds what the lit pass reads, may take over the lit pass'
+targets and finish the image (ambient occlusion), and draws its overlay (the text HUD); the
+shown view says whether the lit pass is drawn and who draws over it or instead of it.
 
 Every pass draws through `gpu_scene.draw_scene`, sets the GL state it needs itself, and runs
 inside its own KHR_debug group so a captured frame reads as its passes. The renderer compiles
@@ -18,20 +20,15 @@ from contextlib import nullcontext
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from pyglm import glm
-
 from tessera.errors import TesseraError
 from tessera.gl.debug import pass_group
 from tessera.gl.programs import ProgramLibrary
 from tessera.gpu_scene import GpuScene, draw_scene
-from tessera.passes import NORMAL_PATHS, TECHNIQUES, VIEWS, ao, lighting
-from tessera.passes.ao import AoPass
+from tessera.passes import ao, lighting, registry
 from tessera.passes.debug_views import DebugViews
-from tessera.passes.displacement import LodPolicy, parse_lod
+from tessera.passes.displacement import NORMAL_PATHS, LodPolicy, parse_lod
 from tessera.passes.frame import CameraView, Frame
-from tessera.passes.pointlights import MAX_POINT_LIGHTS, PointLights
-from tessera.passes.shadow import ShadowPass
-from tessera.passes.spotlights import MAX_SPOT_LIGHTS, SpotLights
+from tessera.passes.technique import GpuContext
 from tessera.scene.scene import Scene
 
 BACKGROUND = (0.55, 0.68, 0.85)  # a pale sky, so unlit silhouettes read against it
@@ -39,7 +36,7 @@ BACKGROUND = (0.55, 0.68, 0.85)  # a pale sky, so unlit silhouettes read against
 
 @dataclass(frozen=True)
 class RenderSettings:
-    techniques: frozenset = field(default_factory=lambda: frozenset(TECHNIQUES))
+    techniques: frozenset = field(default_factory=lambda: frozenset(registry.names()))
     view: str = "lit"
     # Displacement per pixel by default (benchmarks/README.md, llvmpipe, against the sub-pixel
     # truth): at 640x360 `parallax` gave 35.3 dB PSNR at 28 ms a frame where the thesis'
@@ -69,19 +66,21 @@ class RenderSettings:
     point_shadow_map_size: int = 512  # per cube face
     ao_radius: float = ao.DEFAULT_RADIUS  # world units
     ao_intensity: float = ao.DEFAULT_INTENSITY
+    # Users' techniques' settings (Technique.settings that are not fields above): sorted
+    # (name, value) pairs, so settings stay hashable and compare equal when equal.
+    options: tuple = ()
 
     def __post_init__(self):
-        unknown = set(self.techniques) - set(TECHNIQUES)
+        known = registry.names()
+        unknown = set(self.techniques) - set(known)
         if unknown:
-            raise TesseraError("--techniques", f"unknown technique {sorted(unknown)[0]!r}; known: {', '.join(TECHNIQUES)}")
-        if self.view not in VIEWS:
-            raise TesseraError("--view", f"unknown view {self.view!r}; known: {', '.join(VIEWS)}")
+            raise TesseraError("--techniques", f"unknown technique {sorted(unknown)[0]!r}; known: {', '.join(known)}")
+        if registry.find_view(self.view) is None:
+            raise TesseraError("--view", f"unknown view {self.view!r}; known: {', '.join(registry.view_names())}")
         if self.normals not in NORMAL_PATHS:
             raise TesseraError("--normals", f"unknown normals path {self.normals!r}; known: {', '.join(NORMAL_PATHS)}")
-        if not (self.ao_radius > 0.0 and self.ao_radius <= 100.0):
-            raise TesseraError("--ao-radius", f"{self.ao_radius:g} is outside (0, 100] world units")
-        if not (0.0 <= self.ao_intensity <= 10.0):
-            raise TesseraError("--ao-intensity", f"{self.ao_intensity:g} is outside 0..10")
+        for _, setting in registry.settings():
+            setting.validate(self.value(setting.name))
         parse_lod(self.lod)
         if self.shadow_lod is not None:
             parse_lod(self.shadow_lod)
@@ -94,21 +93,43 @@ class RenderSettings:
     def shadow_lod_policy(self) -> LodPolicy | None:
         return parse_lod(self.shadow_lod) if self.shadow_lod else None
 
+    @classmethod
+    def from_values(cls, **values) -> "RenderSettings":
+        """Settings from field and technique-setting values alike (the latter go to `options`)."""
+        return cls().with_changes(**values)
+
     def with_changes(self, **changes) -> "RenderSettings":
-        return replace(self, **changes)
+        fields = {name for name in self.__dataclass_fields__}
+        options = dict(changes.pop("options", self.options))
+        options.update((name, value) for name, value in changes.items() if name not in fields)
+        changes = {name: value for name, value in changes.items() if name in fields}
+        return replace(self, **changes, options=tuple(sorted(options.items())))
+
+    def value(self, name: str):
+        """A setting's value by name (a technique's `Setting.name`): a field, an option, or the
+        declaring technique's default."""
+        if name in self.__dataclass_fields__:
+            return getattr(self, name)
+        for option, value in self.options:
+            if option == name:
+                return value
+        setting = registry.find_setting(name)
+        assert setting is not None, f"no technique declares a setting {name!r}"
+        return setting.default
 
 
 def parse_techniques(text: str) -> frozenset:
     """`all`, `none`, or a comma/plus separated list of technique names."""
+    known = registry.names()
     text = text.strip().lower()
     if text == "all":
-        return frozenset(TECHNIQUES)
+        return frozenset(known)
     if text in ("none", ""):
         return frozenset()
     names = [n.strip() for n in text.replace("+", ",").split(",") if n.strip()]
-    unknown = [n for n in names if n not in TECHNIQUES]
+    unknown = [n for n in names if n not in known]
     if unknown:
-        raise TesseraError("--techniques", f"unknown technique {unknown[0]!r}; known: {', '.join(TECHNIQUES)}, all, none")
+        raise TesseraError("--techniques", f"unknown technique {unknown[0]!r}; known: {', '.join(known)}, all, none")
     return frozenset(names)
 
 
@@ -128,29 +149,31 @@ class Renderer:
         self.ctx = glcontext.ctx
         self.scene = scene
         self.programs = ProgramLibrary(self.ctx, shader_search_path())
+        for technique in registry.techniques():
+            technique.check_scene(scene)
         started = time.perf_counter()
         self.gpu_scene = GpuScene(glcontext, scene, mesh_subdivision)
         # Where a cold start goes (`tessera render --startup`): wall clock, milliseconds.
         self.startup_ms = {"asset load + upload": (time.perf_counter() - started) * 1000.0}
-        self.debug_views = DebugViews(self.ctx, self.programs)
+        self.debug_views = DebugViews(self.ctx, self.programs, scene, self.gpu_scene)
         self._settings = None
         initial = settings or RenderSettings()
-        self.shadow = ShadowPass(self.ctx, self.programs, initial.shadow_map_size)
-        check_light_counts(scene)
-        self.point_lights = PointLights(glcontext, self.programs, scene)
-        self.spot_lights = SpotLights(glcontext, self.programs, scene)
-        self.ao = AoPass(self.ctx, self.programs)
-        self.text = self._text_pass()
+        self.gpu = GpuContext(glcontext, self.programs, scene, self.gpu_scene, initial)
+        self.gl_info = dict(self.ctx.info, GL_MAX_TESS_GEN_LEVEL=glcontext.caps.max_tess_gen_level)
+        self.techniques = {}  # name -> the technique's instance, in registry order
+        self.unavailable = {}  # name -> why it cannot run here (GL limits)
+        for technique in registry.techniques():
+            self._add_technique(technique)
         started = time.perf_counter()
         self.settings = initial  # compiles every program these settings draw with
         self.startup_ms["shader compile"] = (time.perf_counter() - started) * 1000.0
 
-    def _text_pass(self):
-        if self.scene.font is None:
-            return None
-        from tessera.passes.text import TextPass
-
-        return TextPass(self.glcontext, self.programs, self.scene.font, getattr(self.scene, "font_metrics", None))
+    def _add_technique(self, technique) -> None:
+        reason = technique.supported(self.gl_info)
+        if reason is not None:
+            self.unavailable[technique.name] = reason
+            return
+        self.techniques[technique.name] = technique(self.gpu)
 
     @property
     def settings(self) -> RenderSettings:
@@ -168,20 +191,27 @@ class Renderer:
     def prepare(self, settings: RenderSettings) -> None:
         """Compile every program these settings draw with (cached after the first time)."""
         frame = self._frame(settings, (16, 16), 0.0, None)
-        lighting.programs_for(self.programs, frame, _lit_variant(settings.view))
-        if "shadows" in settings.techniques or settings.view == "shadowmap":
-            self.shadow.fit(self.gpu_scene, self._sun_direction())
-            self.shadow.draw_pass(frame, self.gpu_scene)
-        if "shadows" in settings.techniques:
-            for lights, name in ((self.point_lights, "pointlights"), (self.spot_lights, "spotlights")):
-                if name in settings.techniques:
-                    lights.compile(frame, self.gpu_scene)
-        if ao.wanted(frame):
-            self.ao.compile()
+        lighting.programs_for(self.programs, frame, frame.view.lit_variant)
+        for technique in frame.parts:
+            technique.prepare(frame)
 
-    def _sun_direction(self) -> glm.vec3:
-        sun = self.scene.sun
-        return glm.normalize(glm.vec3(*(sun.direction if sun else (0, -1, 0))))
+    def off_reason(self, name: str, settings: RenderSettings | None = None) -> str | None:
+        """Why technique `name` is off although asked for (None: it is on, or not asked for)."""
+        settings = settings or self._settings
+        if name not in settings.techniques:
+            return None
+        if name in self.unavailable:
+            return self.unavailable[name]
+        technique = registry.get(name)
+        missing = [needed for needed in technique.requires if self.off_reason(needed, settings) or needed not in settings.techniques]
+        if missing:
+            return f"needs {', '.join(missing)} on"
+        return technique.scene_needs(self.scene)
+
+    def on_techniques(self, settings: RenderSettings) -> frozenset:
+        """The techniques asked for that can run: supported here, with what they require on and
+        what they need in the scene."""
+        return frozenset(name for name in settings.techniques if name in self.techniques and self.off_reason(name, settings) is None)
 
     def camera_at(self, t: float, size: tuple[int, int]) -> CameraView:
         camera = self.scene.camera
@@ -190,9 +220,16 @@ class Renderer:
 
     def _frame(self, settings, size, t, camera: CameraView | None) -> Frame:
         caps = self.glcontext.caps
-        return Frame(camera=camera or self.camera_at(t, size), size=size, settings=settings,
-                     lod=settings.lod_policy, shadow_lod=settings.shadow_lod_policy,
-                     gl_max_level=caps.max_tess_gen_level, software=caps.software)
+        view, _ = registry.find_view(settings.view)
+        frame = Frame(camera=camera or self.camera_at(t, size), size=size, settings=settings,
+                      lod=settings.lod_policy, shadow_lod=settings.shadow_lod_policy,
+                      gl_max_level=caps.max_tess_gen_level, software=caps.software,
+                      on=self.on_techniques(settings), view=view)
+        return replace(frame, parts=tuple(t for t in self.techniques.values() if t.takes_part(frame)))
+
+    def _view_owner(self, frame):
+        _, owner = registry.find_view(frame.view.name)
+        return self.debug_views if owner is None else self.techniques[owner]
 
     def render(self, fbo, size: tuple[int, int], t: float = 0.0, *, camera: CameraView | None = None,
                timer=None, hud: dict | None = None) -> Frame:
@@ -203,19 +240,14 @@ class Renderer:
         section = timer.section if timer is not None else (lambda name: nullcontext())
         if timer is not None:
             timer.begin_frame()
-        wants_shadow_map = (frame.technique("shadows") and self.scene.sun is not None) or settings.view == "shadowmap"
         with section("shadow"):
-            if wants_shadow_map:
-                self.shadow.render(frame, self.gpu_scene, self._sun_direction())
-            if frame.technique("shadows") and settings.view != "shadowmap":
-                for lights, name in ((self.point_lights, "pointlights"), (self.spot_lights, "spotlights")):
-                    if frame.technique(name):
-                        lights.render_shadows(frame, self.gpu_scene)
+            for technique in frame.parts:
+                technique.render_maps(frame)
         with section("main"), pass_group(self.ctx, "main"):
             self._main_pass(fbo, frame)
         with section("overlay"):
-            if self.text is not None and frame.technique("text"):
-                self.text.render(fbo, frame, hud or {}, self.glcontext.caps.renderer)
+            for technique in frame.parts:
+                technique.overlay(fbo, frame, hud or {})
         if timer is not None:
             timer.end_frame()
         # A GL error leaves glGetError's flag set, and moderngl raises it from the next call it
@@ -226,44 +258,37 @@ class Renderer:
 
     def _main_pass(self, fbo, frame: Frame) -> None:
         ctx = self.ctx
-        view = frame.settings.view
+        view = frame.view
         fbo.use()
         ctx.viewport = (0, 0, *frame.size)
-        background = (0.0, 0.0, 0.0) if view in ("wireframe-only", "shadowmap") else BACKGROUND
+        background = view.background or BACKGROUND
         fbo.clear(*background, 1.0, depth=1.0)
-        if view == "shadowmap":
-            self.debug_views.shadow_map(self.shadow)
+        if view.main == "own":
+            self._view_owner(frame).draw_view(fbo, frame, view)
             return
-        with_ao = ao.wanted(frame)
-        if with_ao:
-            self.ao.begin(frame, background)  # the lit pass draws into AO's three targets
+        # A technique that post-processes the lit image (AO) has the lit pass draw into its targets.
+        finishing = [t for t in frame.parts if t.begin_lit(frame, background)]
         ctx.enable_only(ctx.DEPTH_TEST | ctx.CULL_FACE)
         ctx.depth_func = "<"
         ctx.cull_face = "back"
         ctx.patch_vertices = 3
-        if view == "wireframe-only":
-            self.debug_views.wireframe(self.scene, self.gpu_scene, frame)
+        if view.main == "overlay-only":
+            self._view_owner(frame).draw_view(fbo, frame, view)
             return
-        if frame.technique("shadows") and self.scene.sun is not None:
-            self.shadow.bind(frame.settings.pcf)
-        extra = self.shadow.lookup_uniforms(frame, self._sun_direction())
-        local_shadows = frame.technique("shadows")
-        if frame.technique("pointlights"):
-            extra.update(self.point_lights.bind(frame, local_shadows))
-        if frame.technique("spotlights"):
-            extra.update(self.spot_lights.bind(frame, local_shadows))
+        uniforms = {}
+        for technique in frame.parts:
+            uniforms.update(technique.bind(frame))
         with pass_group(ctx, "lit"):
-            if view == "wireframe":
+            if view.offset_lit:
                 ctx.polygon_offset = (1.0, 1.0)  # push the fill back so the lines win the depth test
-            draw_scene(self.gpu_scene, lighting.draw_pass(self.programs, self.scene, frame, _lit_variant(view), extra))
+            draw_scene(self.gpu_scene, lighting.draw_pass(self.programs, frame, view.lit_variant, uniforms))
             ctx.polygon_offset = (0.0, 0.0)
-        if with_ao:
-            self.ao.finish(fbo, frame)
+        if finishing:
+            for technique in finishing:
+                technique.finish_lit(fbo, frame)
             return
-        if view == "wireframe":
-            self.debug_views.wireframe(self.scene, self.gpu_scene, frame)
-        elif view == "tbn":
-            self.debug_views.tbn(self.gpu_scene, frame)
+        if view.overlay:
+            self._view_owner(frame).draw_view(fbo, frame, view)
 
     def reload_shaders(self, force: bool = False) -> list[str]:
         """Rebuild programs whose files changed; returns the current errors (last good kept)."""
@@ -271,24 +296,9 @@ class Renderer:
         return self.programs.errors()
 
     def release(self) -> None:
-        if self.text is not None:
-            self.text.release()
+        for technique in reversed(list(self.techniques.values())):
+            technique.release()
+        self.techniques.clear()
         self.debug_views.release()
-        self.ao.release()
-        self.spot_lights.release()
-        self.point_lights.release()
-        self.shadow.release()
         self.gpu_scene.release()
         self.programs.release()
-
-
-def check_light_counts(scene: Scene) -> None:
-    """The lit pass has room for MAX_POINT_LIGHTS and MAX_SPOT_LIGHTS; more is the file's error."""
-    where = str(scene.path) if scene.path else "scene"
-    for lights, most, key in ((scene.point_lights, MAX_POINT_LIGHTS, "point_light"), (scene.spot_lights, MAX_SPOT_LIGHTS, "spot_light")):
-        if len(lights) > most:
-            raise TesseraError(where, f"{len(lights)} [[{key}]] tables; tessera draws at most {most}")
-
-
-def _lit_variant(view: str) -> str:
-    return view if view in ("normals", "tesslevel") else "lit"

@@ -10,7 +10,7 @@ import sys
 
 import pytest
 
-from tessera.bench.matrix import BENCH_TECHNIQUES
+from tessera.passes.registry import thesis_techniques
 from tessera.bench.schema import FRAME_MS_KEYS, PASS_NAMES, validate_bench_json
 
 FRAMES = 3
@@ -87,7 +87,7 @@ def test_csv_and_table_carry_the_same_results(run):
 
 
 def test_bench_matrix_uses_the_renderer_registry():
-    from tessera.renderer import TECHNIQUES
+    from tessera.passes.registry import names
 
-    assert set(BENCH_TECHNIQUES) <= set(TECHNIQUES) and "text" not in BENCH_TECHNIQUES
-    assert len(BENCH_TECHNIQUES) == 4
+    assert set(thesis_techniques()) <= set(names()) and "text" not in thesis_techniques()
+    assert len(thesis_techniques()) == 4

@@ -2,7 +2,8 @@
 
 import pytest
 
-from tessera.bench.matrix import BENCH_TECHNIQUES, all_configs, config_of, parse_configs, seed_configs
+from tessera.passes.registry import thesis_techniques
+from tessera.bench.matrix import all_configs, config_of, parse_configs, seed_configs
 from tessera.errors import TesseraError
 
 
@@ -11,7 +12,7 @@ def test_all_is_the_sixteen_distinct_subsets_starting_with_base():
     assert len(configs) == 16
     assert len({c.techniques for c in configs}) == 16
     assert configs[0].name == "base" and configs[0].techniques == frozenset()
-    assert configs[-1].name == "+".join(BENCH_TECHNIQUES)
+    assert configs[-1].name == "+".join(thesis_techniques())
     assert all("text" not in c.techniques for c in configs)
     assert [len(c.techniques) for c in configs] == sorted(len(c.techniques) for c in configs)
 
@@ -49,8 +50,8 @@ def test_bad_lists_are_refused_in_one_line(text, words):
 def test_explicit_lists_may_name_any_registered_technique_but_text():
     from tessera.passes import TECHNIQUES
 
-    extra = [t for t in TECHNIQUES if t not in BENCH_TECHNIQUES and t != "text"]
+    extra = [t for t in TECHNIQUES if t not in thesis_techniques() and t != "text"]
     for name in extra:
         (config,) = parse_configs(f"{name}+lighting")
         assert config.name == f"lighting+{name}" and config.techniques == {"lighting", name}
-    assert all(set(c.techniques) <= set(BENCH_TECHNIQUES) for c in all_configs() + seed_configs())
+    assert all(set(c.techniques) <= set(thesis_techniques()) for c in all_configs() + seed_configs())

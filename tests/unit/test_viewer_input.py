@@ -42,10 +42,11 @@ def press(state, key):
 
 # --- key map ---------------------------------------------------------------------------------
 
-def test_key_map_names_every_technique_and_view_of_the_renderer():
-    from tessera import renderer  # the real lists, so the key map cannot drift
-    assert set(keys.TECHNIQUE_KEYS.values()) == set(renderer.TECHNIQUES)
-    assert set(keys.VIEW_KEYS.values()) == set(renderer.VIEWS)
+def test_key_map_names_every_technique_and_view_of_the_registry():
+    from tessera.passes import registry  # the real lists, so the key map cannot drift
+    assert list(keys.technique_keys().values()) == list(registry.names())
+    assert set(keys.view_keys().values()) == set(registry.view_names())
+    assert list(keys.technique_keys())[:9] == [str(n) for n in range(1, 10)]  # the built-ins keep 1..9
 
 
 def test_bgfx_keys_and_unique_bindings():
@@ -211,14 +212,20 @@ def test_docs_key_table_is_the_key_map():
 
 def test_the_panel_offers_every_render_setting():
     """Issue 5: the panel has every setting. A field added to RenderSettings without a control
-    fails here (msaa is the viewer's own F8 / MSAA control, recorded into the settings)."""
+    fails here: each is a technique's declared Setting (one control each), or drawn by a
+    technique's own `panel` or the panel itself (msaa is the viewer's own F8 / MSAA control,
+    recorded into the settings)."""
     import dataclasses
+    import inspect
     from pathlib import Path
 
+    from tessera.passes import registry
     from tessera.renderer import RenderSettings
     from tessera.viewer import panel
 
-    source = Path(panel.__file__).read_text()
+    declared = {setting.name for _, setting in registry.settings()}
+    source = Path(panel.__file__).read_text() + "".join(inspect.getsource(t.panel) for t in registry.techniques())
     missing = [f.name for f in dataclasses.fields(RenderSettings)
-               if f.name != "msaa" and f'"{f.name}"' not in source and f".{f.name}" not in source]
+               if f.name not in ("msaa", "options") and f.name not in declared
+               and f'"{f.name}"' not in source and f".{f.name}" not in source]
     assert not missing, f"no panel control for {missing}"

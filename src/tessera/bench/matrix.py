@@ -1,10 +1,13 @@
-"""Benchmark configurations: subsets of the four measured techniques, named by their members.
+"""Benchmark configurations: subsets of the registered techniques, named by their members.
 
 A configuration's name is its techniques joined by "+" in the registry's order
-(tessera.passes.TECHNIQUES), so "lighting+displacement" and "displacement+lighting" are the same
-configuration, and the empty set is called "base" (the scene with none of the techniques). Text
-is always off while timing. `all` and `seed` use the thesis' four techniques; an explicit list may
-name any other registered technique too (e.g. `lighting+specular`).
+(tessera.passes.registry), so "lighting+displacement" and "displacement+lighting" are the same
+configuration, and the empty set is called "base" (the scene with none of the techniques).
+Overlays (the text HUD) are always off while timing. `all` and `seed` use the thesis' four
+techniques; `future` adds each other technique (the thesis' future work, and any user's
+technique) to the four, then all of them at once; an explicit list may name any registered
+technique (e.g. `lighting+ao`). Nothing here names a technique: the registry says which are the
+thesis', which are added, which never run while timing.
 """
 
 from __future__ import annotations
@@ -13,20 +16,13 @@ from dataclasses import dataclass
 from itertools import combinations
 
 from tessera.errors import TesseraError
-from tessera.passes import BENCH_TECHNIQUES, TECHNIQUES  # plain names: no GL is imported
+from tessera.passes import registry
 
-OVERLAY = "text"  # never on while timing
-TIMED_TECHNIQUES = tuple(t for t in TECHNIQUES if t != OVERLAY)
 BASE_NAME = "base"
 
-# The thesis' four regimes: the original scene; lighting + shadows + normal maps without
-# displacement; displacement with lighting and normal maps but no shadows; all four together.
-SEED_CONFIGS = (
-    (),
-    ("lighting", "shadows", "normalmap"),
-    ("displacement", "lighting", "normalmap"),
-    BENCH_TECHNIQUES,
-)
+
+def timed_techniques() -> tuple[str, ...]:
+    return registry.timed_techniques()
 
 
 @dataclass(frozen=True)
@@ -36,33 +32,35 @@ class Config:
 
     @property
     def ordered_techniques(self) -> list[str]:
-        return [t for t in TIMED_TECHNIQUES if t in self.techniques]
+        return [t for t in timed_techniques() if t in self.techniques]
 
 
 def config_of(techniques) -> Config:
     chosen = frozenset(techniques)
-    unknown = chosen - set(TIMED_TECHNIQUES)
+    timed = timed_techniques()
+    unknown = chosen - set(timed)
     assert not unknown, unknown
-    ordered = [t for t in TIMED_TECHNIQUES if t in chosen]
+    ordered = [t for t in timed if t in chosen]
     return Config("+".join(ordered) if ordered else BASE_NAME, chosen)
 
 
 def all_configs() -> list[Config]:
     """The 16 subsets: base, then singles, pairs, triples and all four, in canonical order."""
-    return [config_of(c) for k in range(len(BENCH_TECHNIQUES) + 1) for c in combinations(BENCH_TECHNIQUES, k)]
+    thesis = registry.thesis_techniques()
+    return [config_of(c) for k in range(len(thesis) + 1) for c in combinations(thesis, k)]
 
 
 def seed_configs() -> list[Config]:
-    return [config_of(c) for c in SEED_CONFIGS]
+    return [config_of(c) for c in registry.THESIS_REGIMES]
 
 
 def future_configs() -> list[Config]:
-    """The cost of the thesis' future work: the four thesis techniques together, then each of
-    specular, pointlights, spotlights and ao added to them alone, then all of them at once."""
-    from tessera.passes import FUTURE_TECHNIQUES
-
-    thesis = tuple(BENCH_TECHNIQUES)
-    return [config_of(thesis)] + [config_of(thesis + (t,)) for t in FUTURE_TECHNIQUES] + [config_of(thesis + FUTURE_TECHNIQUES)]
+    """What each added technique costs: the thesis' four together, then each added technique
+    (the thesis' future work, then users' techniques, in registry order) on top of
+    them alone, then all of them at once."""
+    thesis = registry.thesis_techniques()
+    added = registry.added_techniques()
+    return [config_of(thesis)] + [config_of(thesis + (t,)) for t in added] + [config_of(thesis + added)]
 
 
 def parse_configs(text: str) -> list[Config]:
@@ -88,13 +86,17 @@ def _parse_one(item: str) -> Config:
     if item == BASE_NAME:
         return config_of(())
     names = [part.strip() for part in item.split("+")]
+    timed = timed_techniques()
     for name in names:
-        if name == OVERLAY:
-            raise TesseraError("--configs", f"'{OVERLAY}' is always off while timing; choose from "
-                               + ", ".join(TIMED_TECHNIQUES))
-        if name not in TIMED_TECHNIQUES:
-            raise TesseraError("--configs", f"unknown technique {name!r} in {item!r}; use all, seed, "
-                               f"{BASE_NAME}, or techniques from {', '.join(TIMED_TECHNIQUES)} joined by '+'")
+        if name in registry.overlays():
+            raise TesseraError("--configs", f"'{name}' is always off while timing; choose from " + ", ".join(timed))
+        if name not in timed:
+            raise TesseraError("--configs", f"unknown technique {name!r} in {item!r}; use all, seed, future, "
+                               f"{BASE_NAME}, or techniques from {', '.join(timed)} joined by '+'")
     if len(set(names)) != len(names):
         raise TesseraError("--configs", f"technique repeated in {item!r}")
+    for name in names:
+        missing = [needed for needed in registry.get(name).requires if needed not in names]
+        if missing:
+            raise TesseraError("--configs", f"{name!r} in {item!r} needs {', '.join(missing)} in the same configuration")
     return config_of(names)

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from tessera.bench.stats import frame_time_summary
+from tessera.passes import registry
 
 QUALITY_SCHEMA = "tessera.quality/1"
 DEFAULT_LODS = ("seed", "parallax", "parallax:2", "screen:2", "screen:4", "screen:8", "screen:16", "screen:32", "fixed:4", "fixed:16")
@@ -24,7 +25,7 @@ DEFAULT_LODS = ("seed", "parallax", "parallax:2", "screen:2", "screen:4", "scree
 # that the GL level cap (64 per base edge) never limits it. Cheaper than fixed:64 everywhere
 # and exact where it matters: detail beyond a pixel cannot change the image.
 TRUTH_LOD = "screen:1"
-QUALITY_TECHNIQUES = frozenset({"displacement", "lighting", "shadows", "normalmap"})
+QUALITY_TECHNIQUES = frozenset(registry.thesis_techniques())  # the thesis' four
 
 
 @dataclass(frozen=True)

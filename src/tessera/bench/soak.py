@@ -18,18 +18,11 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from tessera.bench.matrix import BENCH_TECHNIQUES
+from tessera.passes import registry
 
 SOAK_SCHEMA = "tessera.soak/1"
 PROBE_NAMES = 4096
-# Technique sets cycled through (text on in most: the soak exercises the overlay too).
-SOAK_TECHNIQUES = (
-    frozenset(BENCH_TECHNIQUES) | {"text"},
-    frozenset(),
-    frozenset({"lighting", "shadows", "normalmap", "text"}),
-    frozenset({"displacement", "lighting", "text"}),
-    frozenset({"displacement", "shadows"}),
-)
+SOAK_TECHNIQUES = registry.SOAK_CYCLE  # technique sets cycled through (text in most: the overlay too)
 SIZE_FACTORS = (1.0, 0.5, 0.75)
 _GL_IS = {"buffers": "glIsBuffer", "textures": "glIsTexture", "framebuffers": "glIsFramebuffer",
           "renderbuffers": "glIsRenderbuffer", "vertex_arrays": "glIsVertexArray", "programs": "glIsProgram",

@@ -24,62 +24,54 @@ def msaa(text: str) -> int:
 
 
 def add_render_arguments(parser, *, default_size: str = "1280x720") -> None:
-    """The flags `render`, `view` and `bench` share, parsed the same way everywhere."""
-    from tessera.passes import NORMAL_PATHS, TECHNIQUES, VIEWS
-    from tessera.passes.ao import DEFAULT_INTENSITY, DEFAULT_RADIUS
+    """The flags `render`, `view` and `bench` share, parsed the same way everywhere: the core
+    ones here, then each registered technique's own (Technique.add_arguments), in a group each."""
+    from tessera.passes import registry
     from tessera.renderer import RenderSettings
 
     defaults = RenderSettings()  # one source of truth for the defaults below
 
     parser.add_argument("--scene", metavar="FILE", help="scene file (.toml); default: the baked default scene")
     parser.add_argument("--techniques", default="all", metavar="LIST",
-                        help=f"comma-separated: {','.join(TECHNIQUES)}, or all / none (default all)")
-    parser.add_argument("--view", default="lit", choices=VIEWS, help="what to draw (default lit)")
-    parser.add_argument("--lod", default=defaults.lod, metavar="POLICY",
-                        help="displacement detail: parallax[:T] (default: per-pixel ray march, T height texels per step), "
-                             "or tessellation: screen[:PX] (PX pixels per triangle edge), seed (the thesis' rule), fixed:N")
-    parser.add_argument("--shadow-lod", default=defaults.shadow_lod, metavar="POLICY",
-                        help=f"LOD policy of the shadow pass for tessellated --lod policies, screen:PX in shadow-map texels "
-                             f"(default {defaults.shadow_lod}); `camera`: tessellate shadows as the camera sees. "
-                             "With --lod parallax shadows are cast by the parallax shells")
-    parser.add_argument("--normals", default=defaults.normals, choices=NORMAL_PATHS,
-                        help="normals after displacement: gs (the thesis' geometry-shader face normals) or height "
-                             f"(height-map derivatives, no geometry shader); default {defaults.normals}")
+                        help=f"comma-separated: {','.join(registry.names())}, or all / none (default all)")
+    parser.add_argument("--view", default="lit", choices=registry.view_names(), help="what to draw (default lit)")
     parser.add_argument("--size", type=size, default=size(default_size), metavar="WxH", help=f"image size (default {default_size})")
     parser.add_argument("--msaa", type=msaa, default=defaults.msaa, metavar="N", help=f"multisampling: 0, 2, 4, 8 (default {defaults.msaa})")
-    parser.add_argument("--shadow-map-size", type=int, default=None, metavar="N",
-                        help="shadow map resolution (default: the scene file's, 2048 if it says none)")
-    parser.add_argument("--no-pcf", action="store_true", help="single shadow-map lookup instead of PCF")
-    parser.add_argument("--no-shadow-cache", action="store_true",
-                        help="redraw every shadow map every frame (default: only when light, casters or settings change)")
-    parser.add_argument("--ao-radius", type=float, default=DEFAULT_RADIUS, metavar="M",
-                        help=f"ambient-occlusion sampling radius in world units (default {DEFAULT_RADIUS:g})")
-    parser.add_argument("--ao-intensity", type=float, default=DEFAULT_INTENSITY, metavar="K",
-                        help=f"ambient-occlusion strength, 0 (none) .. 10 (default {DEFAULT_INTENSITY:g})")
+    for technique in registry.techniques():
+        source = registry.source(technique.name)
+        group = _TechniqueGroup(parser, f"technique {technique.name}" + (f" (from {source.where})" if source else ""),
+                                technique.summary)
+        try:
+            technique.add_arguments(group, defaults)
+        except argparse.ArgumentError as exc:  # a user's flag that another technique already has
+            from tessera.errors import TesseraError
+
+            raise TesseraError(source.where if source else technique.name, str(exc)) from None
+
+
+class _TechniqueGroup:
+    """An argument group made on a technique's first flag, so one without flags adds nothing
+    to --help."""
+
+    def __init__(self, parser, title: str, description: str):
+        self.parser, self.title, self.description, self.group = parser, title, description, None
+
+    def add_argument(self, *args, **kwargs):
+        if self.group is None:
+            self.group = self.parser.add_argument_group(self.title, self.description)
+        return self.group.add_argument(*args, **kwargs)
 
 
 def settings_from_args(args, scene=None):
-    """RenderSettings from the flags; shadow settings the flags leave open come from the scene."""
-    from tessera.errors import TesseraError
+    """RenderSettings from the flags; what a flag leaves open comes from the scene file (the
+    shadow settings) or the defaults."""
+    from tessera.passes import registry
     from tessera.renderer import RenderSettings, parse_techniques
-    from tessera.passes.ao import DEFAULT_INTENSITY, DEFAULT_RADIUS
-    from tessera.renderer import RenderSettings
 
-    defaults = RenderSettings()  # one source of truth for the defaults below
-    from tessera.scene.scene import ShadowSettings
-
-    shadows = scene.shadows if scene is not None else ShadowSettings()
-    map_size = args.shadow_map_size or shadows.map_size
-    if not 16 <= map_size <= 16384:
-        raise TesseraError("--shadow-map-size", f"{map_size} is outside 16..16384")
-    shadow_lod = None if args.shadow_lod in (None, "camera") else args.shadow_lod
-    return RenderSettings(techniques=parse_techniques(args.techniques), view=args.view, lod=args.lod,
-                          shadow_lod=shadow_lod, normals=args.normals, msaa=args.msaa,
-                          shadow_map_size=map_size, shadow_bias=shadows.depth_bias, shadow_slope_bias=shadows.slope_bias,
-                          shadow_darkening=shadows.darkening, pcf=shadows.pcf and not args.no_pcf,
-                          shadow_cache=not getattr(args, "no_shadow_cache", False),
-                          ao_radius=getattr(args, "ao_radius", DEFAULT_RADIUS),
-                          ao_intensity=getattr(args, "ao_intensity", DEFAULT_INTENSITY))
+    values = {"techniques": parse_techniques(args.techniques), "view": args.view, "msaa": args.msaa}
+    for technique in registry.techniques():
+        values.update(technique.settings_from_args(args, scene))
+    return RenderSettings.from_values(**values)
 
 
 def scene_from_args(args):

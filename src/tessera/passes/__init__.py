@@ -1,13 +1,28 @@
 """One module per technique; each owns its shader folder under tessera/shaders/.
 
-The registry below is the single list of technique names used by the CLI, the viewer and the
-benchmark matrix. The first five are the seed's; `specular`, `pointlights`, `spotlights` and
-`ao` are the thesis' future work (specular light, local lights with shadows, ambient occlusion).
+Start reading at `technique.py` (the contract every technique implements) and `registry.py`
+(the one list of techniques the CLI, the renderer, the viewer and the benchmark iterate over).
+
+The names below are the registry's as it is now (users' techniques included once loaded),
+read when asked for: `from tessera.passes import TECHNIQUES`.
 """
 
-TECHNIQUES = ("displacement", "lighting", "shadows", "normalmap", "text",
-              "specular", "pointlights", "spotlights", "ao")
-BENCH_TECHNIQUES = TECHNIQUES[:4]  # the thesis' combinations; text is an overlay
-FUTURE_TECHNIQUES = TECHNIQUES[5:]  # the thesis' future work, benchmarked alone and together
-VIEWS = ("lit", "wireframe", "wireframe-only", "normals", "tesslevel", "shadowmap", "tbn", "ao")
-NORMAL_PATHS = ("gs", "height")
+
+def __getattr__(name: str):
+    if name not in _CURRENT:
+        raise AttributeError(f"module 'tessera.passes' has no attribute {name!r}")
+    import importlib
+
+    registry = importlib.import_module("tessera.passes.registry")  # not `from . import`: that asks __getattr__ again
+    current = {
+        "TECHNIQUES": registry.names,
+        "BENCH_TECHNIQUES": registry.thesis_techniques,
+        "FUTURE_TECHNIQUES": lambda: tuple(n for n in registry.added_techniques() if n not in registry.user_names()),
+        "VIEWS": registry.view_names,
+    }
+    if name in current:
+        return current[name]()
+    return importlib.import_module("tessera.passes.displacement").NORMAL_PATHS
+
+
+_CURRENT = ("TECHNIQUES", "BENCH_TECHNIQUES", "FUTURE_TECHNIQUES", "VIEWS", "NORMAL_PATHS")

@@ -1,5 +1,5 @@
-"""Screen-space ambient occlusion (shaders/ao/): the thesis' "the inside of a cave gets less
-ambient light".
+"""Screen-space ambient occlusion (the `ao` technique, shaders/ao/): the thesis' "the inside of
+a cave gets less ambient light".
 
 The geometry is drawn once. With AO on, the lit pass renders into this pass' three targets
 (direct light, the ambient term, view-space normal + linear depth: lit.frag's AO_OUTPUTS), then
@@ -23,6 +23,7 @@ import moderngl
 from tessera.gl.debug import label, pass_group
 from tessera.gl.targets import unbind_framebuffers
 from tessera.gl.uniforms import set_uniforms
+from tessera.passes.technique import Setting, Technique, View
 
 AO_SAMPLES = 16
 DEFAULT_RADIUS = 0.5  # world units
@@ -169,3 +170,48 @@ class AoPass:
         for vao in self.empty_vaos.values():
             vao.release()
         self.empty_vaos.clear()
+
+
+class AmbientOcclusion(Technique):
+    """SSAO on the lit pass' ambient term: the lit pass writes three targets, then SSAO, blur
+    and the composite `direct + ambient x AO` (the module docstring says how)."""
+
+    name = "ao"
+    title = "Ambient occlusion"
+    summary = f"screen-space ambient occlusion: {AO_SAMPLES} hemisphere samples at half resolution, depth-aware blur, darkens only the ambient term"
+    short = "AO"
+    gl_limits = {"GL_MAX_DRAW_BUFFERS": 3, "GL_MAX_COLOR_ATTACHMENTS": 3}
+    settings = (
+        Setting("ao_radius", DEFAULT_RADIUS, "ambient-occlusion sampling radius in world units", flag="--ao-radius",
+                low=0.0, high=100.0, low_open=True, unit="world units", panel_low=0.05, panel_high=2.0,
+                label="AO radius (m)", metavar="M"),
+        Setting("ao_intensity", DEFAULT_INTENSITY, "ambient-occlusion strength, 0 (none) .. 10", flag="--ao-intensity",
+                low=0.0, high=10.0, panel_high=3.0, label="AO intensity", metavar="K"),
+    )
+    views = (View("ao", "the ambient-occlusion factor alone (white: open, dark: occluded)", key="O"),)
+
+    def __init__(self, gpu):
+        super().__init__(gpu)
+        self.ao = AoPass(gpu.ctx, gpu.programs)
+
+    def takes_part(self, frame) -> bool:
+        return wanted(frame)
+
+    def lit_defines(self, frame, variant: str) -> dict:
+        return defines() if variant == "lit" else {}
+
+    def prepare(self, frame) -> None:
+        self.ao.compile()
+
+    def begin_lit(self, frame, background) -> bool:
+        self.ao.begin(frame, background)
+        return True
+
+    def finish_lit(self, fbo, frame) -> None:
+        self.ao.finish(fbo, frame)
+
+    def release(self) -> None:
+        self.ao.release()
+
+
+TECHNIQUE = AmbientOcclusion

@@ -1,55 +1,72 @@
-"""Debug views (shaders/debug/ and variants of the lit pass).
+"""The core debug views (shaders/debug/ and variants of the lit pass); techniques declare their
+own (tesslevel: displacement, shadowmap: shadows, ao: ao) in their `views`.
 
+- lit: the image itself
 - wireframe: the lit image with the (tessellated) triangle edges drawn over it
 - wireframe-only: the edges alone on black
 - normals: the shading normal in the seed's encoding n * 0.5 + 0.5 (a lit-pass variant)
-- tesslevel: each patch's inner tessellation level as a heat map (a lit-pass variant)
-- shadowmap: the sun's depth map, contrast-stretched
 - tbn: the lit image with each triangle's tangent/bitangent/normal drawn as short lines
 """
 
 from __future__ import annotations
 
 from pyglm import glm
-import moderngl
 
 from tessera.gl.debug import pass_group
-from tessera.gl.uniforms import set_uniforms
 from tessera.gpu_scene import DrawPass, draw_scene
 from tessera.passes import displacement, lighting
+from tessera.passes.technique import View
 
 WIRE_COLOR = glm.vec3(0.1, 1.0, 0.3)
-LIT_VIEW_VARIANT = {"normals": "normals", "tesslevel": "tesslevel"}
+
+CORE_VIEWS = (
+    View("lit", "lit view (no debug view)", key="0"),
+    View("wireframe", "the lit image with the triangle edges over it", key="F3", overlay=True, offset_lit=True),
+    View("wireframe-only", "the triangle edges alone, on black", key="F4", main="overlay-only", background=(0.0, 0.0, 0.0)),
+    View("normals", "the shading normal as n * 0.5 + 0.5", key="N", lit_variant="normals", lit_defines={"VIEW_NORMALS": True}),
+    View("tbn", "each triangle's tangent, bitangent and normal as short lines", key="B", overlay=True),
+)
 
 
 class DebugViews:
-    def __init__(self, ctx, programs):
+    """Draws the core views that are more than a lit-pass variant (the renderer's view owner
+    when a view belongs to no technique)."""
+
+    def __init__(self, ctx, programs, scene, gpu_scene):
         self.ctx = ctx
         self.programs = programs
-        self.empty_vao = None
+        self.scene = scene
+        self.gpu_scene = gpu_scene
 
-    def wireframe(self, scene, gpu_scene, frame) -> None:
+    def draw_view(self, fbo, frame, view: View) -> None:
+        if view.name in ("wireframe", "wireframe-only"):
+            self.wireframe(frame)
+        elif view.name == "tbn":
+            self.tbn(frame)
+
+    def wireframe(self, frame) -> None:
         """Edges of what the lit pass drew: the same programs in line mode, flat colour."""
         ctx = self.ctx
         with pass_group(ctx, "wireframe"):
             ctx.wireframe = True
             ctx.depth_func = "<="
-            draw_scene(gpu_scene, lighting.draw_pass(self.programs, scene, frame, "flat", {"u_flat_color": WIRE_COLOR}))
+            draw_scene(self.gpu_scene, lighting.draw_pass(self.programs, frame, lighting.FLAT, {"u_flat_color": WIRE_COLOR}))
             ctx.wireframe = False
             ctx.depth_func = "<"
 
-    def tbn(self, gpu_scene, frame) -> None:
+    def tbn(self, frame) -> None:
         ctx = self.ctx
+        gpu_scene = self.gpu_scene
         with pass_group(ctx, "tbn"):
             lines = self.programs.get("debug/tbn", self.programs.stage_files("debug", "tbn_mesh", stages=("vert",))
                                       | self.programs.stage_files("debug", "tbn", stages=("geom",))
                                       | self.programs.stage_files("debug", "lines", stages=("frag",)))
             tessellated = None
-            if frame.technique("displacement"):
-                files, defines = displacement.geometry_stage_files(self.programs, frame.settings.normals, tbn=True)
-                files |= self.programs.stage_files("debug", "tbn", stages=("geom",))
+            path = frame.displaced_path("tbn")
+            if path is not None:
+                files = path.stages | self.programs.stage_files("debug", "tbn", stages=("geom",))
                 files |= self.programs.stage_files("debug", "lines", stages=("frag",))
-                tessellated = self.programs.get("debug/tbn-displaced", files, defines)
+                tessellated = self.programs.get("debug/tbn-displaced", files, path.defines)
             camera = frame.camera
             low, high = gpu_scene.bounds()
             uniforms = {"u_view_proj": camera.view_proj, "u_eye": camera.eye,
@@ -62,21 +79,5 @@ class DebugViews:
                                            displacement_scale=frame.settings.displacement_scale))
             ctx.depth_func = "<"
 
-    def shadow_map(self, shadow_pass) -> None:
-        """Show the depth map; compare mode is switched off while it is sampled as plain depth."""
-        ctx = self.ctx
-        shader = self.programs.get("debug/shadowmap", self.programs.stage_files("debug", "fullscreen", stages=("vert",))
-                                   | self.programs.stage_files("debug", "shadowmap", stages=("frag",)))
-        with pass_group(ctx, "shadowmap view"):
-            ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
-            shadow_pass.depth.compare_func = ""
-            shadow_pass.depth.use(0)
-            set_uniforms(shader.program, {"u_depth": 0, "u_depth_range": glm.vec2(0.2, 1.0)})
-            if self.empty_vao is None or self.empty_vao.program is not shader.program:
-                self.empty_vao = ctx.vertex_array(shader.program, [])
-            self.empty_vao.render(moderngl.TRIANGLES, vertices=3)
-            shadow_pass.depth.compare_func = "<="
-
     def release(self) -> None:
-        if self.empty_vao is not None:
-            self.empty_vao.release()
+        pass

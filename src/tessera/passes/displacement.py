@@ -1,4 +1,10 @@
-"""Displacement mapping by tessellation: LOD policies, their uniforms, and draw chunking.
+"""Displacement mapping: the `displacement` technique, its LOD policies, their uniforms, and
+draw chunking.
+
+Two methods: per pixel (`parallax`, the default: shaders/displacement/parallax.glsl and
+passes/parallax.py) and the thesis' tessellation (`screen`, `seed`, `fixed`). The technique
+changes how displaced objects are drawn in every pass that draws the scene (`displaced_path`):
+the lit pass, the shadow passes and the debug views ask it for their displaced-object stages.
 
 The control shader picks per-edge levels (shaders/displacement/tess_lod.glsl); this module
 parses the policy the user chose, feeds the shader its uniforms, and works out how many
@@ -17,6 +23,7 @@ from dataclasses import dataclass
 from pyglm import glm
 
 from tessera.errors import TesseraError
+from tessera.passes.technique import THESIS, Setting, Technique, View
 
 LLVMPIPE_MAX_VERTICES_PER_DRAW = 65_535
 SEED_MAX_LEVEL = 50  # the seed rule's highest level (its Code 1)
@@ -30,6 +37,9 @@ LOD_POLICY_IDS = {"fixed": 0, "seed": 1, "screen": 2}  # matches LOD_* in tess_l
 # parallax.glsl). Its value is the march's step in height texels at the pixel's mip.
 DEFAULT_PARALLAX_TEXELS_PER_STEP = 1.0
 PARALLAX_MAX_STEPS = 32
+NORMAL_PATHS = ("gs", "height")  # the thesis' geometry-shader face normals, or height-map derivatives
+LOD_KINDS = ("parallax", "screen", "seed", "fixed")  # the order the viewer's L key cycles through
+SHADOW_LODS = ("seed", "fixed:1", "fixed:4", "fixed:16")  # the panel's shadow-pass tessellations, to measure
 
 
 @dataclass(frozen=True)
@@ -186,3 +196,115 @@ def geometry_stage_files(programs, normals: str, *, shadow: bool = False, tbn: b
         if not tbn:
             files.update(programs.stage_files("displacement", stages=("geom",)))
     return files, defines
+
+
+@dataclass(frozen=True)
+class DisplacedPath:
+    """How a pass draws displaced objects: the stage files before its fragment stage (None: the
+    pass' own vertex stage, as parallax shells are), the defines, whether as patches, and the
+    uniforms these stages read (the lit and flat roles: the camera's LOD and culling)."""
+
+    label: str  # names the programs: lighting/<label>, shadow/<label>
+    stages: dict | None
+    defines: dict
+    patches: bool
+    patches_per_draw: int | None
+    uniforms: dict
+
+
+def displaced_path(programs, frame, role: str) -> DisplacedPath:
+    """`role`: "lit" (the lit pass), "flat" (its wireframe lines), "depth" (shadow maps) or
+    "tbn" (the TBN view, which draws the tessellated surface's frames under every policy)."""
+    if role != "tbn" and not frame.lod.tessellates:
+        label, stages, defines = "parallax", None, {"PARALLAX": True}
+    else:
+        label = "displaced"
+        stages, defines = geometry_stage_files(programs, frame.settings.normals, shadow=role == "depth", tbn=role == "tbn")
+        if role == "lit" and frame.settings.normals == "height":
+            defines["HEIGHT_NORMALS"] = True
+    uniforms = {}
+    if role in ("lit", "flat"):
+        camera = frame.camera
+        uniforms.update(lod_uniforms(frame.lod, frame.lod_view, frame.gl_max_level))
+        uniforms.update(cull_uniforms(camera.view_proj, camera.eye, True, 0.0))
+    return DisplacedPath(label, stages, defines, frame.lod.tessellates,
+                         patches_per_draw(frame.lod, frame.gl_max_level, frame.software), uniforms)
+
+
+def _tesslevel_uniforms(frame) -> dict:
+    return {"u_view_max_level": frame.lod.max_level(frame.gl_max_level)}
+
+
+class Displacement(Technique):
+    """Height-mapped surfaces raised along their normals: by a per-pixel ray march (parallax)
+    or by tessellation, as the `--lod` policy says."""
+
+    name = "displacement"
+    summary = "height maps raise surfaces: per-pixel ray march (parallax) or tessellation (screen, seed, fixed)"
+    title = "Displacement"
+    short = "D"
+    bench = THESIS
+    settings = (Setting("displacement_scale", None, "scales every material's displacement", panel_low=0.0, panel_high=3.0,
+                        label="displacement"),)
+    views = (View("tesslevel", "each patch's inner tessellation level as a heat map (blue 1 .. red the policy's maximum)",
+                  key="T", lit_variant="tesslevel", lit_defines={"VIEW_TESSLEVEL": True},
+                  lit_uniforms=_tesslevel_uniforms),)
+
+    def displaced_path(self, frame, role: str) -> DisplacedPath:
+        return displaced_path(self.gpu.programs, frame, role)
+
+    @classmethod
+    def add_arguments(cls, parser, defaults) -> None:
+        parser.add_argument("--lod", default=defaults.lod, metavar="POLICY",
+                            help="displacement detail: parallax[:T] (default: per-pixel ray march, T height texels per step), "
+                                 "or tessellation: screen[:PX] (PX pixels per triangle edge), seed (the thesis' rule), fixed:N")
+        parser.add_argument("--shadow-lod", default=defaults.shadow_lod, metavar="POLICY",
+                            help=f"LOD policy of the shadow pass for tessellated --lod policies, screen:PX in shadow-map texels "
+                                 f"(default {defaults.shadow_lod}); `camera`: tessellate shadows as the camera sees. "
+                                 "With --lod parallax shadows are cast by the parallax shells")
+        parser.add_argument("--normals", default=defaults.normals, choices=NORMAL_PATHS,
+                            help="normals after displacement: gs (the thesis' geometry-shader face normals) or height "
+                                 f"(height-map derivatives, no geometry shader); default {defaults.normals}")
+
+    @classmethod
+    def settings_from_args(cls, args, scene) -> dict:
+        shadow_lod = None if args.shadow_lod in (None, "camera") else args.shadow_lod
+        return {"lod": args.lod, "shadow_lod": shadow_lod, "normals": args.normals}
+
+    @classmethod
+    def panel(cls, ui, state) -> None:
+        """The LOD policy with its own value, the displacement scale, the normals path and the
+        shadow pass' LOD. `state.lods` is what the L key cycles through: a policy edited here
+        replaces its kind there."""
+        lod = state.settings.lod
+        kind = lod_kind(lod)
+        changed, index = ui.combo(f"LOD policy ({ui.key('cycle-lod')})", LOD_KINDS.index(kind), list(LOD_KINDS))
+        if changed:
+            lod = next(l for l in state.lods if lod_kind(l) == LOD_KINDS[index])
+            kind = LOD_KINDS[index]
+        if kind == "screen":
+            moved, pixels = ui.slider("pixels per edge", float(parse_lod(lod).value), 2.0, 64.0, "%.0f")
+            lod = f"screen:{pixels:.0f}" if moved else lod
+        elif kind == "parallax":
+            moved, step = ui.slider("texels per step", float(parse_lod(lod).value), 0.25, 8.0, "%.2f")
+            lod = f"parallax:{step:.2f}" if moved else lod
+        elif kind == "fixed":
+            moved, level = ui.slider_int("fixed level", int(round(parse_lod(lod).value)), 1, 64)
+            lod = f"fixed:{level}" if moved else lod
+        if lod != state.settings.lod:
+            state.update_settings(lod=lod)
+            state.lods = [lod if lod_kind(l) == lod_kind(lod) else l for l in state.lods]
+        super().panel(ui, state)
+        normals = list(NORMAL_PATHS)
+        current = normals.index(state.settings.normals) if state.settings.normals in normals else 0
+        changed, index = ui.combo(f"normals ({ui.key('toggle-normals')})", current, ["geometry shader", "height derivatives"])
+        if changed:
+            state.update_settings(normals=normals[index])
+        choices = [None, *SHADOW_LODS]
+        current = choices.index(state.settings.shadow_lod) if state.settings.shadow_lod in choices else 0
+        changed, index = ui.combo("shadow LOD", current, ["as the camera sees", *SHADOW_LODS])
+        if changed:
+            state.update_settings(shadow_lod=choices[index])
+
+
+TECHNIQUE = Displacement

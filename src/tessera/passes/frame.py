@@ -1,4 +1,5 @@
-"""What every pass of one frame shares: the camera, the target size, the settings.
+"""What every pass of one frame shares: the camera, the target size, the settings, which
+techniques are on and which view is shown.
 
 Built once per frame by the renderer; passes read it and never change it.
 """
@@ -41,10 +42,25 @@ class Frame:
     shadow_lod: LodPolicy | None  # None: the shadow pass tessellates like the camera sees
     gl_max_level: int
     software: bool
+    # The techniques on in this frame: asked for in the settings, and supported, with what
+    # they require on and what they need in the scene (the renderer decides: Renderer.on_techniques).
+    on: frozenset = frozenset()
+    view: object = None  # the shown View (tessera.passes.technique.View)
+    parts: tuple = ()  # the technique instances taking part in this frame, in registry order
 
     @property
     def lod_view(self) -> LodView:
         return LodView.perspective(self.camera.eye, self.camera.projection, self.size[1])
 
     def technique(self, name: str) -> bool:
-        return name in self.settings.techniques
+        """Whether technique `name` is on in this frame."""
+        return name in self.on
+
+    def displaced_path(self, role: str):
+        """How displaced objects are drawn in a pass of `role` (the first technique taking part
+        that answers: displacement), or None: they are drawn as plain meshes."""
+        for technique in self.parts:
+            path = technique.displaced_path(self, role)
+            if path is not None:
+                return path
+        return None

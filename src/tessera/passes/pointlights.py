@@ -1,4 +1,5 @@
-"""Point lights ("like a bulb") and their omnidirectional shadows (shaders/pointlights/).
+"""Point lights ("like a bulb", the `pointlights` technique) and their omnidirectional shadows
+(shaders/pointlights/).
 
 Each light is a position, a colour x intensity and a range at which its light reaches exactly
 zero; `attenuation` is the falloff (the same formula as attenuation.glsl). Up to
@@ -26,6 +27,8 @@ from tessera.gl.targets import unbind_framebuffers
 from tessera.gl.uniforms import UniformBlock
 from tessera.passes.displacement import LodView
 from tessera.passes.shadow import LightView, depth_draw_pass, render_depth, set_depth_filter, shadow_slots
+from tessera.passes.local_lights import LocalLights
+from tessera.passes.technique import Setting
 
 MAX_POINT_LIGHTS = 8
 MAX_SHADOWED_POINTS = 2
@@ -166,3 +169,25 @@ class PointLights:
     def release(self) -> None:
         self._release_maps()
         self.block.release()
+
+
+class PointLightsTechnique(LocalLights):
+    """The scene's `[[point_light]]`s in the lit pass; with `shadows` on, cube shadow maps."""
+
+    name = "pointlights"
+    title = "Point lights"
+    summary = f"up to {MAX_POINT_LIGHTS} point lights, I/(1+d^2) to their range; the first {MAX_SHADOWED_POINTS} casters get cube shadow maps"
+    short = "Pt"
+    gl_limits = {"GL_MAX_TEXTURE_IMAGE_UNITS": max(POINT_SHADOW_UNITS) + 1}
+    settings = (Setting("point_shadow_map_size", None, "cube shadow map size per face", kind="size",
+                        label="point map / face"),)
+    scene_key, most = "point_light", MAX_POINT_LIGHTS
+
+    def make_lights(self, gpu):
+        return PointLights(gpu.glcontext, gpu.programs, gpu.scene)
+
+    def lit_defines(self, frame, variant: str) -> dict:
+        return defines()
+
+
+TECHNIQUE = PointLightsTechnique

@@ -1,4 +1,5 @@
-"""Shadow mapping: the sun's pass, and the one depth-pass routine every light's shadow shares.
+"""Shadow mapping (the `shadows` technique): the sun's pass, and the one depth-pass routine
+every light's shadow shares.
 
 The sun: a depth-only pass from the light with an orthographic projection fitted to the scene's
 bounding sphere, then the lit pass compares each fragment's light-space depth with the map
@@ -27,6 +28,7 @@ from tessera.gl.targets import unbind_framebuffers
 from tessera.gpu_scene import DrawPass, GpuScene, draw_scene
 from tessera.passes import displacement
 from tessera.passes.displacement import LodView
+from tessera.passes.technique import THESIS, Setting, Technique, View
 
 SHADOW_UNIT = 3
 PCF_TAPS = 3  # the lookup grid with PCF on (each lookup itself a hardware 2x2 compare)
@@ -47,12 +49,11 @@ def depth_draw_pass(programs, frame, light: LightView) -> DrawPass:
     """The DrawPass of a depth-only render from `light`: position-only programs, casters only."""
     settings = frame.settings
     tessellated = None
-    if frame.technique("displacement") and not frame.lod.tessellates:
-        tessellated = programs.technique("shadow", "depth", defines={"PARALLAX": True})
-    elif frame.technique("displacement"):
-        files, defines = displacement.geometry_stage_files(programs, settings.normals, shadow=True)
-        files.update(programs.stage_files("shadow", "depth", stages=("frag",)))
-        tessellated = programs.get("shadow/displaced", files, defines)
+    path = frame.displaced_path("depth")
+    if path is not None:
+        files = programs.stage_files("shadow", "depth") if path.stages is None else \
+            path.stages | programs.stage_files("shadow", "depth", stages=("frag",))
+        tessellated = programs.get(f"shadow/{path.label}", files, path.defines)
     plain = programs.technique("shadow", "depth")
     if frame.shadow_lod is None or not frame.lod.tessellates:
         policy, lod_view = frame.lod, frame.lod_view
@@ -95,7 +96,7 @@ def depth_content_key(frame, gpu_scene: GpuScene, draw: DrawPass, light: LightVi
     """Everything a depth render depends on, or None where it depends on the camera (displaced
     casters tessellated as the camera sees them): equal keys draw equal maps."""
     settings = frame.settings
-    displaced = frame.technique("displacement")
+    displaced = draw.tessellated is not None
     if displaced and not coarse_casters(frame):
         return None
     programs = tuple((id(shader), shader.generation) for shader in (draw.plain, draw.tessellated) if shader is not None)
@@ -151,6 +152,7 @@ class ShadowPass:
         self.light_view_proj = glm.mat4(1.0)
         self.light_projection = glm.mat4(1.0)
         self.light_eye = glm.vec3(0.0)
+        self.empty_vao = None  # the shadow-map view's full-screen triangle
         self.resize(map_size)
 
     def resize(self, map_size: int) -> None:
@@ -213,6 +215,28 @@ class ShadowPass:
         self.set_pcf(pcf)
         self.depth.use(SHADOW_UNIT)
 
+    def show(self) -> None:
+        """The shadow-map view: the depth map, contrast-stretched, over the whole target. Compare
+        mode is switched off while it is sampled as plain depth."""
+        import moderngl
+
+        from tessera.gl.uniforms import set_uniforms
+
+        ctx, programs = self.ctx, self.programs
+        shader = programs.get("debug/shadowmap", programs.stage_files("debug", "fullscreen", stages=("vert",))
+                              | programs.stage_files("debug", "shadowmap", stages=("frag",)))
+        with pass_group(ctx, "shadowmap view"):
+            ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+            self.depth.compare_func = ""
+            self.depth.use(0)
+            set_uniforms(shader.program, {"u_depth": 0, "u_depth_range": glm.vec2(0.2, 1.0)})
+            if self.empty_vao is None or self.empty_vao.program is not shader.program:
+                if self.empty_vao is not None:
+                    self.empty_vao.release()
+                self.empty_vao = ctx.vertex_array(shader.program, [])
+            self.empty_vao.render(moderngl.TRIANGLES, vertices=3)
+            self.depth.compare_func = "<="
+
     def release(self) -> None:
         if self.fbo is not None:
             unbind_framebuffers(self.ctx)
@@ -220,3 +244,90 @@ class ShadowPass:
             if obj is not None:
                 obj.release()
         self.fbo = self.depth = None
+
+
+class Shadows(Technique):
+    """Shadow maps: the sun's here; spot and point lights draw theirs with `render_depth` when
+    this technique is on (passes/spotlights.py, passes/pointlights.py)."""
+
+    name = "shadows"
+    summary = "depth maps from the sun (and spot/point lights that cast): hardware PCF, slope-scaled bias"
+    title = "Shadows"
+    short = "S"
+    bench = THESIS
+    settings = (
+        Setting("shadow_map_size", None, "the sun's shadow map size", kind="size", label="map size"),
+        Setting("shadow_bias", None, "constant depth bias of every lookup", panel_low=0.0, panel_high=0.01, label="depth bias", fmt="%.4f"),
+        Setting("shadow_slope_bias", None, "slope-scaled bias (polygon offset factor) of every depth pass",
+                panel_low=0.0, panel_high=8.0,
+                label="slope bias"),
+        Setting("shadow_darkening", None, "the share of diffuse light kept in shadow (the seed's 0.25)",
+                panel_low=0.0, panel_high=1.0,
+                label="in shadow"),
+        Setting("pcf", None, "3x3 hardware-PCF lookups instead of one", kind="bool", label="PCF (sampler2DShadow)"),
+        Setting("shadow_cache", None, "draw a static light's map once", kind="bool", label="shadow cache (static maps drawn once)"),
+    )
+    views = (View("shadowmap", "the sun's depth map, contrast-stretched", key="M", main="own", background=(0.0, 0.0, 0.0)),)
+
+    def __init__(self, gpu):
+        super().__init__(gpu)
+        self.sun = ShadowPass(gpu.ctx, gpu.programs, gpu.settings.shadow_map_size)
+
+    def takes_part(self, frame) -> bool:
+        return frame.technique(self.name) or self._view_shown(frame)
+
+    @classmethod
+    def add_arguments(cls, parser, defaults) -> None:
+        parser.add_argument("--shadow-map-size", type=int, default=None, metavar="N",
+                            help="shadow map resolution (default: the scene file's, 2048 if it says none)")
+        parser.add_argument("--no-pcf", action="store_true", help="single shadow-map lookup instead of PCF")
+        parser.add_argument("--no-shadow-cache", action="store_true",
+                            help="redraw every shadow map every frame (default: only when light, casters or settings change)")
+
+    @classmethod
+    def settings_from_args(cls, args, scene) -> dict:
+        """The flags, and what they leave open from the scene file's [shadows] table."""
+        from tessera.errors import TesseraError
+        from tessera.scene.scene import ShadowSettings
+
+        shadows = scene.shadows if scene is not None else ShadowSettings()
+        map_size = args.shadow_map_size or shadows.map_size
+        if not 16 <= map_size <= 16384:
+            raise TesseraError("--shadow-map-size", f"{map_size} is outside 16..16384")
+        return {"shadow_map_size": map_size, "shadow_bias": shadows.depth_bias, "shadow_slope_bias": shadows.slope_bias,
+                "shadow_darkening": shadows.darkening, "pcf": shadows.pcf and not args.no_pcf,
+                "shadow_cache": not getattr(args, "no_shadow_cache", False)}
+
+    def _view_shown(self, frame) -> bool:
+        return frame.view is not None and frame.view.name == "shadowmap"
+
+    def _sun_direction(self) -> glm.vec3:
+        sun = self.gpu.scene.sun
+        return glm.normalize(glm.vec3(*(sun.direction if sun else (0, -1, 0))))
+
+    def lit_defines(self, frame, variant: str) -> dict:
+        return {"SHADOWS": True} if frame.technique(self.name) else {}
+
+    def prepare(self, frame) -> None:
+        self.sun.fit(self.gpu.gpu_scene, self._sun_direction())
+        self.sun.draw_pass(frame, self.gpu.gpu_scene)
+
+    def render_maps(self, frame) -> None:
+        if (frame.technique(self.name) and self.gpu.scene.sun is not None) or self._view_shown(frame):
+            self.sun.render(frame, self.gpu.gpu_scene, self._sun_direction())
+
+    def bind(self, frame) -> dict:
+        if self.gpu.scene.sun is not None:
+            self.sun.bind(frame.settings.pcf)
+        return self.sun.lookup_uniforms(frame, self._sun_direction())
+
+    def draw_view(self, fbo, frame, view) -> None:
+        self.sun.show()
+
+    def release(self) -> None:
+        self.sun.release()
+        if self.sun.empty_vao is not None:
+            self.sun.empty_vao.release()
+
+
+TECHNIQUE = Shadows

@@ -1,4 +1,5 @@
-"""Specular light: normalised Blinn-Phong, a variant of the lit pass (shaders/specular/).
+"""Specular light (the `specular` technique): normalised Blinn-Phong, a variant of the lit pass
+(shaders/specular/).
 
 Per material `specular_color` (k_s, 0 = matte) and `shininess` (n) from the scene file; the
 lobe is scaled by (n + 8) / (8 pi) and multiplied by N.L (specular.glsl says why), applied to
@@ -11,6 +12,12 @@ from __future__ import annotations
 
 import math
 
+from pyglm import glm
+
+from tessera.passes.technique import Technique
+
+SPECULAR_UNIT = 8  # the specular/gloss map (gpu_scene: 3-7 hold the shadow maps)
+
 
 def defines(enabled: bool) -> dict:
     return {"SPECULAR": True} if enabled else {}
@@ -21,3 +28,28 @@ def lobe(n_dot_h: float, n_dot_l: float, shininess: float) -> float:
     if n_dot_l <= 0.0:
         return 0.0
     return (shininess + 8.0) / (8.0 * math.pi) * max(n_dot_h, 0.0) ** shininess * n_dot_l
+
+
+class Specular(Technique):
+    """Blinn-Phong highlights on every light, from each material's k_s and shininess."""
+
+    name = "specular"
+    summary = "normalised Blinn-Phong per material (specular_color, shininess) on the sun, point and spot lights"
+    short = "Sp"
+
+    def __init__(self, gpu):
+        super().__init__(gpu)
+        # rgb x specular_color, alpha x shininess; white (as given) for materials without one
+        self.maps = {id(obj): gpu.gpu_scene.material_map(obj.material.specular_map) for obj in gpu.gpu_scene.objects}
+
+    def lit_defines(self, frame, variant: str) -> dict:
+        return defines(True)
+
+    def bind_object(self, obj) -> dict:
+        self.maps[id(obj)].use(SPECULAR_UNIT)
+        material = obj.material
+        return {"u_specular_color": glm.vec3(*material.specular_color), "u_shininess": material.shininess,
+                "u_specular_map": SPECULAR_UNIT}
+
+
+TECHNIQUE = Specular

@@ -1,4 +1,5 @@
-"""Spot lights: a point that shines one way, with perspective shadow maps (shaders/spotlights/).
+"""Spot lights (the `spotlights` technique): a point that shines one way, with perspective
+shadow maps (shaders/spotlights/).
 
 Each light adds a direction and inner/outer cone angles to a point light: full radiance inside
 the inner cone, none outside the outer one, a smoothstep between (spotlights.glsl), times the
@@ -18,7 +19,9 @@ from tessera.gl.debug import label
 from tessera.gl.targets import unbind_framebuffers
 from tessera.gl.uniforms import UniformBlock
 from tessera.passes.displacement import LodView
+from tessera.passes.local_lights import LocalLights
 from tessera.passes.shadow import LightView, depth_draw_pass, render_depth, set_depth_filter, shadow_slots
+from tessera.passes.technique import Setting
 
 MAX_SPOT_LIGHTS = 8
 MAX_SHADOWED_SPOTS = 2
@@ -139,3 +142,24 @@ class SpotLights:
     def release(self) -> None:
         self._release_maps()
         self.block.release()
+
+
+class SpotLightsTechnique(LocalLights):
+    """The scene's `[[spot_light]]`s in the lit pass; with `shadows` on, perspective shadow maps."""
+
+    name = "spotlights"
+    title = "Spot lights"
+    summary = f"up to {MAX_SPOT_LIGHTS} spot lights: a point light x a smoothstep cone; the first {MAX_SHADOWED_SPOTS} casters get shadow maps"
+    short = "Sl"
+    gl_limits = {"GL_MAX_TEXTURE_IMAGE_UNITS": max(SPOT_SHADOW_UNITS) + 1}
+    settings = (Setting("spot_shadow_map_size", None, "perspective shadow map size", kind="size", label="spot map size"),)
+    scene_key, most = "spot_light", MAX_SPOT_LIGHTS
+
+    def make_lights(self, gpu):
+        return SpotLights(gpu.glcontext, gpu.programs, gpu.scene)
+
+    def lit_defines(self, frame, variant: str) -> dict:
+        return defines()
+
+
+TECHNIQUE = SpotLightsTechnique

@@ -1,4 +1,5 @@
-"""Bitmap-font text (shaders/text/): the baked atlas drawn as screen-space quads.
+"""Bitmap-font text (the `text` technique, shaders/text/): the baked atlas drawn as screen-space
+quads.
 
 The overlay says what is on screen and how fast it was drawn: the renderer, the active
 techniques, view and LOD policy, and — when the caller measured them — FPS and frame time with
@@ -17,6 +18,7 @@ import numpy as np
 from tessera.errors import TesseraError
 from tessera.gl.debug import label, pass_group
 from tessera.gl.uniforms import set_uniforms
+from tessera.passes.technique import NEVER, Technique
 
 FONT_UNIT = 4
 SHADOW_OFFSET = (1.0, 1.0)
@@ -81,9 +83,10 @@ def layout(text_lines: list[str], font: FontMetrics, origin=(MARGIN, MARGIN), sc
 
 def hud_lines(frame, hud: dict, renderer_name: str) -> list[str]:
     settings = frame.settings
-    from tessera.passes import TECHNIQUES
+    from tessera.passes import registry
 
-    techniques = "+".join(t for t in TECHNIQUES if t != "text" and t in settings.techniques) or "none"
+    overlays = registry.overlays()
+    techniques = "+".join(t for t in registry.names() if t not in overlays and t in settings.techniques) or "none"
     lines = [f"tessera on {renderer_name}"]
     if "fps" in hud and "timing" in hud:
         lines.append(f"{hud['fps']:.1f} FPS  {hud.get('frame_ms', 1000.0 / max(hud['fps'], 1e-9)):.2f} ms/frame ({hud['timing']})")
@@ -142,3 +145,32 @@ class TextPass:
             self.vao.release()
         self.buffer.release()
         self.atlas.release()
+
+
+class Text(Technique):
+    """The HUD: what is on screen and how fast it was drawn, in the scene's bitmap font."""
+
+    name = "text"
+    summary = "the baked bitmap font as screen-space quads: renderer, techniques, view, LOD, FPS and how it was timed"
+    short = "T"
+    bench = NEVER
+
+    def __init__(self, gpu):
+        super().__init__(gpu)
+        scene = gpu.scene
+        self.text = TextPass(gpu.glcontext, gpu.programs, scene.font, getattr(scene, "font_metrics", None)) \
+            if scene.font is not None else None
+
+    @classmethod
+    def scene_needs(cls, scene) -> str | None:
+        return None if scene.font is not None else "the scene has no font"
+
+    def overlay(self, fbo, frame, hud: dict) -> None:
+        self.text.render(fbo, frame, hud, self.gpu.glcontext.caps.renderer)
+
+    def release(self) -> None:
+        if self.text is not None:
+            self.text.release()
+
+
+TECHNIQUE = Text

@@ -15,7 +15,7 @@ import math
 from dataclasses import dataclass
 
 from tessera.bench.schema import PASS_NAMES
-from tessera.report.data import SHORT_TECHNIQUE, Series, config_order, short_name
+from tessera.report.data import Series, config_order, short_name, techniques_in
 from tessera.report.rounds import Estimate, estimate, field
 
 DPI = 100
@@ -96,9 +96,8 @@ def _grouped_bars(axes, series: list[Series], configs: list[str], values) -> Non
 def _config_axis(axes, configs: list[str]) -> None:
     names = [short_name(c) for c in configs]
     axes.set_xticks(range(len(configs)), names, rotation=30 if len(configs) > 6 or max(map(len, names), default=0) > 12 else 0)
-    used = {part for config in configs for part in config.split("+")}
-    future = [f"{short} {name}" for name, short in list(SHORT_TECHNIQUE.items())[4:] if name in used]  # issue 8's techniques
-    axes.set_xlabel("configuration (D displacement, L lighting, S shadows, N normal maps" + "".join(f", {f}" for f in future) + ")")
+    legend = ", ".join(f"{short_name(name)} {name}" for name in techniques_in(configs) if short_name(name) != name)
+    axes.set_xlabel(f"configuration ({legend})" if legend else "configuration")
     axes.grid(axis="y", alpha=0.3)
 
 

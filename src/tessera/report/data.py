@@ -8,9 +8,7 @@ from pathlib import Path
 
 from tessera.bench.schema import load_bench_json
 from tessera.errors import TesseraError
-
-SHORT_TECHNIQUE = {"displacement": "D", "lighting": "L", "shadows": "S", "normalmap": "N",
-                   "specular": "Sp", "pointlights": "Pt", "spotlights": "Sl", "ao": "AO"}  # the future-work four
+from tessera.passes import registry
 
 
 @dataclass
@@ -58,7 +56,15 @@ def config_order(series: list[Series]) -> list[str]:
 
 
 def short_name(config: str) -> str:
-    """'displacement+lighting' -> 'D+L' for chart axes; tables keep the full name."""
+    """'displacement+lighting' -> 'D+L' for chart axes (each technique's `short` label; a
+    technique not loaded here keeps its name); tables keep the full name."""
     if config == "base":
         return config
-    return "+".join(SHORT_TECHNIQUE.get(part, part) for part in config.split("+"))
+    return "+".join(registry.short_name(part) for part in config.split("+"))
+
+
+def techniques_in(configs: list[str]) -> list[str]:
+    """The techniques the configurations name, in registry order (unknown ones last)."""
+    used = {part for config in configs if config != "base" for part in config.split("+")}
+    known = [name for name in registry.names() if name in used]
+    return known + sorted(used - set(known))

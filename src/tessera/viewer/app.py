@@ -334,7 +334,8 @@ class Viewer:
     def _panel_info(self) -> dict:
         caps = self.window.context.caps
         errors = self.shader_errors + ([f"cannot switch: {self.settings_error}"] if self.settings_error else [])
-        return {"renderer": caps.renderer, "software": caps.software, "errors": errors}
+        off = {name: reason for name in self.state.settings.techniques if (reason := self.renderer.off_reason(name, self.state.settings))}
+        return {"renderer": caps.renderer, "software": caps.software, "errors": errors, "off": off}
 
     def _collect_timer(self) -> None:
         if self.timer is None:

@@ -4,22 +4,23 @@ the key handler all read, so a key cannot be documented one way and bound anothe
 Keys follow what users of bgfx and Sascha Willems' samples expect: F1 toggles the stats panel,
 F3 the wireframe, F7 vsync, F8 the MSAA level; number keys switch techniques, letters the other
 debug views (N normals, T tess level, M shadow map, B TBN basis, O ambient occlusion).
+
+The techniques and views come from the registry (passes/registry.py), users' included: a
+technique takes the key it asks for if it is free, else the next free one of TECHNIQUE_KEY_POOL
+(the number keys in registry order, then F6, F9-F11, then free letters); a view takes its own
+key or the next free letter. The map is rebuilt when the registry changes.
 This module imports nothing heavy (no GLFW): `--help` must be instant and work without a display.
 """
 
 from __future__ import annotations
 
+import string
 from dataclasses import dataclass
 
-from tessera.passes import TECHNIQUES, VIEWS
+from tessera.passes import registry
 
-# Techniques take the number keys in the registry's order; debug views take F3/F4 (bgfx's
-# wireframe keys) and a letter each. The registry is plain constants, so importing it is cheap.
-TECHNIQUE_KEYS = {str(number): name for number, name in enumerate(TECHNIQUES, start=1)}
-assert len(TECHNIQUE_KEYS) <= 9, "more techniques than number keys: give the new ones keys here"
-VIEW_KEY_BY_NAME = {"lit": "0", "wireframe": "F3", "wireframe-only": "F4", "normals": "N", "tesslevel": "T",
-                    "shadowmap": "M", "tbn": "B", "ao": "O"}
-VIEW_KEYS = {VIEW_KEY_BY_NAME[name]: name for name in VIEWS if name in VIEW_KEY_BY_NAME}
+TECHNIQUE_KEY_POOL = (*"123456789", "F6", "F9", "F10", "F11")
+LETTERS = tuple(string.ascii_uppercase)
 
 
 @dataclass(frozen=True)
@@ -33,24 +34,7 @@ class Binding:
     hold: bool = False  # acts every frame while held (camera movement), not once per press
 
 
-def _technique_bindings() -> list[Binding]:
-    return [Binding(key, f"KEY_{key}", f"toggle-technique:{name}", f"technique {name} on/off")
-            for key, name in TECHNIQUE_KEYS.items()]
-
-
-def _view_bindings() -> list[Binding]:
-    out = []
-    for key, name in VIEW_KEYS.items():
-        text = "lit view (no debug view)" if name == "lit" else f"{name} view (again: back to lit)"
-        out.append(Binding(key, f"KEY_{key}", f"view:{name}", text))
-    return out
-
-
-BINDINGS: tuple[Binding, ...] = (
-    Binding("F1", "KEY_F1", "toggle-panel", "settings and statistics panel on/off"),
-    Binding("F2", "KEY_F2", "toggle-help", "this help card on/off"),
-    *_view_bindings(),
-    *_technique_bindings(),
+FIXED_BINDINGS: tuple[Binding, ...] = (
     Binding("F5", "KEY_F5", "reload-shaders", "reload changed shaders now (edits also reload on their own)"),
     Binding("F7", "KEY_F7", "toggle-vsync", "vsync on/off"),
     Binding("F8", "KEY_F8", "cycle-msaa", "next MSAA level (0, 2, 4, 8 as the renderer allows)"),
@@ -70,6 +54,81 @@ BINDINGS: tuple[Binding, ...] = (
     Binding("E", "KEY_E", "move:up", "free-fly up", hold=True),
     Binding("Esc", "KEY_ESCAPE", "quit", "quit"),
 )
+PANEL_BINDINGS = (
+    Binding("F1", "KEY_F1", "toggle-panel", "settings and statistics panel on/off"),
+    Binding("F2", "KEY_F2", "toggle-help", "this help card on/off"),
+)
+_GLFW_NAMES = {"Space": "KEY_SPACE", "Esc": "KEY_ESCAPE", "[": "KEY_LEFT_BRACKET", "]": "KEY_RIGHT_BRACKET"}
+
+
+def _glfw_name(key: str) -> str:
+    return _GLFW_NAMES.get(key, f"KEY_{key.upper()}")
+
+
+def _next_free(pool, taken: set[str]) -> str:
+    free = next((key for key in pool if key.lower() not in taken), None)
+    assert free is not None, "no free key left for a technique or view"
+    taken.add(free.lower())
+    return free
+
+
+def _build() -> dict:
+    """The key map for the registry as it is now."""
+    taken = {b.key.lower() for b in (*PANEL_BINDINGS, *FIXED_BINDINGS)}
+    views, techniques = [], []
+    for view, _ in registry.views():  # views first: the core ones own their letters
+        wanted = view.key if view.key and view.key.lower() not in taken else None
+        key = wanted or _next_free(LETTERS, taken)
+        taken.add(key.lower())
+        text = "lit view (no debug view)" if view.name == "lit" else f"{view.name} view (again: back to lit)"
+        views.append(Binding(key, _glfw_name(key), f"view:{view.name}", text))
+    for technique in registry.techniques():
+        wanted = technique.key if technique.key and technique.key.lower() not in taken else None
+        key = wanted or _next_free((*TECHNIQUE_KEY_POOL, *LETTERS), taken)
+        taken.add(key.lower())
+        techniques.append(Binding(key, _glfw_name(key), f"toggle-technique:{technique.name}", f"technique {technique.name} on/off"))
+    bindings = (*PANEL_BINDINGS, *views, *techniques, *FIXED_BINDINGS)
+    by_key = {b.key.lower(): b for b in bindings}
+    by_action = {b.action: b for b in bindings}
+    assert len(by_key) == len(bindings), "two bindings share a key"
+    assert len(by_action) == len(bindings), "two bindings share an action"
+    return {"bindings": bindings, "by_key": by_key, "by_action": by_action,
+            "techniques": {b.key: b.action.split(":", 1)[1] for b in techniques},
+            "views": {b.key: b.action.split(":", 1)[1] for b in views}}
+
+
+_cache: dict = {}
+
+
+def _current() -> dict:
+    state = (registry.names(), registry.view_names())
+    if _cache.get("state") != state:
+        _cache.clear()
+        _cache.update(_build(), state=state)
+    return _cache
+
+
+def bindings() -> tuple[Binding, ...]:
+    return _current()["bindings"]
+
+
+def technique_keys() -> dict[str, str]:
+    """key -> technique name, in registry order."""
+    return _current()["techniques"]
+
+
+def view_keys() -> dict[str, str]:
+    """key -> view name."""
+    return _current()["views"]
+
+
+def __getattr__(name: str):
+    # The names of the map as it was when it was constant; read now, so users' techniques are in.
+    current = {"BINDINGS": bindings, "TECHNIQUE_KEYS": technique_keys, "VIEW_KEYS": view_keys,
+               "VIEW_KEY_BY_NAME": lambda: {name: key for key, name in view_keys().items()}}
+    if name in current:
+        return current[name]()
+    raise AttributeError(f"module 'tessera.viewer.keys' has no attribute {name!r}")
 
 # Not keys, but part of the same card.
 MOUSE_HELP = (
@@ -77,24 +136,20 @@ MOUSE_HELP = (
     ("scroll", "free-fly speed (orbit speed in orbit mode)"),
 )
 
-_BY_KEY = {b.key.lower(): b for b in BINDINGS}
-_BY_ACTION = {b.action: b for b in BINDINGS}
-assert len(_BY_KEY) == len(BINDINGS), "two bindings share a key"
-assert len(_BY_ACTION) == len(BINDINGS), "two bindings share an action"
+_ALIASES = {"escape": "esc", "left_bracket": "[", "right_bracket": "]"}
 
 
 def find(name: str) -> Binding | None:
     """A binding by key name (`F3`, `space`, `[`) or by action (`toggle-pause`), any case."""
+    current = _current()
     lowered = name.strip().lower()
-    return _BY_KEY.get(lowered) or _BY_ACTION.get(lowered) or _ALIASES.get(lowered)
-
-
-_ALIASES = {"escape": _BY_KEY["esc"], "left_bracket": _BY_KEY["["], "right_bracket": _BY_KEY["]"]}
+    lowered = _ALIASES.get(lowered, lowered)
+    return current["by_key"].get(lowered) or current["by_action"].get(lowered)
 
 
 def help_lines() -> list[tuple[str, str]]:
     """(key, what it does) rows for the help card and --help, in the map's order."""
-    return [(b.key, b.help) for b in BINDINGS] + list(MOUSE_HELP)
+    return [(b.key, b.help) for b in bindings()] + list(MOUSE_HELP)
 
 
 def help_text(indent: str = "  ") -> str:
@@ -104,7 +159,7 @@ def help_text(indent: str = "  ") -> str:
 
 def glfw_table(glfw) -> dict[int, Binding]:
     """GLFW key code -> binding, built once a window (and the glfw module) exists."""
-    return {getattr(glfw, b.glfw_name): b for b in BINDINGS}
+    return {getattr(glfw, b.glfw_name): b for b in bindings()}
 
 
 def markdown_table() -> str:

@@ -4,22 +4,26 @@ scene, into the same framebuffer the screenshot reads.
 
 The panel only edits `ViewerState`; the frame loop hands the settings to the renderer. imgui is
 imported here, not in the package, so `tessera view --help` and the unit tests never load it.
+
+The panel names no technique: it lists the registry's techniques with their keys (and why one
+asked for is off), then gives each technique with controls a section of its own, drawn by the
+technique's `panel(ui, state)` through `PanelUI` (by default its declared settings, one control
+each), so a user's technique gets its controls without a line of UI code.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from tessera.passes.displacement import lod_kind, parse_lod
+from tessera.passes import registry
 from tessera.viewer import keys
-from tessera.viewer.state import LOD_KINDS, MSAA_LEVELS, ViewerState, apply_action, msaa_levels
+from tessera.viewer.state import MSAA_LEVELS, ViewerState, apply_action, msaa_levels
 from tessera.viewer.stats import WALL_CLOCK, FrameStats
 
 PANEL_WIDTH = 340
 ERROR_RED = (1.0, 0.35, 0.3, 1.0)
 NOTE_GREY = (0.65, 0.65, 0.65, 1.0)
-SHADOW_MAP_SIZES = (512, 1024, 2048, 4096)
-SHADOW_LODS = ("seed", "fixed:1", "fixed:4", "fixed:16")  # the shadow pass' own tessellation, to measure
+MAP_SIZES = (512, 1024, 2048, 4096)  # the choices of a `size` setting (shadow maps)
 
 
 class Panel:
@@ -70,11 +74,13 @@ class Panel:
         if expanded:
             self._statistics(stats, info)
             self._shader_status(state, info)
-            self._techniques(state)
-            self._tessellation(state)
-            self._lighting(state)
-            self._shadows(state)
-            self._local_lights_and_ao(state)
+            self._techniques(state, info)
+            ui = PanelUI(self.imgui)
+            for technique in registry.techniques():
+                if technique.has_panel() and imgui.collapsing_header(technique.title or technique.name, imgui.TreeNodeFlags_.default_open):
+                    imgui.push_id(technique.name)
+                    technique.panel(ui, state)
+                    imgui.pop_id()
             self._camera(state)
             self._display(state)
             for note in state.messages:
@@ -159,120 +165,26 @@ class Panel:
         imgui.same_line()
         imgui.text_disabled("edits reload on their own")
 
-    def _techniques(self, state: ViewerState) -> None:
+    def _techniques(self, state: ViewerState, info: dict) -> None:
         imgui = self.imgui
         if not imgui.collapsing_header("Techniques and view", imgui.TreeNodeFlags_.default_open):
             return
-        for key, name in keys.TECHNIQUE_KEYS.items():
+        off = info.get("off", {})
+        for key, name in keys.technique_keys().items():
             on = name in state.settings.techniques
             changed, _ = imgui.checkbox(f"{name} ({key})", on)
+            if imgui.is_item_hovered():
+                imgui.set_tooltip(registry.get(name).summary)
             if changed:
                 apply_action(state, f"toggle-technique:{name}")
-        views = list(keys.VIEW_KEYS.values())
+            if on and name in off:  # asked for, but cannot run: say why instead of drawing nothing
+                imgui.same_line()
+                imgui.text_colored(imgui.ImVec4(*NOTE_GREY), f"off: {off[name]}")
+        views = list(keys.view_keys().values())
         current = views.index(state.settings.view) if state.settings.view in views else 0
         changed, index = imgui.combo("view", current, views)
         if changed:
             state.update_settings(view=views[index])
-
-    def _tessellation(self, state: ViewerState) -> None:
-        imgui = self.imgui
-        if not imgui.collapsing_header("Tessellation", imgui.TreeNodeFlags_.default_open):
-            return
-        kinds = list(LOD_KINDS)
-        lod = state.settings.lod
-        kind = lod_kind(lod)
-        changed, index = imgui.combo(f"LOD policy ({_key('cycle-lod')})", kinds.index(kind), kinds)
-        if changed:
-            lod = next(l for l in state.lods if lod_kind(l) == kinds[index])
-            kind = kinds[index]
-        if kind == "screen":
-            pixels = float(parse_lod(lod).value)
-            moved, pixels = imgui.slider_float("pixels per edge", pixels, 2.0, 64.0, "%.0f")
-            if moved:
-                lod = f"screen:{pixels:.0f}"
-        elif kind == "parallax":
-            step = float(parse_lod(lod).value)
-            moved, step = imgui.slider_float("texels per step", step, 0.25, 8.0, "%.2f")
-            if moved:
-                lod = f"parallax:{step:.2f}"
-        elif kind == "fixed":
-            level = int(round(parse_lod(lod).value))
-            moved, level = imgui.slider_int("fixed level", level, 1, 64)
-            if moved:
-                lod = f"fixed:{level}"
-        if lod != state.settings.lod:
-            state.update_settings(lod=lod)
-            state.lods = [lod if lod_kind(l) == lod_kind(lod) else l for l in state.lods]
-        self._float_setting(state, "displacement_scale", "displacement", 0.0, 3.0)
-        normals = ["gs", "height"]
-        labels = ["geometry shader", "height derivatives"]
-        current = normals.index(state.settings.normals) if state.settings.normals in normals else 0
-        changed, index = imgui.combo(f"normals ({_key('toggle-normals')})", current, labels)
-        if changed:
-            state.update_settings(normals=normals[index])
-        choices = [None, *SHADOW_LODS]
-        labels = ["as the camera sees", *SHADOW_LODS]
-        current = choices.index(state.settings.shadow_lod) if state.settings.shadow_lod in choices else 0
-        changed, index = imgui.combo("shadow LOD", current, labels)
-        if changed:
-            state.update_settings(shadow_lod=choices[index])
-
-    def _lighting(self, state: ViewerState) -> None:
-        """The scene's sun and ambient, edited in place: the renderer reads them every frame."""
-        imgui = self.imgui
-        if not imgui.collapsing_header("Light", imgui.TreeNodeFlags_.default_open):
-            return
-        sun = getattr(state.scene, "sun", None)
-        if sun is None:
-            imgui.text_disabled("this scene has no sun")
-        else:
-            changed, direction = imgui.slider_float3("direction", list(sun.direction), -1.0, 1.0)
-            if changed and any(abs(v) > 1e-3 for v in direction):  # a zero vector has no direction
-                sun.direction = tuple(direction)
-            changed, colour = imgui.color_edit3("colour", list(sun.color))
-            if changed:
-                sun.color = tuple(colour)
-            changed, intensity = imgui.slider_float("intensity", float(sun.intensity), 0.0, 4.0)
-            if changed:
-                sun.intensity = intensity
-        ambient = getattr(state.scene, "ambient", None)
-        if ambient is not None:
-            changed, value = imgui.slider_float("ambient I_a", float(ambient.intensity), 0.0, 1.0)
-            if changed:
-                ambient.intensity = value
-
-    def _shadows(self, state: ViewerState) -> None:
-        imgui = self.imgui
-        if not imgui.collapsing_header("Shadows", imgui.TreeNodeFlags_.default_open):
-            return
-        s = state.settings
-        self._size_setting(state, "shadow_map_size", "map size")
-        self._float_setting(state, "shadow_bias", "depth bias", 0.0, 0.01, "%.4f")
-        self._float_setting(state, "shadow_slope_bias", "slope bias", 0.0, 8.0)
-        self._float_setting(state, "shadow_darkening", "in shadow", 0.0, 1.0)
-        changed, pcf = imgui.checkbox("PCF (sampler2DShadow)", s.pcf)
-        if changed:
-            state.update_settings(pcf=pcf)
-        changed, cache = imgui.checkbox("shadow cache (static maps drawn once)", s.shadow_cache)
-        if changed:
-            state.update_settings(shadow_cache=cache)
-
-    def _local_lights_and_ao(self, state: ViewerState) -> None:
-        """The thesis' future work: point/spot light shadow maps and ambient occlusion."""
-        imgui = self.imgui
-        if not imgui.collapsing_header("Local lights and AO", imgui.TreeNodeFlags_.default_open):
-            return
-        self._size_setting(state, "spot_shadow_map_size", "spot map size")
-        self._size_setting(state, "point_shadow_map_size", "point map / face")
-        self._float_setting(state, "ao_radius", "AO radius (m)", 0.05, 2.0)
-        self._float_setting(state, "ao_intensity", "AO intensity", 0.0, 3.0)
-
-    def _size_setting(self, state: ViewerState, name: str, label: str) -> None:
-        value = getattr(state.settings, name)
-        sizes = sorted(set(SHADOW_MAP_SIZES) | {value})
-        changed, index = self.imgui.combo(label, sizes.index(value), [str(v) for v in sizes])
-        if changed:
-            state.update_settings(**{name: sizes[index]})
 
     def _camera(self, state: ViewerState) -> None:
         imgui = self.imgui
@@ -315,16 +227,75 @@ class Panel:
         if imgui.button(f"Screenshot ({_key('screenshot')})"):
             state.screenshot_requested = True
 
-    def _float_setting(self, state: ViewerState, name: str, label: str, low: float, high: float,
-                       fmt: str = "%.3f") -> None:
-        changed, value = self.imgui.slider_float(label, float(getattr(state.settings, name)), low, high, fmt)
-        if changed:
-            state.update_settings(**{name: value})
-
     def release(self) -> None:
         self.backend.shutdown()
         self.implot.destroy_context(self.plot_context)
         self.imgui.destroy_context(self.context)
+
+
+class PanelUI:
+    """What a technique's `panel(ui, state)` draws with: a few imgui controls, so techniques
+    (in passes/, which never import the viewer) need not know imgui. Each returns
+    (changed, value) like imgui; `setting` draws a declared Setting and applies its change."""
+
+    def __init__(self, imgui):
+        self.imgui = imgui
+
+    def setting(self, state: ViewerState, setting) -> None:
+        value = state.settings.value(setting.name)
+        label = setting.panel_label
+        if setting.kind == "bool":
+            changed, value = self.checkbox(label, bool(value))
+        elif setting.kind == "size":
+            sizes = sorted(set(MAP_SIZES) | {value})
+            changed, index = self.combo(label, sizes.index(value), [str(v) for v in sizes])
+            value = sizes[index]
+        elif setting.kind == "choice":
+            choices = list(setting.choices)
+            changed, index = self.combo(label, choices.index(value) if value in choices else 0, [str(c) for c in choices])
+            value = choices[index]
+        elif setting.kind == "color":
+            changed, value = self.color(label, value)
+        elif setting.kind == "int":
+            low, high = setting.panel_range
+            changed, value = self.slider_int(label, int(value), int(low), int(high))
+        else:
+            low, high = setting.panel_range
+            changed, value = self.slider(label, float(value), low, high, setting.fmt)
+        if self.imgui.is_item_hovered():
+            self.imgui.set_tooltip(setting.help + (f" ({setting.flag})" if setting.flag else ""))
+        if changed:
+            state.update_settings(**{setting.name: value})
+
+    def slider(self, label: str, value: float, low: float, high: float, fmt: str = "%.3f", logarithmic: bool = False):
+        flags = self.imgui.SliderFlags_.logarithmic if logarithmic else 0
+        return self.imgui.slider_float(label, float(value), low, high, fmt, flags)
+
+    def slider_int(self, label: str, value: int, low: int, high: int):
+        return self.imgui.slider_int(label, int(value), low, high)
+
+    def combo(self, label: str, index: int, items: list[str]):
+        return self.imgui.combo(label, index, items)
+
+    def checkbox(self, label: str, value: bool):
+        return self.imgui.checkbox(label, value)
+
+    def color(self, label: str, rgb):
+        changed, value = self.imgui.color_edit3(label, list(rgb))
+        return changed, tuple(value)
+
+    def vector(self, label: str, xyz, low: float, high: float):
+        changed, value = self.imgui.slider_float3(label, list(xyz), low, high)
+        return changed, tuple(value)
+
+    def text(self, text: str) -> None:
+        self.imgui.text(text)
+
+    def note(self, text: str) -> None:
+        self.imgui.text_disabled(text)
+
+    def key(self, action: str) -> str:
+        return _key(action)
 
 
 def _key(action: str) -> str:

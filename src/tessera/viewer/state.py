@@ -12,11 +12,10 @@ import dataclasses
 from collections import deque
 from dataclasses import dataclass, field
 
-from tessera.passes.displacement import lod_kind
+from tessera.passes.displacement import LOD_KINDS, lod_kind
 from tessera.viewer.camera import CameraController
 
 MSAA_LEVELS = (0, 2, 4, 8)
-LOD_KINDS = ("parallax", "screen", "seed", "fixed")
 LOD_DEFAULTS = {"parallax": "parallax", "screen": "screen", "seed": "seed", "fixed": "fixed:8"}
 
 
@@ -54,7 +53,8 @@ class ViewerState:
             self.lods = lod_cycle(self.settings.lod)
 
     def update_settings(self, **changes) -> None:
-        self.settings = dataclasses.replace(self.settings, **changes)
+        with_changes = getattr(self.settings, "with_changes", None)  # RenderSettings routes technique options
+        self.settings = with_changes(**changes) if with_changes else dataclasses.replace(self.settings, **changes)
 
     def note(self, text: str) -> None:
         """A line for the panel's message list (the log gets its own copy from the caller)."""

@@ -1,0 +1,311 @@
+"""The technique contract: start reading here.
+
+A technique is one module (`passes/<name>.py`, or a user's `<folder>/<name>.py`) holding one
+subclass of `Technique`, plus one shader folder (`shaders/<name>/`, or the user's folder). The
+renderer, the lit-pass builder (passes/lighting.py), the viewer's panel and key map, `bench
+--configs` and `report` know techniques only through this class and the registry
+(passes/registry.py): none of them names one. Adding a technique is writing one subclass.
+
+What a technique declares (class attributes, read without a GL context: `--help`, the key map
+and the benchmark matrix use them before any window exists):
+
+- `name`, `summary`, `short` (the report's axis label), `key` (a preferred viewer key; the
+  key map otherwise gives it the next free one).
+- what it needs: `requires` (techniques it builds on: it is off while they are off),
+  `gl_limits` (minimum `ctx.info` values; `supported` reports the first one missing), and
+  `scene_needs(scene)` (e.g. point lights need `[[point_light]]`s: without them the technique
+  is off and the panel says why). `check_scene(scene)` refuses a scene it can never draw.
+- `bench`: THESIS (in the thesis' 16-subset matrix), ADDED (measured on top of the thesis'
+  four, alone and all together: `--configs future`), or NEVER (an overlay: never on while timing).
+- the lit pass (shaders/lighting/lit.frag): the `#define`s it adds (`lit_defines`).
+- `settings`: its values, each a `Setting` with its CLI flag and panel control; `panel()` may
+  draw its own controls instead.
+- `views`: its debug views (`View`), with a key each.
+
+What it does per frame (methods; each has a do-nothing default, so a technique writes only
+what it needs). The renderer calls them, in registry order, for every technique that takes
+part in the frame (`takes_part`: by default, when it is on; a technique whose debug view is
+shown may take part while off, e.g. the shadow-map view draws the sun's map):
+
+    displaced_path(frame, role)   how displaced objects are drawn (displacement's alone)
+    prepare(frame)          compile the programs it will draw with (the first timed frame never
+                            compiles: glmark2's `setup`)
+    render_maps(frame)      depth maps before the main pass (shadow maps of every light)
+    begin_lit(frame, bg)    take over the lit pass' targets (AO's three); True if it did
+    bind(frame) -> dict     bind its uniform blocks and textures; return the lit pass' uniforms
+    bind_object(obj) -> dict      the same per object (material maps and values)
+    finish_lit(fbo, frame)  after the lit pass, into the frame's target (AO's composite)
+    draw_view(fbo, frame, view)   its debug view's own drawing (replacing or over the lit pass)
+    overlay(fbo, frame, hud)      after everything (the text HUD)
+    release()               free every GL object it made (glmark2's `teardown`)
+
+`__init__(gpu)` creates what does not depend on the settings (glmark2's `load`). Techniques
+refer to each other by name (`frame.technique("shadows")`): a point light casts shadows when
+the `shadows` technique is on, and that knowledge lives in passes/pointlights.py, nowhere else.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, ClassVar, Mapping
+
+from tessera.errors import TesseraError
+
+THESIS = "thesis"  # one of the thesis' four benchmarked techniques: the 16-subset matrix
+ADDED = "added"  # benchmarked on top of the thesis' four (`--configs future`)
+NEVER = "never"  # an overlay: always off while timing
+BENCH_KINDS = (THESIS, ADDED, NEVER)
+
+
+@dataclass(frozen=True)
+class Setting:
+    """One value a technique lets the user change: a RenderSettings field for the built-ins
+    (`ao_radius`), an entry of `RenderSettings.options` for everyone else (`fog_density`).
+    A field's `default` may be None: the field's own default is the one source.
+
+    `flag` is its CLI flag on render/view/bench/demo (None: panel only); `low`..`high` the
+    values accepted (a TesseraError naming the flag otherwise); `panel_low`..`panel_high` the
+    slider's range when it differs. `kind`: float, int, bool, choice, size (a texture size,
+    picked from powers of two) or color (an RGB triple, written `R,G,B` on the command line)."""
+
+    name: str
+    default: Any
+    help: str
+    flag: str | None = None
+    kind: str = "float"
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False  # the range excludes `low` itself: (low, high]
+    unit: str = ""  # appended to range errors ("world units")
+    panel_low: float | None = None
+    panel_high: float | None = None
+    label: str | None = None  # the panel's label; default: the name with spaces
+    fmt: str = "%.3f"  # the panel slider's number format
+    choices: tuple = ()
+    metavar: str | None = None
+
+    def validate(self, value) -> None:
+        """Raise TesseraError (naming the flag) when `value` is outside what the setting allows."""
+        where = self.flag or self.name
+        if self.kind == "choice":
+            if value not in self.choices:
+                raise TesseraError(where, f"{value!r} is not one of {', '.join(map(str, self.choices))}")
+            return
+        if self.kind == "color":
+            if len(value) != 3 or not all(0.0 <= float(c) <= 1.0 for c in value):
+                raise TesseraError(where, f"{value!r} is not an R,G,B colour with channels in 0..1")
+            return
+        if self.kind == "bool" or (self.low is None and self.high is None):
+            return
+        low_ok = self.low is None or (value > self.low if self.low_open else value >= self.low)
+        high_ok = self.high is None or value <= self.high
+        if not (low_ok and high_ok):  # NaN fails both
+            span = f"({self.low:g}, {self.high:g}]" if self.low_open else f"{self.low:g}..{self.high:g}"
+            raise TesseraError(where, f"{value:g} is outside {span}" + (f" {self.unit}" if self.unit else ""))
+
+    @property
+    def dest(self) -> str:
+        """The argparse attribute of its flag (`--no-pcf` -> no_pcf)."""
+        return self.flag.lstrip("-").replace("-", "_")
+
+    def add_argument(self, parser, default) -> None:
+        """Its flag on `parser`; argparse's default is None, so a flag left out is not a value.
+        A bool flag sets the opposite of the default (`--no-pcf`)."""
+        shown = _shown(default)
+        if self.kind == "bool":
+            parser.add_argument(self.flag, action="store_const", const=not default, default=None,
+                                help=f"{self.help} (default: {'on' if default else 'off'})")
+            return
+        parsers = {"float": float, "int": int, "size": int, "color": _parse_color, "choice": str}
+        parser.add_argument(self.flag, type=parsers[self.kind], default=None, metavar=self.metavar or self.kind.upper(),
+                            choices=self.choices or None, help=f"{self.help} (default {shown})")
+
+    @property
+    def panel_range(self) -> tuple[float, float]:
+        low = self.panel_low if self.panel_low is not None else (self.low if self.low is not None else 0.0)
+        high = self.panel_high if self.panel_high is not None else (self.high if self.high is not None else 1.0)
+        return float(low), float(high)
+
+    @property
+    def panel_label(self) -> str:
+        return self.label or self.name.replace("_", " ")
+
+
+def _parse_color(text: str) -> tuple[float, float, float]:
+    import argparse
+
+    try:
+        channels = tuple(float(c) for c in text.split(","))
+    except ValueError:
+        channels = ()
+    if len(channels) != 3:
+        raise argparse.ArgumentTypeError(f"a colour is three numbers R,G,B in 0..1, not {text!r}")
+    return channels
+
+
+def _shown(value) -> str:
+    if isinstance(value, float):
+        return f"{value:g}"
+    if isinstance(value, tuple):
+        return ",".join(_shown(v) for v in value)
+    return str(value)
+
+
+@dataclass(frozen=True)
+class View:
+    """A debug view: what `--view NAME` and its key show.
+
+    `main` says how the main pass draws it: "lit" (the lit pass as usual, in `lit_variant`,
+    then `draw_view` over it when `overlay`), "overlay-only" (the owner's `draw_view` alone, on
+    `background`), or "own" (the owner's `draw_view` replaces the whole main pass).
+    `lit_defines` are what the lit pass adds for it (the normals view's encoding)."""
+
+    name: str
+    help: str
+    key: str | None = None
+    main: str = "lit"
+    overlay: bool = False
+    lit_variant: str = "lit"
+    lit_defines: Mapping[str, object] = field(default_factory=dict)
+    background: tuple[float, float, float] | None = None  # None: the sky
+    offset_lit: bool = False  # push the lit pass' depth back so overlay lines win (wireframe)
+    lit_uniforms: Callable[[Any], dict] | None = None  # uniforms the view needs in the lit pass
+
+
+@dataclass
+class GpuContext:
+    """What a technique is given to create and draw with: the context, the shader library,
+    the scene (plain data, read live: the viewer edits lights in place), its GPU copy, and the
+    settings the renderer started with (for sizes of what it allocates up front)."""
+
+    glcontext: Any
+    programs: Any  # tessera.gl.programs.ProgramLibrary
+    scene: Any  # tessera.scene.scene.Scene
+    gpu_scene: Any  # tessera.gpu_scene.GpuScene
+    settings: Any  # tessera.renderer.RenderSettings
+
+    @property
+    def ctx(self):
+        return self.glcontext.ctx
+
+
+class Technique:
+    """Base class of every technique; see the module docstring for the contract."""
+
+    name: ClassVar[str] = ""
+    summary: ClassVar[str] = ""
+    title: ClassVar[str] = ""  # the panel section's heading (default: the name)
+    short: ClassVar[str] = ""
+    key: ClassVar[str | None] = None
+    requires: ClassVar[tuple[str, ...]] = ()
+    gl_limits: ClassVar[Mapping[str, int]] = {}
+    bench: ClassVar[str] = ADDED
+    settings: ClassVar[tuple[Setting, ...]] = ()
+    views: ClassVar[tuple[View, ...]] = ()
+
+    def __init__(self, gpu: GpuContext):
+        self.gpu = gpu
+
+    # --- what it needs ---------------------------------------------------------------------
+
+    @classmethod
+    def supported(cls, info: Mapping[str, object]) -> str | None:
+        """None, or why this GL implementation cannot run the technique (the first limit short)."""
+        for limit, least in cls.gl_limits.items():
+            have = info.get(limit)
+            if isinstance(have, (tuple, list)):
+                have = min(have)
+            if have is None or have < least:
+                return f"needs {limit} >= {least}, this renderer has {have}"
+        return None
+
+    @classmethod
+    def scene_needs(cls, scene) -> str | None:
+        """None, or what the scene lacks for this technique to show anything."""
+        return None
+
+    @classmethod
+    def check_scene(cls, scene) -> None:
+        """Raise TesseraError for a scene this technique can never draw (too many lights)."""
+
+    # --- the command line ------------------------------------------------------------------
+
+    @classmethod
+    def add_arguments(cls, parser, defaults) -> None:
+        """Its flags on render/view/demo/bench (an argparse group of its own): by default one
+        per declared setting with a `flag`. `defaults` is RenderSettings() (built-ins' defaults)."""
+        for setting in cls.settings:
+            if setting.flag:
+                setting.add_argument(parser, defaults.value(setting.name))
+
+    @classmethod
+    def settings_from_args(cls, args, scene) -> dict:
+        """The setting values its flags give (name -> value, validated); a flag left out is
+        left out, so the default (or the scene file's value) stands."""
+        values = {}
+        for setting in cls.settings:
+            value = getattr(args, setting.dest, None) if setting.flag else None
+            if value is not None:
+                setting.validate(value)
+                values[setting.name] = value
+        return values
+
+    # --- the viewer's panel ----------------------------------------------------------------
+
+    @classmethod
+    def has_panel(cls) -> bool:
+        return bool(cls.settings) or cls.panel.__func__ is not Technique.panel.__func__
+
+    @classmethod
+    def panel(cls, ui, state) -> None:
+        """This technique's section of the viewer's panel: by default one control per declared
+        setting. `ui` is tessera.viewer.panel.PanelUI; `state` the ViewerState (its `settings`
+        and its live `scene`)."""
+        for setting in cls.settings:
+            ui.setting(state, setting)
+
+    # --- per frame -------------------------------------------------------------------------
+
+    def takes_part(self, frame) -> bool:
+        return frame.technique(self.name)
+
+    def lit_defines(self, frame, variant: str) -> dict:
+        """The lit pass' `#define`s for this frame; `variant` is "lit", a lit view's variant
+        ("normals", "tesslevel") or "flat" (wireframe lines, which take no technique)."""
+        return {}
+
+    def displaced_path(self, frame, role: str):
+        """How displaced objects are drawn in a pass of `role` ("lit", "flat", "depth", "tbn"):
+        a passes.displacement.DisplacedPath, or None to leave them to another technique (the
+        first one that answers draws them; with none, displaced objects are drawn plain)."""
+        return None
+
+    def prepare(self, frame) -> None:
+        pass
+
+    def render_maps(self, frame) -> None:
+        pass
+
+    def begin_lit(self, frame, background) -> bool:
+        return False
+
+    def bind(self, frame) -> dict:
+        return {}
+
+    def bind_object(self, obj) -> dict:
+        """Per object drawn by the lit pass (a gpu_scene.GpuObject): bind its textures this
+        technique reads and return its uniforms (material maps and values). Only techniques
+        that override it are asked."""
+        return {}
+
+    def finish_lit(self, fbo, frame) -> None:
+        pass
+
+    def draw_view(self, fbo, frame, view: View) -> None:
+        raise AssertionError(f"{self.name} declares view {view.name} but does not draw it")
+
+    def overlay(self, fbo, frame, hud: dict) -> None:
+        pass
+
+    def release(self) -> None:
+        pass
