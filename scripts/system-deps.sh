@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian packages tessera needs when they are missing.
 #   demo: Mesa EGL + llvmpipe (the software renderer) and python3-venv
-#   test: the above, plus glslangValidator (shader validation), Xvfb (viewer tests) and chromium (report test)
+#   test: the above, plus glslangValidator (shader validation), Xvfb (viewer tests), chromium (report test)
+#         and Mesa's Vulkan drivers (lavapipe: the image tests also run on zink, GL on Vulkan)
 # Uses sudo when not root; says clearly what to install when neither is possible.
 set -euo pipefail
 purpose=${1:-demo}
@@ -11,7 +12,7 @@ if ! python3 -c 'import ensurepip, venv' >/dev/null 2>&1; then
   packages+=(python3-venv)
 fi
 if [ "$purpose" = test ]; then
-  packages+=(glslang-tools xvfb xauth chromium)
+  packages+=(glslang-tools xvfb xauth chromium mesa-vulkan-drivers)
 fi
 
 missing=()

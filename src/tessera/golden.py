@@ -69,13 +69,16 @@ def diff_image(actual: np.ndarray, expected: np.ndarray) -> np.ndarray:
     return out
 
 
-def check_golden(actual: np.ndarray, expected_path: Path, tolerance: Tolerance, approve: bool | None = None) -> Comparison:
-    """Compare with the expected PNG; write actual/diff images on failure; approve on request."""
+def check_golden(actual: np.ndarray, expected_path: Path, tolerance: Tolerance, approve: bool | None = None,
+                 label: str | None = None) -> Comparison:
+    """Compare with the expected PNG; write actual/diff images on failure; approve on request.
+    `label` (a driver name) goes into the failure images' names: `<case>.zink.actual.png`."""
     from PIL import Image
 
     approve = approve if approve is not None else os.environ.get("TESSERA_APPROVE_GOLDEN") == "1"
-    actual_path = expected_path.with_suffix(".actual.png")
-    diff_path = expected_path.with_suffix(".diff.png")
+    tag = f".{label}" if label else ""
+    actual_path = expected_path.with_suffix(f"{tag}.actual.png")
+    diff_path = expected_path.with_suffix(f"{tag}.diff.png")
     if approve or not expected_path.exists():
         if not approve:
             write_png(actual_path, actual)

@@ -164,6 +164,19 @@ def require_capabilities(caps: Capabilities) -> None:
         )
 
 
+ZINK_ENVIRONMENT = {"LIBGL_ALWAYS_SOFTWARE": "1", "MESA_LOADER_DRIVER_OVERRIDE": "zink"}
+
+
+def _context_hint() -> str:
+    """What to install or set, for the driver the environment asks Mesa for."""
+    asked = os.environ.get("MESA_LOADER_DRIVER_OVERRIDE") or os.environ.get("GALLIUM_DRIVER")
+    if asked == "zink":
+        missing = [f"{k}={v}" for k, v in ZINK_ENVIRONMENT.items() if os.environ.get(k) != v]
+        return ("zink (GL on Vulkan) needs Mesa's Vulkan drivers (Debian: mesa-vulkan-drivers)"
+                + (f" and, headless on lavapipe, {' '.join(missing)}" if missing else ""))
+    return "install Mesa's EGL (libegl1 libegl-mesa0 libgl1-mesa-dri)"
+
+
 def create_headless(*, debug: bool = True, check: bool = True) -> GLContext:
     """A headless EGL context: Mesa's surfaceless/software device or a GPU's EGL device.
 
@@ -177,8 +190,7 @@ def create_headless(*, debug: bool = True, check: bool = True) -> GLContext:
         # not just refused with moderngl's own message.
         ctx = moderngl.create_context(standalone=True, backend="egl", require=330, device_index=device_index)
     except Exception as exc:  # glcontext raises plain Exceptions with EGL's reason
-        raise TesseraError("EGL", f"cannot create a headless OpenGL context ({exc}); "
-                           "install Mesa's EGL (libegl1 libegl-mesa0 libgl1-mesa-dri)") from None
+        raise TesseraError("EGL", f"cannot create a headless OpenGL context ({exc}); {_context_hint()}") from None
     context = GLContext(ctx, "headless-egl", "egl", debug)
     if check:
         try:
