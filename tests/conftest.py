@@ -1,11 +1,14 @@
 """Shared pytest setup: golden approval flag and the testdata location."""
 
+import sys
 from pathlib import Path
 
 import pytest
 
 REPO = Path(__file__).resolve().parent.parent
 TESTDATA = REPO.parent / "shared" / "testdata"
+# Helpers both tiers import (model_files: the glTF, OBJ/MTL and FBX files the tests write).
+sys.path.insert(0, str(Path(__file__).resolve().parent / "support"))
 
 
 def pytest_addoption(parser):

@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 import ufbx
 
+from model_files import QUAD_INDICES, QUAD_POSITIONS, QUAD_UVS, GltfWriter, quad_writer as _quad_writer
 from tessera.assets.models import inspect_model, load_model
 from tessera.errors import TesseraError
 
@@ -112,10 +113,10 @@ def test_box_textured_glb_matches_its_accessors(testdata):
     assert mesh.triangle_count == index_count // 3 == info["triangles"]
     np.testing.assert_allclose(info["bounds"], [placed.min(axis=0), placed.max(axis=0)], atol=1e-6)
     assert info["meshes"] == len(document["meshes"])
-    assert info["attributes"] == {"normals": True, "uvs": True, "tangents": False}
-    assert info["materials"] == [document["materials"][0]["name"]]
+    assert info["attributes"] == {"normals": True, "uvs": True, "tangents": False, "uvs1": False, "colors": False}
+    assert [m["name"] for m in info["materials"]] == [document["materials"][0]["name"]]
     image = document["images"][document["textures"][0]["source"]]
-    assert "bufferView" in image and mesh.materials[0].albedo == "embedded:image0"
+    assert "bufferView" in image and mesh.materials[0].albedo.shown == "embedded:image0"
     assert info["textures"] == ["embedded:image0"]
     _assert_winding_matches_normals(mesh)
     assert np.allclose(np.linalg.norm(mesh.tangents[:, :3], axis=1), 1.0, atol=1e-5)
@@ -138,8 +139,8 @@ def test_box_fbx_is_a_cube_placed_by_its_geometric_transform(testdata):
     assert (info["meshes"], mesh.triangle_count, mesh.vertex_count) == (1, 12, 24)
     np.testing.assert_allclose(info["bounds"], [expected.min(axis=0), expected.max(axis=0)], atol=1e-6)
     np.testing.assert_allclose(mesh.positions.mean(axis=0), translation * unit, atol=1e-6)
-    assert info["attributes"] == {"normals": True, "uvs": False, "tangents": False}
-    assert info["materials"] == ["Material_50"]
+    assert info["attributes"] == {"normals": True, "uvs": False, "tangents": False, "uvs1": False, "colors": False}
+    assert [m["name"] for m in info["materials"]] == ["Material_50"]
     _assert_winding_matches_normals(mesh)
     # Flat file normals on a cube: each one is perpendicular to the four edges of its face.
     for face in range(6):
@@ -158,7 +159,7 @@ def test_compressed_array_box_has_generated_normals(testdata):
     info = inspect_model(path)
     assert (faces, mesh.vertex_count, mesh.triangle_count) == (6, 8, 12)
     np.testing.assert_allclose(info["bounds"], [points.min(axis=0) * unit, points.max(axis=0) * unit], atol=1e-7)
-    assert info["attributes"] == {"normals": False, "uvs": False, "tangents": False}
+    assert info["attributes"] == {"normals": False, "uvs": False, "tangents": False, "uvs1": False, "colors": False}
     _assert_cube_corner_normals(mesh)
     _assert_winding_matches_normals(mesh)
 
@@ -185,9 +186,11 @@ def test_spider_merges_19_meshes_with_their_node_transforms(testdata):
     assert mesh_count == info["meshes"] == 19
     assert mesh.triangle_count == triangles == info["triangles"]
     np.testing.assert_allclose(info["bounds"], [placed.min(axis=0), placed.max(axis=0)], rtol=1e-5, atol=1e-4)
-    assert info["attributes"] == {"normals": True, "uvs": True, "tangents": False}
+    assert info["attributes"] == {"normals": True, "uvs": True, "tangents": False, "uvs1": False, "colors": False}
     assert len(mesh.submeshes) == 19 and info["material_count"] == 4
-    assert info["textures"] == file_textures and all(t.endswith(".jpg") for t in file_textures)
+    # As the file states them (Windows paths from the author's machine, shown as written).
+    assert [t.replace("\\", "/") for t in info["textures"]] == file_textures
+    assert all(t.endswith(".jpg") for t in file_textures)
     # IndexToDirect UVs: every UV in the mesh is one the file holds (FBX v is already bottom-up).
     known = {tuple(np.round(uv, 5)) for uv in np.concatenate(uv_values)}
     assert {tuple(np.round(uv, 5)) for uv in mesh.uvs.astype(np.float64)} <= known
@@ -212,8 +215,8 @@ def test_ascii_fbx_box_is_converted_from_z_up_inches(testdata):
     assert (mesh.vertex_count, mesh.triangle_count, info["meshes"]) == (24, 12, 1)
     np.testing.assert_allclose(info["bounds"], [expected.min(axis=0), expected.max(axis=0)], atol=1e-6)
     assert info["ascii"] is True and info["fbx_version"] == 7400
-    assert info["attributes"] == {"normals": True, "uvs": True, "tangents": True}
-    assert mesh.materials[0].albedo == "embedded:uv_test.png"
+    assert info["attributes"] == {"normals": True, "uvs": True, "tangents": True, "uvs1": False, "colors": False}
+    assert mesh.materials[0].albedo.shown == "embedded:uv_test.png"
     assert info["textures"] == ["embedded:uv_test.png"]
     _assert_winding_matches_normals(mesh)
     # The box stands on the ground after the Z-up -> Y-up turn: its top face normal is +Y.
@@ -245,7 +248,7 @@ def test_obj_quad_is_fan_triangulated_with_generated_normals(tmp_path):
     np.testing.assert_allclose(mesh.normals, np.tile([0, 0, 1], (4, 1)))
     np.testing.assert_array_equal(mesh.uvs, np.zeros((4, 2)))
     assert np.isfinite(mesh.tangents).all() and np.allclose(np.abs(mesh.tangents[:, 3]), 1)
-    assert inspect_model(path)["attributes"] == {"normals": False, "uvs": False, "tangents": False}
+    assert inspect_model(path)["attributes"] == {"normals": False, "uvs": False, "tangents": False, "uvs1": False, "colors": False}
 
 
 def test_obj_cube_without_normals(tmp_path):
@@ -284,96 +287,16 @@ def test_obj_pentagon_and_groups_with_materials(tmp_path):
     assert [(s.first, s.count, s.material) for s in mesh.submeshes] == [(0, 9, 0), (9, 3, 1)]
     assert mesh.indices[:9].tolist() == [0, 1, 2, 0, 2, 3, 0, 3, 4]
     red, blue = mesh.materials
-    assert (red.name, red.albedo, red.normal, red.height, red.base_color) == \
-        ("red", "textures/red.png", "red_n.png", "red_h.png", (1.0, 0.0, 0.0))
-    assert (blue.name, blue.albedo, blue.base_color) == ("blue", None, (0.0, 0.0, 1.0))
+    assert (red.name, red.albedo.shown, red.normal.shown, red.height.shown, red.albedo_color) == \
+        ("red", "textures\\red.png", "red_n.png", "red_h.png", (1.0, 0.0, 0.0))
+    # Resolved beside the .mtl, separators made '/' (the files need not exist to be named).
+    assert red.albedo.path == tmp_path / "textures" / "red.png" and red.normal_scale == 0.5
+    assert (blue.name, blue.albedo, blue.albedo_color) == ("blue", None, (0.0, 0.0, 1.0))
     info = inspect_model(path)
-    assert info["meshes"] == 2 and info["textures"] == ["red_h.png", "red_n.png", "textures/red.png"]
+    assert info["meshes"] == 2 and info["textures"] == ["red_h.png", "red_n.png", "textures\\red.png"]
 
 
 # ---------------------------------------------------------------- glTF written here
-
-
-class GltfWriter:
-    """Builds a tiny glTF document with one buffer from numpy arrays."""
-
-    def __init__(self):
-        self.blob = bytearray()
-        self.doc = {"asset": {"version": "2.0"}, "buffers": [], "bufferViews": [], "accessors": [],
-                    "meshes": [], "nodes": [], "scenes": [{"nodes": []}], "scene": 0}
-
-    def view(self, raw: bytes, stride: int | None = None) -> int:
-        self.blob += bytes(-len(self.blob) % 4)
-        view = {"buffer": 0, "byteOffset": len(self.blob), "byteLength": len(raw)}
-        if stride:
-            view["byteStride"] = stride
-        self.blob += raw
-        self.doc["bufferViews"].append(view)
-        return len(self.doc["bufferViews"]) - 1
-
-    def accessor(self, array, kind: str, component: int = 5126, **extra) -> int:
-        array = np.asarray(array)
-        assert array.dtype == {5126: np.float32, 5123: np.uint16}.get(component, array.dtype)
-        view = self.view(array.tobytes())
-        count = len(array)
-        self.doc["accessors"].append({"bufferView": view, "componentType": component, "count": count,
-                                      "type": kind, **extra})
-        return len(self.doc["accessors"]) - 1
-
-    def mesh(self, attributes: dict, indices=None, mode=None, material=None) -> int:
-        primitive = {"attributes": attributes}
-        if indices is not None:
-            primitive["indices"] = self.accessor(np.asarray(indices, np.uint16), "SCALAR", 5123)
-        if mode is not None:
-            primitive["mode"] = mode
-        if material is not None:
-            primitive["material"] = material
-        self.doc["meshes"].append({"primitives": [primitive]})
-        return len(self.doc["meshes"]) - 1
-
-    def node(self, root=True, **fields) -> int:
-        self.doc["nodes"].append(fields)
-        number = len(self.doc["nodes"]) - 1
-        if root:
-            self.doc["scenes"][0]["nodes"].append(number)
-        return number
-
-    def finish(self, uri=None) -> dict:
-        self.doc["buffers"] = [{"byteLength": len(self.blob)}]
-        if uri is not None:
-            self.doc["buffers"][0]["uri"] = uri
-        return self.doc
-
-    def write_gltf(self, path, embed=True):
-        if embed:
-            uri = "data:application/octet-stream;base64," + base64.b64encode(bytes(self.blob)).decode()
-        else:
-            uri = path.stem + ".bin"
-            (path.parent / uri).write_bytes(bytes(self.blob))
-        path.write_text(json.dumps(self.finish(uri)))
-        return path
-
-    def write_glb(self, path):
-        text = json.dumps(self.finish()).encode()
-        text += b" " * (-len(text) % 4)
-        blob = bytes(self.blob) + bytes(-len(self.blob) % 4)
-        body = struct.pack("<II", len(text), 0x4E4F534A) + text + struct.pack("<II", len(blob), 0x004E4942) + blob
-        path.write_bytes(struct.pack("<4sII", b"glTF", 2, 12 + len(body)) + body)
-        return path
-
-
-QUAD_POSITIONS = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], np.float32)
-QUAD_UVS = np.array([[0, 1], [1, 1], [1, 0], [0, 0]], np.float32)  # glTF: v points down the image
-QUAD_INDICES = [0, 1, 2, 0, 2, 3]
-
-
-def _quad_writer(**node_fields) -> GltfWriter:
-    writer = GltfWriter()
-    attributes = {"POSITION": writer.accessor(QUAD_POSITIONS, "VEC3"),
-                  "NORMAL": writer.accessor(np.tile(np.float32([0, 0, 1]), (4, 1)), "VEC3"),
-                  "TEXCOORD_0": writer.accessor(QUAD_UVS, "VEC2")}
-    writer.node(mesh=writer.mesh(attributes, QUAD_INDICES), **node_fields)
-    return writer
 
 
 @pytest.mark.parametrize("form", ["data-uri", "external", "glb"])
@@ -464,8 +387,8 @@ def test_gltf_material_texture_uri_is_reported(tmp_path):
     writer.doc["textures"] = [{"source": 0}, {"source": 1}]
     writer.doc["images"] = [{"uri": "tex/brick%20albedo.png"}, {"uri": "brick_n.png"}]
     info = inspect_model(writer.write_gltf(tmp_path / "material.gltf"))
-    assert info["materials"] == ["brick"]
-    assert info["textures"] == ["tex/brick albedo.png", "brick_n.png"]
+    assert [m["name"] for m in info["materials"]] == ["brick"]
+    assert info["textures"] == ["brick_n.png", "tex/brick albedo.png"]
 
 
 # ---------------------------------------------------------------- ASCII FBX 7.4 written here
@@ -542,7 +465,7 @@ def test_ascii_fbx_quad_loads_with_index_to_direct_uvs(tmp_path):
     np.testing.assert_allclose(mesh.normals, np.tile([0, 0, 1], (4, 1)))
     np.testing.assert_allclose(mesh.tangents, np.tile([1, 0, 0, 1], (4, 1)), atol=1e-6)
     info = inspect_model(path)
-    assert info["attributes"] == {"normals": True, "uvs": True, "tangents": False}
+    assert info["attributes"] == {"normals": True, "uvs": True, "tangents": False, "uvs1": False, "colors": False}
     assert info["ascii"] and info["fbx_version"] == 7400
 
 

@@ -10,13 +10,14 @@ from hypothesis.extra import numpy as hnp
 
 from tessera.assets.validate import MeshBudget, validate_mesh
 from tessera.errors import TesseraError
-from tessera.scene.mesh import MaterialRef, Mesh, SubMesh
+from tessera.scene.material import SurfaceMaterial
+from tessera.scene.mesh import Mesh, SubMesh
 from tessera.scene.primitives import box
 
 
 def _cube() -> Mesh:
     mesh = box()
-    mesh.materials = [MaterialRef(name="m")]
+    mesh.materials = [SurfaceMaterial(name="m")]
     return mesh
 
 
@@ -102,7 +103,7 @@ def _random_meshes(draw):
     indices = draw(hnp.arrays(index_dtype, (index_count,), elements=st.integers(0, 15)))
     submeshes = [SubMesh(draw(st.integers(-3, 20)), draw(st.integers(0, 20)), draw(st.integers(0, 2)))
                  for _ in range(draw(st.integers(1, 3)))]
-    materials = [MaterialRef(name=str(i)) for i in range(draw(st.integers(0, 2)))]
+    materials = [SurfaceMaterial(name=str(i)) for i in range(draw(st.integers(0, 2)))]
     return Mesh("random", *arrays, indices, submeshes, materials)
 
 

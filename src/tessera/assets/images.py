@@ -56,9 +56,19 @@ def load_image(path: str | os.PathLike, *, mipmaps: bool = True) -> ImageData:
     path = Path(path)
     if not path.is_file():
         raise TesseraError(path, "no such file" if not path.exists() else "is not a file")
-    pixels, mode, fmt = _decode(path)
+    pixels, mode, fmt = _decode(path, path.name)
     levels = mip_chain(pixels) if mipmaps else [pixels]
     return ImageData(path.name, pixels.shape[1], pixels.shape[0], mode, fmt, levels)
+
+
+def decode_image(data: bytes, name: str, *, mipmaps: bool = True) -> ImageData:
+    """Decode image bytes a model file embeds (glTF bufferView / data: uri, FBX content),
+    refused the same ways a file is; `name` stands for the file in messages."""
+    import io
+
+    pixels, mode, fmt = _decode(io.BytesIO(data), name)
+    levels = mip_chain(pixels) if mipmaps else [pixels]
+    return ImageData(name, pixels.shape[1], pixels.shape[0], mode, fmt, levels)
 
 
 def inspect_image(path: str | os.PathLike) -> dict:
@@ -67,7 +77,7 @@ def inspect_image(path: str | os.PathLike) -> dict:
             "mode": image.mode, "levels": image.mip_count}
 
 
-def _decode(path: Path) -> tuple[np.ndarray, str, str]:
+def _decode(path, name: str) -> tuple[np.ndarray, str, str]:
     """Pillow's failures on a broken file come as many exception types (OSError, SyntaxError,
     ValueError, struct.error, EOFError, ...): every one of them is the file's fault here."""
     from PIL import Image
@@ -76,26 +86,26 @@ def _decode(path: Path) -> tuple[np.ndarray, str, str]:
         with warnings.catch_warnings():
             warnings.simplefilter("error", Image.DecompressionBombWarning)
             with Image.open(path, formats=IMAGE_FORMATS) as image:
-                _check_size(path, image.width, image.height)
+                _check_size(name, image.width, image.height)
                 image.load()
                 return _to_rgba(image), image.mode, image.format
     except TesseraError:
         raise
     except Image.UnidentifiedImageError:
-        raise TesseraError(path.name, f"not a {', '.join(IMAGE_FORMATS)} image") from None
+        raise TesseraError(name, f"not a {', '.join(IMAGE_FORMATS)} image") from None
     except (Image.DecompressionBombError, Image.DecompressionBombWarning) as exc:
-        raise TesseraError(path.name, f"refused as a decompression bomb: {exc}") from None
+        raise TesseraError(name, f"refused as a decompression bomb: {exc}") from None
     except MemoryError:
-        raise TesseraError(path.name, "too large to decode in memory") from None
+        raise TesseraError(name, "too large to decode in memory") from None
     except Exception as exc:  # noqa: BLE001 - see the docstring
-        raise TesseraError(path.name, f"cannot decode: {type(exc).__name__}: {exc}") from None
+        raise TesseraError(name, f"cannot decode: {type(exc).__name__}: {exc}") from None
 
 
-def _check_size(path: Path, width: int, height: int) -> None:
+def _check_size(name: str, width: int, height: int) -> None:
     if width <= 0 or height <= 0:
-        raise TesseraError(path.name, f"image size {width}x{height} is empty")
+        raise TesseraError(name, f"image size {width}x{height} is empty")
     if width > MAX_DIMENSION or height > MAX_DIMENSION or width * height > MAX_PIXELS:
-        raise TesseraError(path.name, f"image size {width}x{height} is larger than the limit "
+        raise TesseraError(name, f"image size {width}x{height} is larger than the limit "
                                       f"({MAX_DIMENSION} per side, {MAX_PIXELS} pixels)")
 
 

@@ -54,6 +54,7 @@ class MeshBudget:
 DEFAULT_BUDGET = MeshBudget()
 
 _ARRAYS = (("positions", 3), ("normals", 3), ("uvs", 2), ("tangents", 4))
+_OPTIONAL_ARRAYS = (("uvs1", 2), ("colors", 4))  # None where the file has none
 
 
 def validate_mesh(mesh: Mesh, source: str, budget: MeshBudget | None = None) -> Mesh:
@@ -71,7 +72,8 @@ def validate_mesh(mesh: Mesh, source: str, budget: MeshBudget | None = None) -> 
 
 def _check_vertex_arrays(mesh: Mesh, source: str) -> int:
     vertex_count = None
-    for name, width in _ARRAYS:
+    present = [(n, w) for n, w in _OPTIONAL_ARRAYS if getattr(mesh, n, None) is not None]
+    for name, width in _ARRAYS + tuple(present):
         array = getattr(mesh, name)
         if not isinstance(array, np.ndarray):
             raise TesseraError(source, f"{name} is not an array ({type(array).__name__})")

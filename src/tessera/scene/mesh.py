@@ -13,16 +13,36 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from tessera.scene.material import EmbeddedImage, SurfaceMaterial
 
-@dataclass
-class MaterialRef:
-    """What a model file says about a material: a name and texture file references."""
 
-    name: str = ""
-    albedo: str | None = None
-    normal: str | None = None
-    height: str | None = None
-    base_color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+@dataclass(frozen=True)
+class FileCamera:
+    """A perspective camera a model file places (glTF cameras, FBX cameras), in world space."""
+
+    name: str
+    eye: tuple[float, float, float]
+    target: tuple[float, float, float]  # a point along its view direction
+    fov_deg: float  # vertical
+    near: float
+    far: float | None  # None: infinite (glTF without zfar)
+
+
+@dataclass(frozen=True)
+class FileLight:
+    """A punctual light a model file places (KHR_lights_punctual, FBX lights), in world space.
+    `kind` is "directional", "point" or "spot"; `range` None means unlimited."""
+
+    name: str
+    kind: str
+    position: tuple[float, float, float]
+    direction: tuple[float, float, float]  # the way the light travels (spot, directional)
+    color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    intensity: float = 1.0
+    range: float | None = None
+    inner_deg: float = 0.0
+    outer_deg: float = 45.0
+    casts_shadows: bool = True
 
 
 @dataclass
@@ -43,7 +63,16 @@ class Mesh:
     tangents: np.ndarray  # (N, 4) float32, w = handedness (+1 or -1)
     indices: np.ndarray  # (3T,) uint32
     submeshes: list[SubMesh] = field(default_factory=list)
-    materials: list[MaterialRef] = field(default_factory=list)
+    materials: list[SurfaceMaterial] = field(default_factory=list)
+    # Optional attributes, None where no part of the file has them: a second UV set (glTF
+    # TEXCOORD_1, bottom-left origin like `uvs`) and linear RGBA vertex colours (COLOR_0).
+    uvs1: np.ndarray | None = None  # (N, 2) float32
+    colors: np.ndarray | None = None  # (N, 4) float32
+    images: dict[str, EmbeddedImage] = field(default_factory=dict)  # the images the file embeds, by name
+    # File-level features tessera does not read (extensions, primitive modes), by name.
+    unsupported: tuple[str, ...] = ()
+    cameras: list[FileCamera] = field(default_factory=list)
+    lights: list[FileLight] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         if not self.submeshes:
@@ -68,5 +97,20 @@ class Mesh:
         return np.hstack([self.positions, self.normals, self.uvs, self.tangents]).astype(np.float32, copy=False)
 
 
+    def extra_attributes(self) -> np.ndarray | None:
+        """The optional attributes as one float32 array (uv1 2, colour 4: 24 bytes a vertex),
+        None when the mesh has neither; absent ones are filled with (0, 0) and white."""
+        if self.uvs1 is None and self.colors is None:
+            return None
+        count = self.vertex_count
+        uv1 = self.uvs1 if self.uvs1 is not None else np.zeros((count, 2), np.float32)
+        colors = self.colors if self.colors is not None else np.ones((count, 4), np.float32)
+        return np.hstack([uv1, colors]).astype(np.float32, copy=False)
+
+
 VERTEX_FORMAT = "3f 3f 2f 4f"
 VERTEX_ATTRIBUTES = ("in_position", "in_normal", "in_uv", "in_tangent")
+# The optional second buffer (Mesh.extra_attributes): only bound for meshes that have it, so
+# the default scene's vertices stay 48 bytes; programs that do not read them skip them.
+EXTRA_VERTEX_FORMAT = "2f 4f"
+EXTRA_VERTEX_ATTRIBUTES = ("in_uv1", "in_color")

@@ -30,7 +30,8 @@ from tessera.errors import TesseraError
 from tessera.io import write_text
 from tessera.paths import cache_dir
 from tessera.scene import primitives
-from tessera.scene.mesh import MaterialRef, Mesh
+from tessera.scene.material import SurfaceMaterial
+from tessera.scene.mesh import Mesh
 from tessera.scene.mesh_ops import generate_tangents
 from tessera.scene.scene import (Ambient, Camera, DirectionalLight, Material, PointLight, Scene, SceneObject,
                                  ShadowSettings, SpotLight, Transform)
@@ -69,7 +70,7 @@ def column_mesh() -> Mesh:
     capital = primitives.box((0.7, capital_h, 0.7))
     parts = [(plinth, 0.5 * plinth_h), (shaft, plinth_h), (capital, WALL_HEIGHT_M - 0.5 * capital_h)]
     return _merge("column", [(mesh, (0.0, lift, 0.0)) for mesh, lift in parts],
-                  MaterialRef(name="limestone", base_color=(0.78, 0.75, 0.69)))
+                  SurfaceMaterial(name="limestone", albedo_color=(0.78, 0.75, 0.69)))
 
 
 def wall_mesh(length: float, name: str) -> Mesh:
@@ -96,7 +97,7 @@ def wall_mesh(length: float, name: str) -> Mesh:
     indices = np.concatenate(indices).astype(np.uint32)
     tangents = generate_tangents(positions, normals, uvs, indices)
     return Mesh(name, positions, normals, uvs, tangents, indices,
-                materials=[MaterialRef(name="brick", base_color=(0.55, 0.25, 0.16))])
+                materials=[SurfaceMaterial(name="brick", albedo_color=(0.55, 0.25, 0.16))])
 
 
 def _face_grid(origin, u_axis, v_axis, u_len, v_len, cell: float = 0.5):
@@ -113,7 +114,7 @@ def _face_grid(origin, u_axis, v_axis, u_len, v_len, cell: float = 0.5):
     return positions, normals, uvs, indices
 
 
-def _merge(name: str, placed: list[tuple[Mesh, tuple[float, float, float]]], material: MaterialRef) -> Mesh:
+def _merge(name: str, placed: list[tuple[Mesh, tuple[float, float, float]]], material: SurfaceMaterial) -> Mesh:
     arrays = {key: [] for key in ("positions", "normals", "uvs", "tangents", "indices")}
     offset = 0
     for mesh, shift in placed:

@@ -1,4 +1,5 @@
-"""A small ASCII FBX 7.4 writer: triangle meshes with normals, UVs and one material each.
+"""A small ASCII FBX 7.4 writer: triangle meshes with normals, UVs and one material each (with,
+optionally, an embedded diffuse texture: the tests' FBX-with-embedded-texture file).
 
 Only what the default scene needs, written the way Blender and the FBX SDK lay the file out,
 so that the same loader path users' files take (ufbx) reads our columns. Axes and units are
@@ -25,24 +26,34 @@ FBX_VERSION = 7400
 CREATOR = "tessera baker"
 
 
-def fbx_text(meshes: list[Mesh]) -> str:
-    """The whole file as text: one Model + Geometry + Material per mesh, all under the root."""
+def fbx_text(meshes: list[Mesh], diffuse_textures: dict[int, tuple[str, bytes]] | None = None) -> str:
+    """The whole file as text: one Model + Geometry + Material per mesh, all under the root.
+    `diffuse_textures` (mesh number -> file name and image bytes) embeds a diffuse texture in
+    that mesh's material, as an FBX Video's Content (how exporters embed media)."""
     objects, connections = [], []
+    diffuse_textures = diffuse_textures or {}
     for i, mesh in enumerate(meshes):
         geometry_id, model_id, material_id = 1_000_000 + 10 * i, 2_000_000 + 10 * i, 3_000_000 + 10 * i
         objects += [_geometry(geometry_id, mesh), _model(model_id, mesh.name), _material(material_id, mesh)]
         connections += [f'\tC: "OO",{model_id},0', f'\tC: "OO",{geometry_id},{model_id}',
                         f'\tC: "OO",{material_id},{model_id}']
-    parts = [_header(), _global_settings(), _definitions(len(meshes)),
+        if i in diffuse_textures:
+            texture_id, video_id = 4_000_000 + 10 * i, 5_000_000 + 10 * i
+            name, data = diffuse_textures[i]
+            objects += [_video(video_id, name, data), _texture(texture_id, name)]
+            connections += [f'\tC: "OP",{texture_id},{material_id}, "DiffuseColor"',
+                            f'\tC: "OO",{video_id},{texture_id}']
+    parts = [_header(), _global_settings(), _definitions(len(meshes), len(diffuse_textures)),
              "Objects:  {\n" + "".join(objects) + "}\n",
              "Connections:  {\n" + "\n".join(connections) + "\n}\n"]
     return "".join(parts)
 
 
-def write_fbx(path: str | os.PathLike, meshes: list[Mesh]) -> Path:
+def write_fbx(path: str | os.PathLike, meshes: list[Mesh],
+              diffuse_textures: dict[int, tuple[str, bytes]] | None = None) -> Path:
     for mesh in meshes:
         assert mesh.indices.size % 3 == 0 and mesh.vertex_count > 0, mesh.name
-    return atomic_write(path, fbx_text(meshes).encode("ascii"))
+    return atomic_write(path, fbx_text(meshes, diffuse_textures).encode("ascii"))
 
 
 def _header() -> str:
@@ -60,8 +71,9 @@ def _global_settings() -> str:
     return "GlobalSettings:  {\n\tVersion: 1000\n\tProperties70:  {\n" + "\n".join(lines) + "\n\t}\n}\n"
 
 
-def _definitions(count: int) -> str:
+def _definitions(count: int, textures: int = 0) -> str:
     types = [("GlobalSettings", 1), ("Model", count), ("Geometry", count), ("Material", count)]
+    types += [("Texture", textures), ("Video", textures)] if textures else []
     body = "".join(f'\tObjectType: "{name}" {{\n\t\tCount: {n}\n\t}}\n' for name, n in types)
     return f"Definitions:  {{\n\tVersion: 100\n\tCount: {sum(n for _, n in types)}\n{body}}}\n"
 
@@ -100,11 +112,25 @@ def _model(object_id: int, name: str) -> str:
 
 def _material(object_id: int, mesh: Mesh) -> str:
     name = mesh.materials[0].name if mesh.materials and mesh.materials[0].name else mesh.name
-    color = mesh.materials[0].base_color if mesh.materials else (0.8, 0.8, 0.8)
+    color = mesh.materials[0].albedo_color if mesh.materials else (0.8, 0.8, 0.8)
     rgb = ",".join(_number(c) for c in color)
     return (f'\tMaterial: {object_id}, "Material::{name}", "" {{\n\t\tVersion: 102\n\t\tShadingModel: "lambert"\n'
             f'\t\tMultiLayer: 0\n\t\tProperties70:  {{\n\t\t\tP: "DiffuseColor", "Color", "", "A",{rgb}\n'
             '\t\t}\n\t}\n')
+
+
+def _video(object_id: int, name: str, data: bytes) -> str:
+    import base64
+
+    return (f'\tVideo: {object_id}, "Video::{name}", "Clip" {{\n\t\tType: "Clip"\n'
+            f'\t\tFilename: "{name}"\n\t\tRelativeFilename: "{name}"\n'
+            f'\t\tContent: ,\n "{base64.b64encode(data).decode("ascii")}"\n\t}}\n')
+
+
+def _texture(object_id: int, name: str) -> str:
+    return (f'\tTexture: {object_id}, "Texture::{name}", "" {{\n\t\tType: "TextureVideoClip"\n\t\tVersion: 202\n'
+            f'\t\tTextureName: "Texture::{name}"\n\t\tMedia: "Video::{name}"\n'
+            f'\t\tFileName: "{name}"\n\t\tRelativeFilename: "{name}"\n\t}}\n')
 
 
 def _array(name: str, values: np.ndarray, depth: int, per_line: int = 24) -> str:

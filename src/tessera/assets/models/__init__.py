@@ -35,13 +35,18 @@ def load_model(path: str | os.PathLike, *, max_vertices: int = DEFAULT_BUDGET.ma
 
 def inspect_model(path: str | os.PathLike) -> dict:
     """What `tessera inspect` shows for a model: counts and bounds of the loaded mesh, the
-    attributes the *file* holds (before generation), materials and texture references."""
+    attributes the *file* holds (before generation), its materials with every map and whether
+    it loads (decoded for real, no GL), the images it embeds, its cameras and lights, and what
+    it asks for that tessera does not draw."""
     from tessera.scene import orientation
 
     path = Path(path)
     model = read_model(path, DEFAULT_BUDGET)
     mesh = assemble(model, str(path), DEFAULT_BUDGET)
     low, high = mesh.bounds()
+    materials = [_material_summary(m, mesh, path) for m in mesh.materials]
+    unsupported = list(mesh.unsupported) + sorted({f"{what} (material {m.name})" for m in mesh.materials
+                                                   for what in m.unsupported})
     return {
         "meshes": model.source_meshes,
         "submeshes": len(mesh.submeshes),
@@ -50,11 +55,38 @@ def inspect_model(path: str | os.PathLike) -> dict:
         "bounds": [[float(v) for v in low], [float(v) for v in high]],
         "attributes": model.attributes.as_dict(),
         "material_count": len(mesh.materials),
-        "materials": [m.name for m in mesh.materials],
+        "materials": materials,
         "textures": list(model.textures),
         "orientation": orientation.summary(mesh),  # an inside-out model lights plausibly and shows its inside
+        "embedded_images": [f"embedded:{name}" for name in mesh.images],
+        "cameras": [c.name for c in mesh.cameras],
+        "lights": [f"{light.kind} '{light.name}'" for light in mesh.lights],
+        "unsupported": unsupported,
+        "files": [entry for m in materials for entry in m["maps"].values()],
         **model.details,
     }
+
+
+def _material_summary(material, mesh: Mesh, path: Path) -> dict:
+    from tessera.assets.maps import map_error, read_map
+
+    maps = {}
+    for key, ref in material.maps().items():
+        entry = {"path": ref.shown, "role": key, "used_by": [material.name], "texcoord": ref.texcoord}
+        if not ref.transform.is_identity:
+            entry["transform"] = {"offset": list(ref.transform.offset), "rotation": ref.transform.rotation,
+                                  "scale": list(ref.transform.scale)}
+        try:
+            image = read_map(ref, mesh.images)
+            entry["ok"], entry["detail"] = True, f"{image.width}x{image.height}"
+        except TesseraError as error:
+            entry["ok"], entry["error"] = False, map_error(path, material.name, key, ref, error).one_line()
+        maps[key] = entry
+    return {"name": material.name, "albedo_color": list(material.albedo_color), "opacity": material.opacity,
+            "metallic": material.metallic, "roughness": material.roughness,
+            "emissive_color": list(material.emissive_color), "specular_color": list(material.specular_color),
+            "shininess": material.shininess, "alpha_mode": material.alpha_mode,
+            "double_sided": material.double_sided, "maps": maps}
 
 
 def read_model(path: Path, budget: MeshBudget) -> LoadedModel:

@@ -16,8 +16,9 @@ import numpy as np
 
 from tessera.assets.validate import MeshBudget, validate_mesh
 from tessera.errors import TesseraError
-from tessera.scene.mesh import MaterialRef, Mesh, SubMesh
-from tessera.scene.mesh_ops import generate_normals, generate_tangents
+from tessera.scene.material import EmbeddedImage, SurfaceMaterial
+from tessera.scene.mesh import FileCamera, FileLight, Mesh, SubMesh
+from tessera.scene.mesh_ops import generate_normals, mikktspace_tangents
 
 
 def read_regular_file(path: Path, limit: int, source: str, what: str) -> bytes:
@@ -51,6 +52,8 @@ class Part:
     uvs: np.ndarray | None = None  # (V, 2), bottom-left origin
     tangents: np.ndarray | None = None  # (V, 4), w = handedness
     material: int = 0
+    uvs1: np.ndarray | None = None  # (V, 2) a second UV set, bottom-left origin
+    colors: np.ndarray | None = None  # (V, 4) linear RGBA
 
 
 @dataclass
@@ -60,14 +63,19 @@ class Attributes:
     normals: bool = False
     uvs: bool = False
     tangents: bool = False
+    uvs1: bool = False
+    colors: bool = False
 
     def add(self, part: Part) -> None:
         self.normals |= part.normals is not None
         self.uvs |= part.uvs is not None
         self.tangents |= part.tangents is not None
+        self.uvs1 |= part.uvs1 is not None
+        self.colors |= part.colors is not None
 
     def as_dict(self) -> dict:
-        return {"normals": self.normals, "uvs": self.uvs, "tangents": self.tangents}
+        return {"normals": self.normals, "uvs": self.uvs, "tangents": self.tangents, "uvs1": self.uvs1,
+                "colors": self.colors}
 
 
 @dataclass
@@ -76,11 +84,23 @@ class LoadedModel:
 
     name: str
     parts: list[Part]
-    materials: list[MaterialRef]
+    materials: list[SurfaceMaterial]
     source_meshes: int
     attributes: Attributes = field(default_factory=Attributes)
-    textures: list[str] = field(default_factory=list)
     details: dict = field(default_factory=dict)
+    images: dict[str, EmbeddedImage] = field(default_factory=dict)
+    unsupported: list[str] = field(default_factory=list)  # file-level, by name, each once
+    cameras: list[FileCamera] = field(default_factory=list)
+    lights: list[FileLight] = field(default_factory=list)
+
+    @property
+    def textures(self) -> list[str]:
+        """Every texture the materials name, as the file states it (embedded: for images inside)."""
+        return sorted({ref.shown for m in self.materials for ref in m.maps().values()})
+
+    def note_unsupported(self, what: str) -> None:
+        if what not in self.unsupported:
+            self.unsupported.append(what)
 
 
 def transform_part(part: Part, matrix: np.ndarray) -> Part:
@@ -101,14 +121,14 @@ def transform_part(part: Part, matrix: np.ndarray) -> Part:
         w = part.tangents[:, 3:4] * (1.0 if det > 0 else -1.0)
         tangents = np.hstack([xyz, w])
     indices = part.indices if det > 0 else part.indices.reshape(-1, 3)[:, ::-1].ravel()
-    return Part(part.name, positions, indices, normals, part.uvs, tangents, part.material)
+    return Part(part.name, positions, indices, normals, part.uvs, tangents, part.material, part.uvs1, part.colors)
 
 
 def _degenerate(part: Part, matrix: np.ndarray) -> Part:
     """A zero scale collapses the part; keep it (it is legal) but with no stored normals."""
     linear = np.asarray(matrix, np.float64)
     positions = part.positions @ linear[:3, :3].T + linear[:3, 3]
-    return Part(part.name, positions, part.indices, None, part.uvs, None, part.material)
+    return Part(part.name, positions, part.indices, None, part.uvs, None, part.material, part.uvs1, part.colors)
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -151,26 +171,51 @@ def assemble(model: LoadedModel, source: str, budget: MeshBudget) -> Mesh:
     total_vertices = sum(len(p.positions) for p in model.parts)
     total_triangles = sum(len(p.indices) // 3 for p in model.parts)
     budget.check_counts(source, total_vertices, total_triangles)
-    arrays: dict[str, list[np.ndarray]] = {"positions": [], "normals": [], "uvs": [], "tangents": [], "indices": []}
-    submeshes = []
-    base = first = 0
+    materials = model.materials or [SurfaceMaterial(name="default")]
+    completed = []
     for part in model.parts:
         _check_part(part, source)
-        completed = _complete(part)
-        for key, value in zip(("positions", "normals", "uvs", "tangents"), completed):
-            arrays[key].append(value.astype(np.float32))
-        arrays["indices"].append((part.indices + base).astype(np.uint32))
+        material = materials[part.material] if 0 <= part.material < len(materials) else None
+        completed.append(_complete(part, _tangent_uv_set(material)))
+    submeshes, first, base, index_runs = [], 0, 0, []
+    for part in completed:
+        index_runs.append((part.indices + base).astype(np.uint32))
         submeshes.append(SubMesh(first, len(part.indices), part.material))
         base += len(part.positions)
         first += len(part.indices)
-    widths = {"positions": 3, "normals": 3, "uvs": 2, "tangents": 4}
-    merged = {k: (np.concatenate(v) if v else np.zeros((0, widths[k]), np.float32)) for k, v in arrays.items()
-              if k != "indices"}
-    indices = np.concatenate(arrays["indices"]) if arrays["indices"] else np.zeros(0, np.uint32)
-    materials = model.materials or [MaterialRef(name="default")]
+    merged = {name: _merged(completed, name, width, fill) for name, width, fill in _MERGED}
+    with_uv1 = any(p.uvs1 is not None for p in completed)
+    with_colors = any(p.colors is not None for p in completed)
+    indices = np.concatenate(index_runs) if index_runs else np.zeros(0, np.uint32)
     mesh = Mesh(model.name, merged["positions"], merged["normals"], merged["uvs"], merged["tangents"],
-                indices, submeshes or [SubMesh(0, 0, 0)], materials)
+                indices, submeshes or [SubMesh(0, 0, 0)], materials,
+                uvs1=merged["uvs1"] if with_uv1 else None, colors=merged["colors"] if with_colors else None,
+                images=dict(model.images), unsupported=tuple(model.unsupported), cameras=list(model.cameras),
+                lights=list(model.lights))
     return validate_mesh(mesh, source, budget)
+
+
+# Merged attributes: (name, width, value for parts without it).
+_MERGED = (("positions", 3, 0.0), ("normals", 3, 0.0), ("uvs", 2, 0.0), ("tangents", 4, 0.0),
+           ("uvs1", 2, 0.0), ("colors", 4, 1.0))
+
+
+def _merged(parts: list[Part], name: str, width: int, fill: float) -> np.ndarray:
+    columns = [getattr(p, name) if getattr(p, name) is not None else np.full((len(p.positions), width), fill)
+               for p in parts]
+    if not columns:
+        return np.zeros((0, width), np.float32)
+    return np.concatenate(columns).astype(np.float32)
+
+
+def _tangent_uv_set(material: SurfaceMaterial | None) -> int:
+    """Tangents follow the UV set the normal map reads (or the height map, for displacement)."""
+    if material is None:
+        return 0
+    for ref in (material.normal, material.height):
+        if ref is not None:
+            return ref.texcoord
+    return 0
 
 
 def _check_part(part: Part, source: str) -> None:
@@ -182,23 +227,30 @@ def _check_part(part: Part, source: str) -> None:
         bad = int(np.argmax((part.indices < 0) | (part.indices >= count)))
         raise TesseraError(source, f"{part.name}: index {int(part.indices[bad])} out of range ({count} vertices) "
                                    f"in triangle {bad // 3}")
-    for name in ("positions", "normals", "uvs", "tangents"):
+    for name in ("positions", "normals", "uvs", "tangents", "uvs1", "colors"):
         array = getattr(part, name)
         if array is not None and not np.isfinite(array).all():
             row = int(np.argmin(np.isfinite(array).all(axis=1)))
             raise TesseraError(source, f"{part.name}: non-finite value in {name} of vertex {row}")
 
 
-def _complete(part: Part) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _complete(part: Part, tangent_uv_set: int = 0) -> Part:
+    """Every attribute filled in: generated normals, zero UVs, MikkTSpace tangents (which may
+    split vertices on mirrored-UV seams, so every attribute is re-indexed with them)."""
     positions = part.positions
     indices = part.indices.astype(np.int64)
     normals = part.normals if part.normals is not None else generate_normals(positions, indices)
     normals = _unit_or_up(normals)
     uvs = part.uvs if part.uvs is not None else np.zeros((len(positions), 2))
-    tangents = part.tangents
-    if tangents is None:
-        tangents = generate_tangents(positions, normals, uvs, indices)
-    return positions, normals, uvs, tangents
+    complete = Part(part.name, positions, indices, normals, uvs, part.tangents, part.material, part.uvs1,
+                    part.colors)
+    if part.tangents is not None:
+        return complete
+    tangent_uvs = part.uvs1 if tangent_uv_set == 1 and part.uvs1 is not None else uvs
+    tangents, vertex_of, new_indices = mikktspace_tangents(positions, normals, tangent_uvs, indices)
+    return Part(part.name, positions[vertex_of], new_indices, normals[vertex_of], uvs[vertex_of], tangents,
+                part.material, None if part.uvs1 is None else part.uvs1[vertex_of],
+                None if part.colors is None else part.colors[vertex_of])
 
 
 def _unit_or_up(normals: np.ndarray) -> np.ndarray:
@@ -252,3 +304,45 @@ def fan_polygon_of_triangle(sizes: np.ndarray) -> np.ndarray:
     sizes = np.asarray(sizes, np.int64)
     polygons = np.nonzero(sizes >= 3)[0]
     return np.repeat(polygons, sizes[polygons] - 2)
+
+
+def resolve_texture_path(folder: Path, stated: str) -> Path:
+    """The file a model's texture reference means on this machine, or the most likely path
+    when none matches (the texture loader then says it is missing, naming it).
+
+    Real files name textures as their authors' machines did: Windows separators (`.\\\\x.jpg`),
+    quotes around names with spaces, another letter case than the file has on disk, or an
+    absolute path from the author's drive. Tried in order: the path as written (separators
+    made '/') relative to `folder`; the same ignoring letter case, folder by folder; the bare
+    file name in `folder` (again ignoring case)."""
+    cleaned = stated.strip().strip('"').strip("'").replace("\\", "/")
+    while cleaned.startswith("./"):
+        cleaned = cleaned[2:]
+    written = Path(cleaned)
+    absolute = written.is_absolute() or (len(cleaned) > 1 and cleaned[1] == ":")
+    candidates = [] if absolute else [folder / cleaned]
+    candidates.append(folder / written.name)
+    for candidate in candidates:
+        found = _existing_ignoring_case(folder, candidate.relative_to(folder))
+        if found is not None:
+            return found
+    return candidates[0]
+
+
+def _existing_ignoring_case(folder: Path, relative: Path) -> Path | None:
+    current = folder
+    for part in relative.parts:
+        if part in ("", "."):
+            continue
+        exact = current / part
+        if exact.exists() or part == "..":
+            current = exact
+            continue
+        try:
+            matches = [entry for entry in current.iterdir() if entry.name.lower() == part.lower()]
+        except OSError:
+            return None
+        if not matches:
+            return None
+        current = sorted(matches)[0]
+    return current if current.is_file() else None

@@ -17,11 +17,13 @@ import numpy as np
 import ufbx
 
 from tessera.assets.models.common import (Attributes, LoadedModel, Part, fan_polygon_of_triangle,
-                                          fan_triangles, transform_part, trs_matrix, weld)
+                                          resolve_texture_path, transform_part, trs_matrix, weld)
+from tessera.assets.models.triangulate import triangulate_polygons
 from tessera.assets.models.fbx_document import FbxDocument, FbxNode
 from tessera.assets.validate import MeshBudget
 from tessera.errors import TesseraError
-from tessera.scene.mesh import MaterialRef
+from tessera.scene.material import EmbeddedImage, Sampler, SurfaceMaterial, TextureRef
+from tessera.scene.mesh import FileCamera, FileLight
 
 _AXIS_VECTORS = {
     "COORDINATE_AXIS_POSITIVE_X": (1, 0, 0), "COORDINATE_AXIS_NEGATIVE_X": (-1, 0, 0),
@@ -174,6 +176,7 @@ def _build(scene, geometries: list[Geometry], path: Path, budget: MeshBudget) ->
     material_index: dict = {}
     totals, instances = [0, 0], 0
     for node in scene.nodes:
+        _place_camera_and_light(node, conversion, model, source)
         mesh = node.mesh
         if mesh is None or mesh.indices is None:
             continue  # a mesh without polygons draws nothing
@@ -181,16 +184,64 @@ def _build(scene, geometries: list[Geometry], path: Path, budget: MeshBudget) ->
         budget.check_instances(source, instances)
         geometry = geometry_of[_identity(mesh)]
         world = conversion @ _node_matrix(node, source)
-        slots = [_material_slot(model, material_index, m) for m in mesh.materials] or \
-            [_material_slot(model, material_index, None)]
+        slots = [_material_slot(model, material_index, m, path.parent) for m in mesh.materials] or \
+            [_material_slot(model, material_index, None, path.parent)]
         for part in _geometry_parts(geometry, mesh, slots, model.attributes):
             totals[0] += len(part.positions)
             totals[1] += len(part.indices) // 3
             budget.check_counts(source, *totals)
             model.parts.append(transform_part(part, world))
-    model.textures = sorted({t for m in model.materials for t in (m.albedo, m.normal, m.height) if t})
     model.details = {"fbx_version": scene.metadata.version, "ascii": bool(scene.metadata.ascii)}
     return model
+
+
+_LIGHT_KINDS = {"LIGHT_POINT": "point", "LIGHT_DIRECTIONAL": "directional", "LIGHT_SPOT": "spot"}
+
+
+def _place_camera_and_light(node, conversion: np.ndarray, model: LoadedModel, source: str) -> None:
+    """FBX cameras look down their node's +X (ufbx leaves the file's axes as they are); lights
+    shine along their `local_direction`. Spot cone angles in FBX are whole apex angles."""
+    if node.camera is None and node.light is None:
+        return
+    world = conversion @ np.asarray(node.world_transform, np.float64).T
+    if not np.isfinite(world).all():
+        raise TesseraError(source, f"node '{node.name}': non-finite transform")
+    position = tuple(float(v) for v in world[:3, 3])
+
+    def along(local) -> tuple[float, float, float]:
+        vector = world[:3, :3] @ np.asarray(local, np.float64)
+        length = float(np.linalg.norm(vector))
+        return tuple(float(v) / length for v in vector) if length > 1e-12 else (0.0, -1.0, 0.0)
+
+    unit = float(np.cbrt(abs(np.linalg.det(conversion[:3, :3])))) or 1.0
+    camera = node.camera
+    if camera is not None:
+        if int(camera.projection_mode) != 0:
+            model.note_unsupported(f"orthographic camera '{node.name}'")
+        else:
+            forward = along((1.0, 0.0, 0.0))
+            near = float(camera.near_plane) * unit
+            far = float(camera.far_plane) * unit
+            fov = float(camera.field_of_view_deg.y)
+            if all(np.isfinite((near, far, fov))) and 0.0 < near < far and 0.0 < fov < 180.0:
+                model.cameras.append(FileCamera(node.name, position, tuple(p + d for p, d in zip(position, forward)),
+                                                fov, near, far))
+    light = node.light
+    if light is not None:
+        kind = _LIGHT_KINDS.get(getattr(light.type, "name", ""), None)
+        if kind is None:
+            model.note_unsupported(f"{getattr(light.type, 'name', 'unknown').lower().removeprefix('light_')} "
+                                   f"light '{node.name}'")
+            return
+        local = tuple(light.local_direction)
+        color = tuple(min(max(float(c), 0.0), 1.0) for c in light.color)
+        intensity = float(light.intensity)
+        if not np.isfinite(intensity) or intensity < 0.0 or not all(np.isfinite(local)):
+            raise TesseraError(source, f"light '{node.name}': bad intensity or direction")
+        outer = min(max(float(light.outer_angle) * 0.5, 0.5), 90.0) if np.isfinite(light.outer_angle) else 45.0
+        inner = min(max(float(light.inner_angle) * 0.5, 0.0), outer) if np.isfinite(light.inner_angle) else 0.0
+        model.lights.append(FileLight(node.name, kind, position, along(local), color, intensity, None, inner, outer,
+                                      bool(light.cast_shadows)))
 
 
 def _identity(mesh) -> int:
@@ -246,7 +297,8 @@ def _convention_matrix(settings, source: str) -> np.ndarray:
 
 def _geometry_parts(geometry: Geometry, mesh, slots: list[int], attributes: Attributes) -> list[Part]:
     """Fan-triangulate, split by material, and weld each part's corners into vertices."""
-    triangles = fan_triangles(np.cumsum(geometry.sizes) - geometry.sizes, geometry.sizes).reshape(-1, 3)
+    starts = np.cumsum(geometry.sizes) - geometry.sizes
+    triangles = triangulate_polygons(geometry.points[geometry.corner_point], starts, geometry.sizes).reshape(-1, 3)
     polygon_of_triangle = fan_polygon_of_triangle(geometry.sizes)
     face_material = mesh.face_material
     if face_material is None or len(face_material) != len(geometry.sizes):
@@ -288,34 +340,97 @@ def _tangents_with_handedness(geometry: Geometry, normals: np.ndarray | None) ->
     return np.hstack([tangents, w])
 
 
-def _material_slot(model: LoadedModel, index: dict, material) -> int:
-    ref = MaterialRef(name="default") if material is None else _material_ref(material)
-    key = (ref.name, ref.albedo, ref.normal, ref.height, ref.base_color)
+def _material_slot(model: LoadedModel, index: dict, material, folder: Path) -> int:
+    """The model's material number for a ufbx material (None: the default). ufbx hands out a
+    new wrapper per access, so equal materials are found by their content."""
+    if material is None:
+        surface = SurfaceMaterial(name="default", metallic=0.0)
+    else:
+        surface = _surface_material(material, folder, model)
+    key = repr(surface)
     if key not in index:
         index[key] = len(model.materials)
-        model.materials.append(ref)
+        model.materials.append(surface)
     return index[key]
 
 
-def _material_ref(material) -> MaterialRef:
-    albedo = _map_texture(material.fbx_diffuse_color) or _map_texture(material.pbr_base_color)
-    normal = _map_texture(material.fbx_normal_map) or _map_texture(material.pbr_normal_map)
-    height = _map_texture(material.fbx_displacement) or _map_texture(material.fbx_bump)
-    colour = (1.0, 1.0, 1.0)
-    diffuse = material.fbx_diffuse_color
-    if diffuse.has_value:
-        rgb = tuple(float(v) for v in diffuse.value_vec4[:3])
-        if all(np.isfinite(rgb)):
-            colour = rgb
-    return MaterialRef(name=material.name, albedo=albedo, normal=normal, height=height, base_color=colour)
+def _surface_material(material, folder: Path, model: LoadedModel) -> SurfaceMaterial:
+    """A ufbx material in tessera's vocabulary (scene/material.py). ufbx maps every shading
+    model (Lambert/Phong, 3ds Max physical and PBR, Stingray, Arnold) onto both its `fbx_*`
+    (classic) and `pbr_*` properties; the classic ones give the colours tessera's Blinn-Phong
+    shading reads, the PBR ones metalness/roughness where the file has them."""
+    maps = {}
+    for key, candidates in _FBX_MAPS.items():
+        for name in candidates:
+            reference = _texture_reference(getattr(material, name).texture, folder, model)
+            if reference is not None:
+                maps[key] = reference
+                break
+    values = {
+        "albedo_color": _colour(material.fbx_diffuse_color, material.fbx_diffuse_factor, (1.0, 1.0, 1.0)),
+        "specular_color": _colour(material.fbx_specular_color, material.fbx_specular_factor, (0.0, 0.0, 0.0)),
+        "emissive_color": _colour(material.fbx_emission_color, material.fbx_emission_factor, (0.0, 0.0, 0.0)),
+        "shininess": _clamped(material.fbx_specular_exponent, 0.0, 10000.0, 32.0),
+        "metallic": _clamped(material.pbr_metalness, 0.0, 1.0, 0.0),
+        "double_sided": bool(material.features.double_sided),
+    }
+    if material.pbr_roughness.has_value and material.features.pbr:
+        values["roughness"] = _clamped(material.pbr_roughness, 0.0, 1.0, 1.0)
+    else:  # Blinn-Phong exponent -> roughness (n = 2 / r^4 - 2), as for OBJ
+        values["roughness"] = float((2.0 / (values["shininess"] + 2.0)) ** 0.25)
+    if material.pbr_opacity.has_value:
+        values["opacity"] = _clamped(material.pbr_opacity, 0.0, 1.0, 1.0)
+        if values["opacity"] < 1.0:
+            values["alpha_mode"] = "blend"
+    if "albedo" in maps:
+        # A texture connected to DiffuseColor replaces that colour in FBX (Maya, 3ds Max and
+        # every importer we know of): only the diffuse factor still scales it.
+        factor = material.fbx_diffuse_factor
+        level = float(factor.value_vec4[0]) if factor.has_value and np.isfinite(factor.value_vec4[0]) else 1.0
+        values["albedo_color"] = (min(max(level, 0.0), 1.0),) * 3
+    if "normal" not in maps and material.fbx_bump.texture is not None and "height" not in maps:
+        bump = _texture_reference(material.fbx_bump.texture, folder, model)
+        if bump is not None:  # a bump map is heights: kept for displacement, which the scene file sets
+            maps["height"] = bump
+    return SurfaceMaterial(name=material.name, **values, **maps)
 
 
-def _map_texture(material_map) -> str | None:
-    texture = material_map.texture
+# Material keys -> the ufbx maps that can hold them, first found wins.
+_FBX_MAPS = {"albedo": ("fbx_diffuse_color", "pbr_base_color"), "normal": ("fbx_normal_map", "pbr_normal_map"),
+             "height": ("fbx_displacement", "pbr_displacement_map"), "emissive": ("fbx_emission_color", "pbr_emission_color"),
+             "specular_map": ("fbx_specular_color",), "occlusion": ("pbr_ambient_occlusion",)}
+
+
+def _colour(colour_map, factor_map, default) -> tuple[float, float, float]:
+    if not colour_map.has_value:
+        return default
+    factor = float(factor_map.value_vec4[0]) if factor_map.has_value else 1.0
+    rgb = tuple(float(v) * factor for v in colour_map.value_vec4[:3])
+    return rgb if all(np.isfinite(rgb)) and min(rgb) >= 0.0 else default
+
+
+def _clamped(material_map, low: float, high: float, default: float) -> float:
+    if not material_map.has_value:
+        return default
+    value = float(material_map.value_vec4[0])
+    return min(max(value, low), high) if np.isfinite(value) else default
+
+
+def _texture_reference(texture, folder: Path, model: LoadedModel) -> TextureRef | None:
+    """A file next to the model (as `resolve_texture_path` finds it), or the bytes the FBX
+    embeds (ufbx's `content`), kept as the model's image `embedded:<file name>`."""
     if texture is None:
         return None
-    stated = (texture.relative_filename or texture.filename or texture.absolute_filename).replace("\\", "/")
+    stated = texture.relative_filename or texture.filename or texture.absolute_filename or ""
+    wrap = "clamp" if texture.wrap_u == ufbx.WrapMode.WRAP_MODE_CLAMP else "repeat"
+    wrap_v = "clamp" if texture.wrap_v == ufbx.WrapMode.WRAP_MODE_CLAMP else "repeat"
+    sampler = Sampler(wrap_s=wrap, wrap_t=wrap_v)
     content = texture.content
     if content:
-        return f"embedded:{stated.rsplit('/', 1)[-1] or texture.name}"
-    return stated or None
+        name = stated.replace("\\", "/").rsplit("/", 1)[-1] or texture.name
+        if name not in model.images:
+            model.images[name] = EmbeddedImage(name, bytes(content))
+        return TextureRef(embedded=name, stated=stated, sampler=sampler)
+    if not stated:
+        return None
+    return TextureRef(path=resolve_texture_path(folder, stated), stated=stated, sampler=sampler)

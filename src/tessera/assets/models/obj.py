@@ -1,9 +1,13 @@
 """Wavefront OBJ (+ MTL): our own small parser.
 
 Supports v / vt / vn / f (v, v/vt, v//vn, v/vt/vn; negative indices count back from the last
-vertex defined so far), o / g / usemtl (a new part whenever one changes), mtllib with map_Kd,
-norm / map_Bump / bump (normal map) and disp (height). Polygons are fan-triangulated. OBJ is
-already +Y up, counter-clockwise and bottom-left UV; units are taken to be metres.
+vertex defined so far), o / g / usemtl (a new part whenever one changes), and mtllib: Kd / map_Kd,
+Ks / Ns / map_Ks, Ke / map_Ke, d / Tr, norm / map_Bump / bump (a normal map, -bm its scale),
+disp (height) and the PBR extension's Pr / Pm, into `SurfaceMaterial`s (what else a .mtl says
+is listed as unsupported). Texture paths are resolved the forgiving way real files need
+(`common.resolve_texture_path`). Polygons are fan-triangulated where convex and ear-clipped
+where not (`triangulate`). OBJ is already +Y up, counter-clockwise and bottom-left UV; units are
+taken to be metres.
 A face only keeps file normals / UVs if every corner of its part has them.
 """
 
@@ -13,10 +17,12 @@ from pathlib import Path
 
 import numpy as np
 
-from tessera.assets.models.common import Attributes, LoadedModel, Part, fan_triangles, read_regular_file, weld
+from tessera.assets.models.common import (Attributes, LoadedModel, Part, read_regular_file, resolve_texture_path,
+                                          weld)
+from tessera.assets.models.triangulate import triangulate_polygons
 from tessera.assets.validate import MeshBudget
 from tessera.errors import TesseraError
-from tessera.scene.mesh import MaterialRef
+from tessera.scene.material import SurfaceMaterial, TextureRef, UvTransform
 
 
 _WIDTHS = {"v": (3, 7, 3), "vt": (1, 3, 2), "vn": (3, 3, 3)}  # fields allowed, fields kept
@@ -152,9 +158,10 @@ def load_obj(path: Path, data: bytes, budget: MeshBudget) -> LoadedModel:
     corners = builder.corners()
     part_keys = list(builder.part_keys)
     material_names = list(dict.fromkeys(material for _, material in part_keys))
-    library = _read_materials(path, builder.mtllibs)
-    materials = [library.get(name, MaterialRef(name=name or "default")) for name in material_names]
-    model = LoadedModel(path.stem, [], materials, source_meshes=len({g for g, _ in part_keys}))
+    model = LoadedModel(path.stem, [], [], source_meshes=len({g for g, _ in part_keys}))
+    library = _read_materials(path, builder.mtllibs, model)
+    model.materials = [library.get(name, SurfaceMaterial(name=name or "default", metallic=0.0))
+                       for name in material_names]
     sizes = np.array(builder.face_sizes, np.int64)
     face_parts = np.array(builder.face_parts, np.int64)
     corner_parts = np.repeat(face_parts, sizes)
@@ -163,7 +170,6 @@ def load_obj(path: Path, data: bytes, budget: MeshBudget) -> LoadedModel:
                      material_names.index(material))
         model.attributes.add(part)
         model.parts.append(part)
-    model.textures = sorted({t for m in materials for t in (m.albedo, m.normal, m.height) if t})
     return model
 
 
@@ -177,7 +183,7 @@ def _part(vectors: dict, group: str, corners: np.ndarray, sizes: np.ndarray, mat
     positions = vectors["v"][unique_keys[:, 0]]
     uvs = vectors["vt"][unique_keys[:, 1]] if has_uv else None
     normals = vectors["vn"][unique_keys[:, 2]] if has_normal else None
-    indices = corner_to_vertex[fan_triangles(starts, sizes)]
+    indices = corner_to_vertex[triangulate_polygons(vectors["v"][corners[:, 0]], starts, sizes)]
     return Part(group, positions, indices, normals, uvs, None, material)
 
 
@@ -192,64 +198,140 @@ def _is_int(text: str) -> bool:
 
 MAX_MTL_BYTES = 16 * 1024 * 1024
 _MAP_KEYS = {"map_kd": "albedo", "norm": "normal", "map_bump": "normal", "bump": "normal",
-             "disp": "height", "map_disp": "height"}
+             "disp": "height", "map_disp": "height", "map_ke": "emissive", "map_ks": "specular_map"}
+_COLOR_KEYS = {"kd": "albedo_color", "ks": "specular_color", "ke": "emissive_color"}
+_NUMBER_KEYS = {"ns": ("shininess", 0.0, 10000.0), "pr": ("roughness", 0.0, 1.0), "pm": ("metallic", 0.0, 1.0)}
+# Read and not drawn, so listed as unsupported (once per file): ambient colour and map,
+# index of refraction, transmission filter, illumination model, opacity and reflection maps, ...
+_NOTED_KEYS = {"ka": "Ka (ambient colour)", "map_ka": "map_Ka", "ni": "Ni (index of refraction)",
+               "tf": "Tf (transmission filter)", "map_d": "map_d (opacity map)", "map_ns": "map_Ns",
+               "refl": "refl (reflection map)", "map_pr": "map_Pr", "map_pm": "map_Pm", "ps": "Ps (sheen)",
+               "pc": "Pc (clearcoat)", "aniso": "aniso"}
 # Texture options and how many values follow each (-o/-s/-t take one to three numbers).
 _OPTION_ARGS = {"-blendu": 1, "-blendv": 1, "-bm": 1, "-boost": 1, "-cc": 1, "-clamp": 1,
                 "-imfchan": 1, "-mm": 2, "-texres": 1, "-type": 1, "-o": 3, "-s": 3, "-t": 3}
 
 
-def _read_materials(obj_path: Path, libraries: list[str]) -> dict[str, MaterialRef]:
+def _read_materials(obj_path: Path, libraries: list[str], model: LoadedModel) -> dict[str, SurfaceMaterial]:
     """Materials from the mtllib files that exist; a missing library is not an error (OBJ
-    files are often shipped without one) and the materials keep just their names."""
-    materials: dict[str, MaterialRef] = {}
+    files are often shipped without one): the materials keep their names, and it is listed."""
+    materials: dict[str, SurfaceMaterial] = {}
     for library in libraries:
-        mtl = obj_path.parent / library.replace("\\", "/")
+        mtl = resolve_texture_path(obj_path.parent, library)
         try:
             data = read_regular_file(mtl, MAX_MTL_BYTES, str(obj_path), "material library")
         except TesseraError:
-            continue  # missing or unreadable: the materials keep their names
+            model.note_unsupported(f"material library {library!r} (not found)")
+            continue
         text = data.decode("utf-8", errors="replace")
-        _parse_mtl(text, materials)
+        _parse_mtl(text, mtl.parent, materials, model)
     return materials
 
 
-def _parse_mtl(text: str, materials: dict[str, MaterialRef]) -> None:
-    current = None
+class _MtlMaterial:
+    """One newmtl block while it is read: the keys set so far, and what it ignored."""
+
+    def __init__(self, name: str):
+        self.name = name
+        self.values: dict = {"metallic": 0.0}  # MTL describes dielectrics unless Pm says otherwise
+        self.unsupported: list[str] = []
+        self.dissolve_seen = False
+
+    def finish(self) -> SurfaceMaterial:
+        values = dict(self.values)
+        if values.get("opacity", 1.0) < 1.0:
+            values["alpha_mode"] = "blend"
+        if "roughness" not in values and "shininess" in values:
+            # Blinn-Phong exponent -> roughness, the usual n = 2 / alpha^2 - 2 with alpha = r^2.
+            values["roughness"] = float((2.0 / (values["shininess"] + 2.0)) ** 0.25)
+        return SurfaceMaterial(name=self.name, unsupported=tuple(self.unsupported), **values)
+
+
+def _parse_mtl(text: str, folder: Path, materials: dict[str, SurfaceMaterial], model: LoadedModel) -> None:
+    current: _MtlMaterial | None = None
+    pending: list[_MtlMaterial] = []
     for line in text.splitlines():
         fields = line.split()
         if not fields or fields[0].startswith("#"):
             continue
         keyword = fields[0].lower()
         if keyword == "newmtl":
-            current = materials.setdefault(" ".join(fields[1:]), MaterialRef(name=" ".join(fields[1:])))
-        elif current is not None and keyword in _MAP_KEYS:
-            name = _texture_file(fields[1:])
-            slot = _MAP_KEYS[keyword]
-            if name and (getattr(current, slot) is None or keyword == "norm"):
-                setattr(current, slot, name)
-        elif current is not None and keyword == "kd" and len(fields) >= 4:
-            try:
-                colour = tuple(float(v) for v in fields[1:4])
-            except ValueError:
-                continue
-            if all(np.isfinite(colour)):
-                current.base_color = colour
+            current = _MtlMaterial(" ".join(fields[1:]))
+            pending.append(current)
+        elif current is not None:
+            _mtl_statement(current, keyword, fields, folder, model)
+    for block in pending:
+        materials.setdefault(block.name, block.finish())
 
 
-def _texture_file(tokens: list[str]) -> str | None:
-    """The file name after any texture options, with separators made '/'."""
-    i = 0
+def _mtl_statement(current: _MtlMaterial, keyword: str, fields: list[str], folder: Path, model: LoadedModel) -> None:
+    values = current.values
+    if keyword in _MAP_KEYS:
+        reference, bump = _texture_reference(fields[1:], folder)
+        slot = _MAP_KEYS[keyword]
+        if reference is not None and (slot not in values or keyword == "norm"):
+            values[slot] = reference
+            if slot == "normal" and bump is not None:
+                values["normal_scale"] = bump
+    elif keyword in _COLOR_KEYS:
+        colour = _numbers(fields[1:4])
+        if colour is not None and len(colour) == 3:
+            values[_COLOR_KEYS[keyword]] = tuple(min(max(c, 0.0), 1.0 if keyword != "ke" else 1e6) for c in colour)
+    elif keyword in _NUMBER_KEYS:
+        key, low, high = _NUMBER_KEYS[keyword]
+        number = _numbers(fields[1:2])
+        if number:
+            values[key] = min(max(number[0], low), high)
+    elif keyword in ("d", "tr"):
+        number = _numbers(fields[-1:])  # `d -halo 0.5`: the value is last
+        if number and (keyword == "d" or not current.dissolve_seen):  # d wins over Tr
+            opacity = number[0] if keyword == "d" else 1.0 - number[0]
+            values["opacity"] = min(max(opacity, 0.0), 1.0)
+            current.dissolve_seen |= keyword == "d"
+    elif keyword in _NOTED_KEYS:
+        model.note_unsupported(f"MTL {_NOTED_KEYS[keyword]}")
+    elif keyword != "illum":  # the illumination model: tessera's techniques decide the shading
+        model.note_unsupported(f"MTL {fields[0]}")
+
+
+def _numbers(tokens: list[str]) -> list[float] | None:
+    try:
+        values = [float(t) for t in tokens]
+    except ValueError:
+        return None
+    return values if values and all(np.isfinite(values)) else None
+
+
+def _texture_reference(tokens: list[str], folder: Path) -> tuple[TextureRef | None, float | None]:
+    """The map a texture statement names, after its options (-bm: the bump multiplier,
+    returned; -o/-s: a UV offset and scale, kept as the texture's transform)."""
+    i, bump, offset, scale = 0, None, (0.0, 0.0), (1.0, 1.0)
     while i < len(tokens) and tokens[i].lower() in _OPTION_ARGS:
         option = tokens[i].lower()
         i += 1
         if option in ("-o", "-s", "-t"):  # one to three numbers
-            taken = 0
-            while taken < 3 and i < len(tokens) and _is_number(tokens[i]):
-                i, taken = i + 1, taken + 1
+            taken = []
+            while len(taken) < 3 and i < len(tokens) and _is_number(tokens[i]):
+                taken.append(float(tokens[i]))
+                i += 1
+            if option == "-o" and taken:
+                offset = (taken[0], taken[1] if len(taken) > 1 else 0.0)
+            elif option == "-s" and taken:
+                scale = (taken[0], taken[1] if len(taken) > 1 else taken[0])
         else:
+            arguments = tokens[i:i + _OPTION_ARGS[option]]
+            if option == "-bm" and arguments and _is_number(arguments[0]):
+                bump = float(arguments[0])
             i += _OPTION_ARGS[option]
-    name = " ".join(tokens[i:]).replace("\\", "/")
-    return name or None
+    stated = " ".join(tokens[i:])
+    if not stated:
+        return None, bump
+    # MTL's UVs are tessera's (origin bottom-left): uv' = scale * uv + offset there, which in
+    # glTF's terms (UvTransform) is the same scale with the v offset measured from the top.
+    transform = UvTransform(offset=(offset[0], 1.0 - scale[1] - offset[1]), scale=scale)
+    if transform == UvTransform(offset=(0.0, 0.0), scale=(1.0, 1.0)):
+        transform = UvTransform()
+    return TextureRef(path=resolve_texture_path(folder, stated), stated=stated, transform=transform), bump
 
 
 def _is_number(text: str) -> bool:

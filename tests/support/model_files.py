@@ -1,0 +1,237 @@
+"""Model files the tests write: glTF (every map kind, many materials), OBJ + MTL, FBX with an
+embedded texture, and the images they use. Shared by tests/unit and tests/gl (tests/conftest.py
+puts this folder on sys.path)."""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+import struct
+
+import numpy as np
+
+
+class GltfWriter:
+    """Builds a tiny glTF document with one buffer from numpy arrays."""
+
+    def __init__(self):
+        self.blob = bytearray()
+        self.doc = {"asset": {"version": "2.0"}, "buffers": [], "bufferViews": [], "accessors": [],
+                    "meshes": [], "nodes": [], "scenes": [{"nodes": []}], "scene": 0}
+
+    def view(self, raw: bytes, stride: int | None = None) -> int:
+        self.blob += bytes(-len(self.blob) % 4)
+        view = {"buffer": 0, "byteOffset": len(self.blob), "byteLength": len(raw)}
+        if stride:
+            view["byteStride"] = stride
+        self.blob += raw
+        self.doc["bufferViews"].append(view)
+        return len(self.doc["bufferViews"]) - 1
+
+    def accessor(self, array, kind: str, component: int = 5126, **extra) -> int:
+        array = np.asarray(array)
+        assert array.dtype == {5126: np.float32, 5123: np.uint16}.get(component, array.dtype)
+        view = self.view(array.tobytes())
+        count = len(array)
+        self.doc["accessors"].append({"bufferView": view, "componentType": component, "count": count,
+                                      "type": kind, **extra})
+        return len(self.doc["accessors"]) - 1
+
+    def mesh(self, attributes: dict, indices=None, mode=None, material=None) -> int:
+        primitive = {"attributes": attributes}
+        if indices is not None:
+            primitive["indices"] = self.accessor(np.asarray(indices, np.uint16), "SCALAR", 5123)
+        if mode is not None:
+            primitive["mode"] = mode
+        if material is not None:
+            primitive["material"] = material
+        self.doc["meshes"].append({"primitives": [primitive]})
+        return len(self.doc["meshes"]) - 1
+
+    def node(self, root=True, **fields) -> int:
+        self.doc["nodes"].append(fields)
+        number = len(self.doc["nodes"]) - 1
+        if root:
+            self.doc["scenes"][0]["nodes"].append(number)
+        return number
+
+    def finish(self, uri=None) -> dict:
+        self.doc["buffers"] = [{"byteLength": len(self.blob)}]
+        if uri is not None:
+            self.doc["buffers"][0]["uri"] = uri
+        return self.doc
+
+    def write_gltf(self, path, embed=True):
+        if embed:
+            uri = "data:application/octet-stream;base64," + base64.b64encode(bytes(self.blob)).decode()
+        else:
+            uri = path.stem + ".bin"
+            (path.parent / uri).write_bytes(bytes(self.blob))
+        path.write_text(json.dumps(self.finish(uri)))
+        return path
+
+    def write_glb(self, path):
+        text = json.dumps(self.finish()).encode()
+        text += b" " * (-len(text) % 4)
+        blob = bytes(self.blob) + bytes(-len(self.blob) % 4)
+        body = struct.pack("<II", len(text), 0x4E4F534A) + text + struct.pack("<II", len(blob), 0x004E4942) + blob
+        path.write_bytes(struct.pack("<4sII", b"glTF", 2, 12 + len(body)) + body)
+        return path
+
+
+QUAD_POSITIONS = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], np.float32)
+QUAD_UVS = np.array([[0, 1], [1, 1], [1, 0], [0, 0]], np.float32)  # glTF: v points down the image
+QUAD_INDICES = [0, 1, 2, 0, 2, 3]
+
+
+def quad_writer(**node_fields) -> GltfWriter:
+    writer = GltfWriter()
+    attributes = {"POSITION": writer.accessor(QUAD_POSITIONS, "VEC3"),
+                  "NORMAL": writer.accessor(np.tile(np.float32([0, 0, 1]), (4, 1)), "VEC3"),
+                  "TEXCOORD_0": writer.accessor(QUAD_UVS, "VEC2")}
+    writer.node(mesh=writer.mesh(attributes, QUAD_INDICES), **node_fields)
+    return writer
+
+
+
+
+# ---------------------------------------------------------------- images
+
+
+def png_bytes(pixels: np.ndarray) -> bytes:
+    """A PNG of (H, W, 3 or 4) uint8 pixels, row 0 at the top."""
+    from PIL import Image
+
+    buffer = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(pixels, np.uint8)).save(buffer, format="PNG")
+    return buffer.getvalue()
+
+
+def quadrants(size: int = 16, colours=((230, 40, 30), (40, 200, 60), (30, 60, 220), (240, 220, 40))) -> np.ndarray:
+    """An image of four flat quadrants (top-left, top-right, bottom-left, bottom-right): its
+    texels can be told apart on screen and predicted exactly."""
+    image = np.zeros((size, size, 3), np.uint8)
+    half = size // 2
+    for number, (rows, columns) in enumerate(((slice(0, half), slice(0, half)), (slice(0, half), slice(half, size)),
+                                              (slice(half, size), slice(0, half)),
+                                              (slice(half, size), slice(half, size)))):
+        image[rows, columns] = colours[number]
+    return image
+
+
+# ---------------------------------------------------------------- glTF with every map kind
+
+
+def every_map_gltf(folder) -> "Path":
+    """A quad whose one material uses every glTF material feature tessera reads, with its images
+    in every place a glTF can keep them: a bufferView (base colour), a data: uri (normal),
+    external files (occlusion; emissive, with a space in its name; metallic-roughness), plus an
+    extension tessera does not read (KHR_materials_sheen) that must be listed."""
+    writer = quad_writer()
+    primitive = writer.doc["meshes"][0]["primitives"][0]
+    primitive["attributes"]["TEXCOORD_1"] = writer.accessor(QUAD_UVS * np.float32(0.5), "VEC2")
+    colours = np.array([[1, 0, 0, 1], [0, 1, 0, 1], [0, 0, 1, 1], [1, 1, 1, 0.5]], np.float32)
+    primitive["attributes"]["COLOR_0"] = writer.accessor(colours, "VEC4")
+    primitive["material"] = 0
+    flat_normal = np.full((4, 4, 3), (128, 128, 255), np.uint8)
+    base_view = writer.view(png_bytes(quadrants()))
+    (folder / "occlusion.png").write_bytes(png_bytes(np.full((4, 4, 3), 200, np.uint8)))
+    (folder / "emissive map.png").write_bytes(png_bytes(np.full((4, 4, 3), (255, 128, 0), np.uint8)))
+    (folder / "mr.png").write_bytes(png_bytes(np.full((4, 4, 3), (0, 128, 255), np.uint8)))
+    writer.doc["images"] = [
+        {"bufferView": base_view, "mimeType": "image/png", "name": "base"},
+        {"uri": "data:image/png;base64," + base64.b64encode(png_bytes(flat_normal)).decode()},
+        {"uri": "occlusion.png"}, {"uri": "emissive%20map.png"}, {"uri": "mr.png"}]
+    writer.doc["samplers"] = [{"wrapS": 33071, "wrapT": 33648, "minFilter": 9728, "magFilter": 9728}]
+    writer.doc["textures"] = [{"source": 0, "sampler": 0}] + [{"source": n} for n in range(1, 5)]
+    writer.doc["extensionsUsed"] = ["KHR_texture_transform", "KHR_materials_emissive_strength", "KHR_materials_sheen"]
+    writer.doc["materials"] = [{
+        "name": "everything",
+        "pbrMetallicRoughness": {
+            "baseColorFactor": [0.9, 0.8, 0.7, 0.6],
+            "baseColorTexture": {"index": 0, "extensions": {"KHR_texture_transform": {
+                "offset": [0.25, 0.0], "rotation": 0.5, "scale": [0.5, 2.0]}}},
+            "metallicFactor": 0.3, "roughnessFactor": 0.6,
+            "metallicRoughnessTexture": {"index": 4, "texCoord": 1}},
+        "normalTexture": {"index": 1, "scale": 0.7},
+        "occlusionTexture": {"index": 2, "strength": 0.6},
+        "emissiveTexture": {"index": 3}, "emissiveFactor": [1.0, 0.5, 0.25],
+        "alphaMode": "MASK", "alphaCutoff": 0.3, "doubleSided": True,
+        "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 3.0},
+                       "KHR_materials_sheen": {"sheenColorFactor": [1, 1, 1]}}}]
+    return writer.write_glb(folder / "every_map.glb")
+
+
+# ---------------------------------------------------------------- many materials
+
+
+def many_materials_gltf(folder, parts: int = 115, materials: int = 34, columns: int = 23,
+                        cells_per_side: int = 1) -> "Path":
+    """Like the 121k-triangle 2CylinderEngine.glb (115 meshes, 34 base-colour-factor materials):
+    `parts` quads in a grid facing +Z, one mesh and node each (placed by the node's
+    translation), part k drawn with material k % materials, whose colour is `part_colour(k)`.
+    `cells_per_side` subdivides each quad (2 * cells^2 triangles a part) to reach any size."""
+    writer = GltfWriter()
+    n = cells_per_side
+    grid = np.linspace(0.0, 0.9, n + 1, dtype=np.float32)
+    xs, ys = np.meshgrid(grid, grid)
+    positions = np.stack([xs.ravel(), ys.ravel(), np.zeros(xs.size, np.float32)], axis=1)
+    normals = np.tile(np.float32([0, 0, 1]), (len(positions), 1))
+    a = (np.arange(n)[:, None] * (n + 1) + np.arange(n)[None, :]).ravel()
+    indices = np.stack([a, a + 1, a + n + 2, a, a + n + 2, a + n + 1], axis=1).ravel()
+    position_view = writer.accessor(positions, "VEC3", min=[0, 0, 0], max=[0.9, 0.9, 0])
+    normal_view = writer.accessor(normals, "VEC3")
+    writer.doc["materials"] = [{"name": f"paint{m}", "pbrMetallicRoughness": {
+        "baseColorFactor": [*material_colour(m), 1.0], "metallicFactor": 0.0}} for m in range(materials)]
+    for part in range(parts):
+        mesh = writer.mesh({"POSITION": position_view, "NORMAL": normal_view}, indices, material=part % materials)
+        row, column = divmod(part, columns)
+        writer.node(mesh=mesh, name=f"part{part}", translation=[float(column), float(-row), 0.0])
+    return writer.write_glb(folder / "many_materials.glb")
+
+
+def material_colour(number: int) -> tuple[float, float, float]:
+    """34 and more colours far apart: hue steps of the golden angle, two brightness levels."""
+    import colorsys
+
+    hue = (number * 0.618033988749895) % 1.0
+    return colorsys.hsv_to_rgb(hue, 0.85, 0.9 if number % 2 == 0 else 0.6)
+
+
+# ---------------------------------------------------------------- OBJ + MTL as real files write them
+
+
+def obj_with_mtl(folder) -> "Path":
+    """Two quads side by side with materials whose textures are named the way real exporters
+    name them: a Windows path with a space and another letter case than on disk, quotes, and
+    texture options; the MTL sets every key tessera reads."""
+    textures = folder / "Textures"
+    textures.mkdir(exist_ok=True)
+    (textures / "wood grain.png").write_bytes(png_bytes(quadrants()))
+    (folder / "Normal.PNG").write_bytes(png_bytes(np.full((4, 4, 3), (128, 128, 255), np.uint8)))
+    (folder / "glow.png").write_bytes(png_bytes(np.full((4, 4, 3), (255, 200, 0), np.uint8)))
+    (folder / "quads.mtl").write_text(
+        "newmtl wood\nKa 0.2 0.2 0.2\nKd 0.8 0.7 0.6\nKs 0.5 0.4 0.3\nNs 64\nillum 2\n"
+        "map_Kd .\\TEXTURES\\Wood Grain.PNG\nmap_Bump -bm 0.8 \"normal.png\"\nd 0.75\n"
+        "newmtl lamp\nKd 1 1 1\nKe 0.9 0.8 0.1\nmap_Ke -o 0.5 0 -s 2 2 glow.png\nTr 0.25\n")
+    (folder / "quads.obj").write_text(
+        "mtllib quads.mtl\n"
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 1.1 0 0\nv 2.1 0 0\nv 2.1 1 0\nv 1.1 1 0\n"
+        "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\n"
+        "usemtl wood\nf 1/1/1 2/2/1 3/3/1 4/4/1\nusemtl lamp\nf 5/1/1 6/2/1 7/3/1 8/4/1\n")
+    return folder / "quads.obj"
+
+
+# ---------------------------------------------------------------- FBX with an embedded texture
+
+
+def fbx_with_embedded_texture(folder, image: np.ndarray | None = None) -> "Path":
+    """A 1 x 1 quad facing +Z (tessera's own FBX writer) whose material's diffuse texture is
+    embedded in the file, named as if it had lived on the author's drive."""
+    from tessera.assets.bake.fbx_writer import write_fbx
+    from tessera.scene import primitives
+
+    mesh = primitives.box((1.0, 1.0, 0.01), name="panel")
+    image = quadrants() if image is None else image
+    return write_fbx(folder / "embedded.fbx", [mesh], {0: ("C:\\art\\panel colour.png", png_bytes(image))})
