@@ -32,6 +32,8 @@ from tessera.passes.technique import GpuContext
 from tessera.scene.scene import Scene
 
 BACKGROUND = (0.55, 0.68, 0.85)  # a pale sky, so unlit silhouettes read against it
+GL_FRAMEBUFFER_SRGB = 0x8DB9
+ENCODED_VIEWS = ("lit", "wireframe", "tbn")  # the lit image (lines over it): encoded in the linear pipeline
 
 
 @dataclass(frozen=True)
@@ -256,13 +258,33 @@ class Renderer:
         self.glcontext.debug.note_error_flag(self.ctx.error)
         return frame
 
+    @property
+    def output_srgb(self) -> bool:
+        """Whether the lit image is encoded to sRGB on output (the scene's linear colour
+        pipeline): the target it draws into must then be an sRGB one (OffscreenTarget(srgb=))."""
+        return self.scene.color_pipeline == "linear"
+
     def _main_pass(self, fbo, frame: Frame) -> None:
-        ctx = self.ctx
         view = frame.view
         fbo.use()
-        ctx.viewport = (0, 0, *frame.size)
+        self.ctx.viewport = (0, 0, *frame.size)
         background = view.background or BACKGROUND
-        fbo.clear(*background, 1.0, depth=1.0)
+        fbo.clear(*background, 1.0, depth=1.0)  # the sky as stored in either pipeline
+        # Linear pipeline: GL encodes each lit fragment (and blends) into the sRGB target;
+        # debug views show data (normals, levels, depths), written as they are.
+        encode = self.output_srgb and view.name in ENCODED_VIEWS
+        if encode:
+            self.glcontext.GL.glEnable(GL_FRAMEBUFFER_SRGB)
+        try:
+            # A technique compositing its own sky (AO) writes it in linear light, encoded back to this one.
+            self._draw_main(fbo, frame, srgb_to_linear(background) if encode else background)
+        finally:
+            if encode:
+                self.glcontext.GL.glDisable(GL_FRAMEBUFFER_SRGB)
+
+    def _draw_main(self, fbo, frame: Frame, background: tuple) -> None:
+        ctx = self.ctx
+        view = frame.view
         if view.main == "own":
             self._view_owner(frame).draw_view(fbo, frame, view)
             return
@@ -302,3 +324,8 @@ class Renderer:
         self.debug_views.release()
         self.gpu_scene.release()
         self.programs.release()
+
+
+def srgb_to_linear(color: tuple) -> tuple:
+    """The sRGB transfer function's inverse (IEC 61966-2-1), per channel."""
+    return tuple(c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in color)

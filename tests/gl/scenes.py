@@ -64,7 +64,7 @@ def courtyard(textures: dict[str, Path]) -> Scene:
 
 def render(gl, scene: Scene, settings: RenderSettings, size=(160, 90), t: float = 0.0) -> np.ndarray:
     renderer = Renderer(gl, scene, settings)
-    target = OffscreenTarget(gl.ctx, size, settings.msaa)
+    target = OffscreenTarget(gl.ctx, size, settings.msaa, srgb=renderer.output_srgb)
     try:
         renderer.render(target.fbo, target.size, t)
         return target.read_rgb()

@@ -113,7 +113,7 @@ def test_a_bc1_texture_without_s3tc_is_refused_naming_the_file(command, tmp_path
     out = tmp_path / ("x.png" if command == "render" else "x.json")
     extra = SMALL if command == "render" else BENCH_SMALL
     line = one_line(tessera(command, "--scene", str(bc1_scene), *extra, "--out", str(out), env=NO_S3TC))
-    assert "stones.dds: BC1 needs the S3TC texture compression extension" in line and "does not offer" in line, line
+    assert "albedo texture 'stones.dds': BC1 needs the S3TC texture compression extension" in line and "does not offer" in line, line
     assert not out.exists()
     # The same scene renders where the extension is there: the refusal is the extension's.
     assert tessera("render", "--scene", str(bc1_scene), *SMALL, "--out", str(tmp_path / "ok.png")).returncode == 0

@@ -225,7 +225,38 @@ MODEL_EXPECTED = {  # file -> (source meshes, triangles or None)
     "fbx/spider.fbx": (19, None),
     "fbx/embedded_ascii_box.FBX": (1, 12),
     "gltf/BoxTextured.glb": (1, 12),
+    "gltf/BoxTextured-external/BoxTextured.gltf": (1, 12),
+    "gltf/BoxTextured-embedded/BoxTextured.gltf": (1, 12),
+    "gltf/BoxTexcoords/boxTexcoords.gltf": (1, 12),
+    "gltf/TextureTransformTest/TextureTransformTest.gltf": (9, 24),
+    "gltf/ClearCoatTest/ClearCoatTest.gltf": (27, 37116),
+    # The glTF-Asset-Generator's primitive modes: strips, fans and triangles are the same two
+    # triangles; points and lines (00-03, 07-10) are listed, not drawn (docs/scene-format.md).
+    **{f"gltf/Mesh_PrimitiveMode/Mesh_PrimitiveMode_{n:02d}.gltf": (1, 0 if n in (0, 1, 2, 3, 7, 8, 9, 10) else 2)
+       for n in range(16)},
+    "obj/spider/spider.obj": (19, 1368),
+    "obj/concave_polygon.obj": (1, 64),  # one 66-corner polygon, ear-clipped
+    "fbx/box_orphant_embedded_texture.fbx": (1, 12),
 }
+# The image files a model's materials name, each of which must resolve and load through the
+# model (inspect decodes every map); embedded: images are checked the same way.
+MODEL_TEXTURES = {
+    "gltf/BoxTextured.glb": {"embedded:image0"},
+    "gltf/BoxTextured-external/BoxTextured.gltf": {"gltf/BoxTextured-external/CesiumLogoFlat.png"},
+    "gltf/BoxTextured-embedded/BoxTextured.gltf": {"embedded:image0"},
+    "gltf/BoxTexcoords/boxTexcoords.gltf": {"gltf/BoxTexcoords/texture.png"},
+    "gltf/TextureTransformTest/TextureTransformTest.gltf": {f"gltf/TextureTransformTest/{n}.png" for n in
+                                                            ("UV", "Arrow", "Correct", "NotSupported", "Error")},
+    "gltf/ClearCoatTest/ClearCoatTest.gltf": {f"gltf/ClearCoatTest/{n}" for n in
+                                              ("RoughnessStripes.png", "RibsNormal.png", "PlasticWrap_normals.jpg",
+                                               "ClearCoatLabels.png", "PartialCoating_Alpha.png")},
+    "obj/spider/spider.obj": {f"obj/spider/{n}.jpg" for n in ("SpiderTex", "drkwood2", "engineflare1", "wal67ar_small")},
+    "fbx/embedded_ascii_box.FBX": {"embedded:uv_test.png"},
+    "fbx/box_orphant_embedded_texture.fbx": {"embedded:GridGrey.tga"},
+}
+# A PNG only a material extension tessera does not read names (KHR_materials_clearcoat's
+# coating map): decoded as an image.
+IMAGES_EXPECTED = {"gltf/ClearCoatTest/PartialCoating.png": (256, 256)}
 
 
 @pytest.mark.parametrize("name", sorted(DDS_EXPECTED))
@@ -243,20 +274,51 @@ def test_inspect_refuses_astc_by_name(testdata):
     assert code == 2 and len(err.splitlines()) == 1 and "ASTC" in err and "Traceback" not in err
 
 
+# Files whose textures are named by a path on the author's machine (D:\projects\...\OBJ\x.jpg)
+# that is nowhere beside them: inspect prints the report, then exits 2 naming the first.
+MISSING_TEXTURES = {"fbx/spider.fbx": "drkwood2.jpg"}
+
+
 @pytest.mark.parametrize("name", sorted(MODEL_EXPECTED))
 def test_inspect_real_model_files(testdata, name):
     code, out, err, _ = run_inspect(testdata / name, "--json")
-    assert code == 0, err
+    if name in MISSING_TEXTURES:
+        assert code == 2 and len(err.splitlines()) == 1 and MISSING_TEXTURES[name] in err and "no such file" in err
+    else:
+        assert code == 0, err
     summary = json.loads(out)["summary"]
     meshes, triangles = MODEL_EXPECTED[name]
     assert summary["meshes"] == meshes
     if triangles is not None:
         assert summary["triangles"] == triangles
-    assert summary["vertices"] > 0 and all(lo <= hi for lo, hi in zip(*summary["bounds"]))
+    assert all(lo <= hi for lo, hi in zip(*summary["bounds"]))
+    assert summary["vertices"] > 0 or triangles == 0
+    report = json.loads(out)
+    loaded = {_texture_name(testdata, testdata / name, f["path"]) for f in report["files"] if f["ok"]}
+    assert loaded == MODEL_TEXTURES.get(name, set()), report["files"]
+
+
+def _texture_name(testdata, model, shown: str) -> str:
+    """A map as MODEL_TEXTURES names it: embedded:NAME, or the image's path in testdata."""
+    if shown.startswith("embedded:"):
+        return shown
+    from tessera.assets.models.common import resolve_texture_path
+
+    return resolve_texture_path(model.parent, shown).relative_to(testdata).as_posix()
+
+
+@pytest.mark.parametrize("name", sorted(IMAGES_EXPECTED))
+def test_real_images_no_material_reads_decode(testdata, name):
+    code, out, err, _ = run_inspect(testdata / name, "--json")
+    assert code == 0, err
+    summary = json.loads(out)["summary"]
+    assert (summary["width"], summary["height"]) == IMAGES_EXPECTED[name] and summary["levels"] == 9
 
 
 def test_every_testdata_file_is_covered(testdata):
     files = {p.relative_to(testdata).as_posix() for p in testdata.rglob("*") if p.suffix.lower() in
              (".dds", ".fbx", ".glb", ".gltf", ".obj", ".png")}
-    covered = {f"dds/{n}" for n in DDS_EXPECTED} | set(MODEL_EXPECTED) | {"dds/texture_compression_astc_4x4.dds"}
+    textures = {t for names in MODEL_TEXTURES.values() for t in names if not t.startswith("embedded:")}
+    covered = ({f"dds/{n}" for n in DDS_EXPECTED} | set(MODEL_EXPECTED) | {"dds/texture_compression_astc_4x4.dds"}
+               | {t for t in textures if t.endswith(".png")} | set(IMAGES_EXPECTED))
     assert files == covered

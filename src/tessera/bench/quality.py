@@ -134,7 +134,7 @@ def run_quality(args, plan: QualityPlan, progress=None) -> dict:
     glcontext = create_headless()
     target = timer = None
     try:
-        target = OffscreenTarget(glcontext.ctx, args.size, settings.msaa)
+        target = OffscreenTarget(glcontext.ctx, args.size, settings.msaa, srgb=scene.color_pipeline == "linear")
         timer = choose_timer(glcontext, getattr(args, "timing", "auto"))
         # Geometry-shader face normals of sub-pixel triangles are the displaced surface's own
         # normals, so the truth is the same whichever normals path the settings compare.

@@ -23,15 +23,31 @@ def msaa(text: str) -> int:
     return value
 
 
-def add_render_arguments(parser, *, default_size: str = "1280x720") -> None:
+def add_render_arguments(parser, *, default_size: str = "1280x720", positional_file: bool = False) -> None:
     """The flags `render`, `view` and `bench` share, parsed the same way everywhere: the core
-    ones here, then each registered technique's own (Technique.add_arguments), in a group each."""
+    ones here, then each registered technique's own (Technique.add_arguments), in a group each.
+    `positional_file`: the scene or model may also be given as the first argument."""
     from tessera.passes import registry
     from tessera.renderer import RenderSettings
 
     defaults = RenderSettings()  # one source of truth for the defaults below
 
-    parser.add_argument("--scene", metavar="FILE", help="scene file (.toml); default: the baked default scene")
+    if positional_file:
+        parser.add_argument("file", nargs="?", metavar="FILE",
+                            help="a scene file (.toml) or a model (.glb/.gltf/.fbx/.obj) to open; same as --scene")
+    parser.add_argument("--scene", metavar="FILE",
+                        help="scene file (.toml) or model (.glb/.gltf/.fbx/.obj); default: the baked default scene")
+    parser.add_argument("--ground", action=argparse.BooleanOptionalAction, default=None,
+                        help="a ground plane under the scene that receives its shadows (default: on for a model "
+                             "opened directly, off for a scene file)")
+    parser.add_argument("--no-file-lights", action="store_true",
+                        help="a model's own lights (glTF KHR_lights_punctual, FBX lights) are ignored: the default "
+                             "sun and ambient light it")
+    parser.add_argument("--no-file-camera", action="store_true",
+                        help="a model's own camera (glTF, FBX) is ignored: the camera orbits the model, framing it")
+    parser.add_argument("--ignore-missing-textures", action="store_true",
+                        help="a model's texture that is not found (or does not load) is listed and left out, "
+                             "instead of stopping with its error")
     parser.add_argument("--techniques", default="all", metavar="LIST",
                         help=f"comma-separated: {','.join(registry.names())}, or all / none (default all)")
     parser.add_argument("--view", default="lit", choices=registry.view_names(), help="what to draw (default lit)")
@@ -75,12 +91,28 @@ def settings_from_args(args, scene=None):
 
 
 def scene_from_args(args):
-    """The scene file given, or the baked default scene (baked on first use)."""
-    if args.scene:
-        from tessera.scene.loader import load_scene
+    """The scene or model given (FILE or --scene), or the baked default scene (baked on first use)."""
+    from tessera.assets.model_scene import ModelOptions, open_scene
+    from tessera.errors import TesseraError
 
-        return load_scene(args.scene)
-    from tessera.assets.bake import default_scene_path
-    from tessera.scene.loader import load_scene
+    positional, flag = getattr(args, "file", None), getattr(args, "scene", None)
+    if positional and flag:
+        raise TesseraError("--scene", f"give the scene once: FILE ({positional}) or --scene ({flag}), not both")
+    options = ModelOptions(ground=getattr(args, "ground", None), use_file_lights=not getattr(args, "no_file_lights", False),
+                           use_file_camera=not getattr(args, "no_file_camera", False))
+    if positional or flag:
+        scene = open_scene(positional or flag, options)
+    else:
+        from tessera.assets.bake import default_scene_path
 
-    return load_scene(default_scene_path(bake_if_missing=True))
+        scene = open_scene(default_scene_path(bake_if_missing=True), options)
+    scene.ignore_missing_textures = bool(getattr(args, "ignore_missing_textures", False))
+    return scene
+
+
+def print_notes(notes: list[str]) -> None:
+    """What the scene's files ask for and tessera does not draw, once each, on stderr."""
+    import sys
+
+    for note in notes:
+        print(f"tessera: note: {note}", file=sys.stderr)

@@ -185,7 +185,7 @@ def measure(args, plan, *, progress: bool | None = None) -> dict:
 
     base_settings = settings_from_args(args)
     scene = scene_from_args(args)
-    surface = _Surface.open(args, base_settings.msaa)
+    surface = _Surface.open(args, base_settings.msaa, srgb=scene.color_pipeline == "linear")
     glcontext = surface.glcontext
     renderer = timer = None
     try:
@@ -260,7 +260,8 @@ def run_soak(args) -> int:
         renderer = Renderer(glcontext, scene, base_settings)
         timer = choose_timer(glcontext, args.timing)
         soak = Soak(plan, renderer, base_settings, lambda size: OffscreenTarget(glcontext.ctx, size, base_settings.msaa,
-                                                                                  name="soak"), glcontext, timer)
+                                                                                  name="soak", srgb=renderer.output_srgb),
+                    glcontext, timer)
         result = soak.run()
         document = {"schema": SOAK_SCHEMA, "tessera_version": __version__,
                     "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
@@ -299,14 +300,16 @@ class _Surface:
         self.present, self._close = present, close
 
     @classmethod
-    def open(cls, args, msaa: int) -> "_Surface":
+    def open(cls, args, msaa: int, srgb: bool = False) -> "_Surface":
+        """`srgb`: the scene's linear colour pipeline encodes its image (a window's default
+        framebuffer is not sRGB here, so it shows darker there; the work is the same)."""
         if args.window:
             return cls._window(args, msaa)
         from tessera.gl.context import create_headless
         from tessera.gl.targets import OffscreenTarget
 
         glcontext = create_headless(debug=True)
-        target = OffscreenTarget(glcontext.ctx, args.size, msaa, name="bench")
+        target = OffscreenTarget(glcontext.ctx, args.size, msaa, name="bench", srgb=srgb)
 
         def close():
             glcontext.ctx.detect_framebuffer(0).use()  # moderngl must not keep the released target bound

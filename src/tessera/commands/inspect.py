@@ -68,7 +68,8 @@ def inspect_file(path: str | os.PathLike) -> dict:
     if suffix in MODEL_SUFFIXES:
         from tessera.assets.models import inspect_model
 
-        return {"file": str(path), "kind": "model", "summary": inspect_model(path)}
+        summary = inspect_model(path)
+        return {"file": str(path), "kind": "model", "files": summary.pop("files"), "summary": summary}
     if suffix in SCENE_SUFFIXES:
         return inspect_scene(path)
     known = DDS_SUFFIXES + IMAGE_SUFFIXES + MODEL_SUFFIXES + SCENE_SUFFIXES
@@ -109,10 +110,14 @@ def _references(scene) -> dict[Path, _Reference]:
         if file is not None:
             found.setdefault(file, _Reference(file, role, [])).users.append(user)
 
+    from tessera.scene.loader import MAP_KEYS
+
     for obj in scene.objects:
         add(obj.model, "model", obj.name)
-        for role in ("albedo", "height", "normal"):
-            add(getattr(obj.material, role), role, obj.name)
+        for role in MAP_KEYS:
+            value = getattr(obj.material, role)
+            if isinstance(value, Path):  # embedded: images are checked with the model
+                add(value, role, obj.name)
     add(scene.font, "font atlas", "text")
     add(scene.font_metrics, "font metrics", "text")
     return found
@@ -171,6 +176,8 @@ def _lights(scene) -> list[dict]:
 
 
 def _object_summary(obj, base: Path) -> dict:
+    from tessera.scene.loader import MAP_KEYS
+
     material = obj.material
     return {
         "name": obj.name,
@@ -178,11 +185,15 @@ def _object_summary(obj, base: Path) -> dict:
         "args": obj.primitive_args,
         "translation": obj.transform.translation, "rotation_deg": obj.transform.rotation_deg,
         "scale": obj.transform.scale,
-        "maps": {role: _shown(getattr(material, role), base) for role in ("albedo", "height", "normal")
+        "maps": {role: _map_shown(getattr(material, role), base) for role in MAP_KEYS
                  if getattr(material, role) is not None},
         "displacement": material.displacement, "tiling": material.tiling,
         "casts_shadows": obj.casts_shadows,
     }
+
+
+def _map_shown(value, base: Path) -> str:
+    return _shown(value, base) if isinstance(value, Path) else value.shown  # an embedded: image
 
 
 def _shown(path: Path | None, base: Path) -> str | None:
@@ -206,8 +217,11 @@ def _print_report(report: dict) -> None:
     if report["kind"] != "scene":
         table = Table(title=f"{report['file']} ({report['kind']})", show_header=False, title_justify="left")
         for key, value in report["summary"].items():
-            table.add_row(key, _text(value))
+            if key != "materials":
+                table.add_row(key, _text(value))
         console.print(table)
+        if report["kind"] == "model":
+            console.print(_materials_table(report["summary"]["materials"]))
         return
     objects = Table(title=f"{report['file']}: {len(report['objects'])} objects", title_justify="left")
     for column in ("name", "source", "maps", "displacement", "tiling", "translation"):
@@ -233,6 +247,25 @@ def _print_report(report: dict) -> None:
     camera = report["camera"]
     console.print(objects, lights, files)
     console.print(f"camera: {camera['mode']}, target {_text(camera['target'])}, fov {camera['fov_deg']:g}°")
+
+
+def _materials_table(materials: list[dict]):
+    """A model's materials: colours and factors, then each map and whether it loads."""
+    from rich.table import Table
+
+    table = Table(title=f"{len(materials)} materials", title_justify="left")
+    for column in ("material", "base colour", "metallic / roughness", "alpha", "maps"):
+        table.add_column(column)
+    for m in materials:
+        maps = []
+        for key, entry in m["maps"].items():
+            status = f"[green]ok[/green] {entry['detail']}" if entry["ok"] else f"[red]error[/red] {entry['error']}"
+            uv = f" TEXCOORD_{entry['texcoord']}" + (" transformed" if "transform" in entry else "")
+            maps.append(f"{key}={entry['path']}{uv}: {status}")
+        alpha = m["alpha_mode"] + (f" {m['opacity']:g}" if m["opacity"] < 1 else "") + (" double-sided" if m["double_sided"] else "")
+        table.add_row(m["name"], _text(m["albedo_color"]), f"{m['metallic']:g} / {m['roughness']:g}", alpha,
+                      "\n".join(maps) or "-")
+    return table
 
 
 def _text(value) -> str:

@@ -10,7 +10,7 @@ HELP = "render one frame headless (EGL) to a PNG"
 
 
 def add_arguments(parser) -> None:
-    add_render_arguments(parser)
+    add_render_arguments(parser, positional_file=True)
     parser.add_argument("--time", type=float, default=0.0, metavar="T", help="seconds along the camera orbit (default 0)")
     parser.add_argument("--out", default="tessera.png", metavar="FILE.png", help="output PNG (default tessera.png)")
     parser.add_argument("--startup", action="store_true",
@@ -32,7 +32,7 @@ def render_to_png(args, out: Path, clock=None) -> tuple[Path, str]:
     """Render one frame as the flags say; returns the PNG's path and the GL renderer's name.
     `clock` (a StartupClock) is told where the time went."""
     stage = clock.stage if clock is not None else (lambda name: None)
-    from tessera.commands.args import scene_from_args, settings_from_args
+    from tessera.commands.args import print_notes, scene_from_args, settings_from_args
     from tessera.errors import TesseraError
     from tessera.gl.context import create_headless
     from tessera.gl.targets import OffscreenTarget
@@ -51,10 +51,11 @@ def render_to_png(args, out: Path, clock=None) -> tuple[Path, str]:
     stage("GL context")
     try:
         renderer = Renderer(glcontext, scene, settings)
+        print_notes(renderer.gpu_scene.notes)
         stage("renderer")
         if clock is not None:
             clock.split("renderer", renderer.startup_ms)
-        target = OffscreenTarget(glcontext.ctx, args.size, settings.msaa)
+        target = OffscreenTarget(glcontext.ctx, args.size, settings.msaa, srgb=renderer.output_srgb)
         renderer.render(target.fbo, target.size, args.time)
         glcontext.ctx.finish()
         stage("first frame")

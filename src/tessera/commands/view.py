@@ -26,7 +26,7 @@ automation:
 def add_arguments(parser) -> None:
     from tessera.commands.args import add_render_arguments
 
-    add_render_arguments(parser)
+    add_render_arguments(parser, positional_file=True)
     group = parser.add_argument_group("viewer")
     group.add_argument("--time", type=float, default=0.0, metavar="T",
                        help="start this many seconds along the camera orbit (default 0; R returns here)")

@@ -11,16 +11,27 @@ import numpy as np
 from tessera.gl.debug import label
 
 
+GL_SRGB8_ALPHA8 = 0x8C43
+
+
 class OffscreenTarget:
-    def __init__(self, ctx, size: tuple[int, int], samples: int = 4, name: str = "main"):
+    """`srgb`: colour stored as sRGB (GL_SRGB8_ALPHA8), so a pass drawing with
+    GL_FRAMEBUFFER_SRGB on writes linear light encoded for display (the linear colour
+    pipeline, renderer.py); with it off, values are written and read back as they are."""
+
+    def __init__(self, ctx, size: tuple[int, int], samples: int = 4, name: str = "main", srgb: bool = False):
         self.ctx = ctx
         self.size = (max(1, int(size[0])), max(1, int(size[1])))
         self.samples = min(int(samples), ctx.max_samples) if samples > 1 else 0
-        self.color_rb = ctx.renderbuffer(self.size, 4, samples=self.samples)
+        self.srgb = srgb
+        if srgb:  # moderngl's renderbuffers take no internal format; a (multisample) texture does
+            self.color_rb = ctx.texture(self.size, 4, samples=self.samples, internal_format=GL_SRGB8_ALPHA8)
+        else:
+            self.color_rb = ctx.renderbuffer(self.size, 4, samples=self.samples)
         self.depth_rb = ctx.depth_renderbuffer(self.size, samples=self.samples)
         self.fbo = ctx.framebuffer(color_attachments=[self.color_rb], depth_attachment=self.depth_rb)
         # Single-sample resolve target that later passes (and readback) can sample.
-        self.resolved = ctx.texture(self.size, 4)
+        self.resolved = ctx.texture(self.size, 4, internal_format=GL_SRGB8_ALPHA8 if srgb else None)
         self.resolve_fbo = ctx.framebuffer(color_attachments=[self.resolved])
         label(self.fbo, f"{name} target ({self.samples}x)")
         label(self.resolved, f"{name} resolved")

@@ -1,7 +1,8 @@
 """Specular light (the `specular` technique): normalised Blinn-Phong, a variant of the lit pass
 (shaders/specular/).
 
-Per material `specular_color` (k_s, 0 = matte) and `shininess` (n) from the scene file; the
+Per material `specular_color` (k_s, 0 = matte) and `shininess` (n) from the scene file or the
+model's material (OBJ Ks/Ns, FBX specular colour, factor and exponent); the
 lobe is scaled by (n + 8) / (8 pi) and multiplied by N.L (specular.glsl says why), applied to
 the sun and to every point and spot light, with the normal-mapped normal when normal mapping
 is on. In shadow a light's highlight goes with its visibility (no darkening floor: the seed's
@@ -37,17 +38,13 @@ class Specular(Technique):
     summary = "normalised Blinn-Phong per material (specular_color, shininess) on the sun, point and spot lights"
     short = "Sp"
 
-    def __init__(self, gpu):
-        super().__init__(gpu)
-        # rgb x specular_color, alpha x shininess; white (as given) for materials without one
-        self.maps = {id(obj): gpu.gpu_scene.material_map(obj.material.specular_map) for obj in gpu.gpu_scene.objects}
-
     def lit_defines(self, frame, variant: str) -> dict:
         return defines(True)
 
-    def bind_object(self, obj) -> dict:
-        self.maps[id(obj)].use(SPECULAR_UNIT)
-        material = obj.material
+    def bind_object(self, obj, part) -> dict:
+        # rgb x specular_color, alpha x shininess; white (as given) for materials without one
+        part.material.bind_map("specular_map", SPECULAR_UNIT)
+        material = part.material.surface
         return {"u_specular_color": glm.vec3(*material.specular_color), "u_shininess": material.shininess,
                 "u_specular_map": SPECULAR_UNIT}
 

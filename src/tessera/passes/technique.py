@@ -33,7 +33,7 @@ shown may take part while off, e.g. the shadow-map view draws the sun's map):
     render_maps(frame)      depth maps before the main pass (shadow maps of every light)
     begin_lit(frame, bg)    take over the lit pass' targets (AO's three); True if it did
     bind(frame) -> dict     bind its uniform blocks and textures; return the lit pass' uniforms
-    bind_object(obj) -> dict      the same per object (material maps and values)
+    bind_object(obj, part) -> dict   the same per object part (its material's maps and values)
     finish_lit(fbo, frame)  after the lit pass, into the frame's target (AO's composite)
     draw_view(fbo, frame, view)   its debug view's own drawing (replacing or over the lit pass)
     overlay(fbo, frame, hud)      after everything (the text HUD)
@@ -292,10 +292,11 @@ class Technique:
     def bind(self, frame) -> dict:
         return {}
 
-    def bind_object(self, obj) -> dict:
-        """Per object drawn by the lit pass (a gpu_scene.GpuObject): bind its textures this
-        technique reads and return its uniforms (material maps and values). Only techniques
-        that override it are asked."""
+    def bind_object(self, obj, part) -> dict:
+        """Per object part drawn by the lit pass (a gpu_scene.GpuObject and one of its
+        GpuParts, whose `material` is a gpu_materials.GpuMaterial: the SurfaceMaterial as
+        `surface`, every map uploaded in `textures`, `bind_map(key, unit)`): bind the maps this
+        technique reads and return its uniforms. Only techniques that override it are asked."""
         return {}
 
     def finish_lit(self, fbo, frame) -> None:

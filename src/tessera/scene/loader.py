@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from tessera.errors import TesseraError
+from tessera.scene.material import ALPHA_MODES, TextureRef
 from tessera.scene.primitives import PRIMITIVES
 from tessera.scene.scene import (Ambient, Camera, DirectionalLight, Material, PointLight, Scene, SceneObject,
                                  ShadowSettings, SpotLight, Transform)
@@ -36,7 +37,7 @@ MAX_SCENE_BYTES = 4 * 1024 * 1024  # a hand-written scene is a few KiB; refuse w
 MAX_PRIMITIVE_COUNT = 1024  # divisions/segments/rings/flutes: 1024² vertices is already a lot
 SHADOW_MAP_SIZES = tuple(2 ** k for k in range(6, 15))  # 64 .. 16384
 
-TOP_LEVEL_KEYS = ("format", "camera", "ambient", "sun", "point_light", "spot_light", "shadows", "font", "object")
+TOP_LEVEL_KEYS = ("format", "color_pipeline", "camera", "ambient", "sun", "point_light", "spot_light", "shadows", "font", "object")
 CAMERA_KEYS = ("mode", "target", "radius", "height", "period_s", "position", "fov_deg", "near", "far")
 ORBIT_ONLY_KEYS = ("radius", "height", "period_s")
 AMBIENT_KEYS = ("color", "intensity")
@@ -48,7 +49,12 @@ FONT_KEYS = ("atlas", "metrics")
 OBJECT_KEYS = ("name", "model", "primitive", "args", "transform", "material", "casts_shadows")
 TRANSFORM_KEYS = ("translation", "rotation_deg", "scale")
 MATERIAL_KEYS = ("albedo", "height", "normal", "albedo_color", "ambient_k", "diffuse_k", "displacement", "tiling",
-                 "specular_color", "shininess", "specular_map")
+                 "specular_color", "shininess", "specular_map", "opacity", "normal_scale", "occlusion",
+                 "occlusion_strength", "emissive", "emissive_color", "metallic", "roughness", "metallic_roughness",
+                 "alpha_mode", "alpha_cutoff", "double_sided")
+MAP_KEYS = ("albedo", "height", "normal", "specular_map", "occlusion", "emissive", "metallic_roughness")
+EMBEDDED_PREFIX = "embedded:"  # a map naming an image the object's model file holds
+COLOR_PIPELINES = ("stored", "linear")
 
 
 # --------------------------------------------------------------------------------------------
@@ -269,6 +275,7 @@ def _read_scene(top: _Table) -> Scene:
     atlas, metrics = _read_font(top)
     return Scene(
         path=top.context.source,
+        color_pipeline=top.string("color_pipeline", "stored", choices=COLOR_PIPELINES),
         camera=_read_camera(top.table("camera")),
         ambient=_read_ambient(top.table("ambient")),
         sun=_read_sun(top.table("sun")) if top.has("sun") else None,
@@ -278,6 +285,8 @@ def _read_scene(top: _Table) -> Scene:
         shadows=_read_shadows(top.table("shadows")),
         font=atlas,
         font_metrics=metrics,
+        camera_given=top.has("camera"),
+        lights_given=any(top.has(key) for key in ("sun", "point_light", "spot_light")),
     )
 
 
@@ -393,7 +402,7 @@ def _read_object(t: _Table, index: int) -> SceneObject:
     default_name = primitive if primitive else model.stem
     return SceneObject(name=t.string("name", f"{default_name}[{index}]"), model=model, primitive=primitive,
                        primitive_args=args, transform=_read_transform(t.table("transform")),
-                       material=_read_material(t.table("material")),
+                       material=_read_material(t.table("material"), model is not None),
                        casts_shadows=t.boolean("casts_shadows", True))
 
 
@@ -436,11 +445,11 @@ def _read_transform(t: _Table) -> Transform:
                      rotation_deg=t.vector("rotation_deg", d.rotation_deg, 3), scale=scale)
 
 
-def _read_material(t: _Table) -> Material:
+def _read_material(t: _Table, has_model: bool) -> Material:
     t.only(MATERIAL_KEYS)
     d = Material()
-    return Material(albedo=t.file("albedo", TEXTURE_SUFFIXES), height=t.file("height", TEXTURE_SUFFIXES),
-                    normal=t.file("normal", TEXTURE_SUFFIXES),
+    maps = {key: _read_map(t, key, has_model) for key in MAP_KEYS}
+    return Material(**maps,
                     albedo_color=t.color("albedo_color", d.albedo_color, high=1.0),
                     ambient_k=t.number("ambient_k", d.ambient_k, low=0.0),
                     diffuse_k=t.number("diffuse_k", d.diffuse_k, low=0.0),
@@ -448,7 +457,30 @@ def _read_material(t: _Table) -> Material:
                     tiling=t.vector("tiling", d.tiling, 2, low=0.0, low_open=True, scalar_ok=True),
                     specular_color=t.color("specular_color", d.specular_color, high=1.0),
                     shininess=t.number("shininess", d.shininess, low=0.0, high=10000.0),
-                    specular_map=t.file("specular_map", TEXTURE_SUFFIXES))
+                    opacity=t.number("opacity", d.opacity, low=0.0, high=1.0),
+                    normal_scale=t.number("normal_scale", d.normal_scale, low=-100.0, high=100.0),
+                    occlusion_strength=t.number("occlusion_strength", d.occlusion_strength, low=0.0, high=1.0),
+                    emissive_color=t.color("emissive_color", d.emissive_color),
+                    metallic=t.number("metallic", d.metallic, low=0.0, high=1.0),
+                    roughness=t.number("roughness", d.roughness, low=0.0, high=1.0),
+                    alpha_mode=t.string("alpha_mode", d.alpha_mode, choices=ALPHA_MODES),
+                    alpha_cutoff=t.number("alpha_cutoff", d.alpha_cutoff, low=0.0, high=1.0),
+                    double_sided=t.boolean("double_sided", d.double_sided),
+                    explicit=frozenset(t.data))
+
+
+def _read_map(t: _Table, key: str, has_model: bool):
+    """A texture file, or `embedded:NAME` for an image the object's model file holds (whether
+    the model has it is checked when the model is loaded)."""
+    written = t.data.get(key)
+    if isinstance(written, str) and written.startswith(EMBEDDED_PREFIX):
+        name = written[len(EMBEDDED_PREFIX):]
+        if not has_model:
+            raise t.fail(key, f"{written!r} names an image inside a model file, and this object has no model")
+        if not name:
+            raise t.fail(key, "embedded: needs the image's name, as `tessera inspect MODEL` lists it")
+        return TextureRef(embedded=name, stated=written)
+    return t.file(key, TEXTURE_SUFFIXES)
 
 
 # --------------------------------------------------------------------------------------------
@@ -462,7 +494,8 @@ class _Writer:
         self.base = base
 
     def scene(self, s: Scene) -> str:
-        parts = [f'format = "{FORMAT}"\n', self._camera(s.camera),
+        parts = [f'format = "{FORMAT}"\n' + (f'color_pipeline = "{s.color_pipeline}"\n'
+                                              if s.color_pipeline != "stored" else ""), self._camera(s.camera),
                  self._table("ambient", [("color", s.ambient.color), ("intensity", s.ambient.intensity)])]
         if s.sun is not None:
             parts.append(self._table("sun", _fields(s.sun)))
@@ -485,7 +518,7 @@ class _Writer:
         if o.primitive_args:
             text += self._table("object.args", list(o.primitive_args.items()))
         text += self._table("object.transform", _fields(o.transform))
-        material = [(k, v) for k, v in _fields(o.material) if v is not None]
+        material = [(k, v) for k, v in o.material.overrides(every_key=o.model is None).items() if v is not None]
         return text + self._table("object.material", material)
 
     def _table(self, name: str, items: list[tuple[str, Any]], array: bool = False) -> str:
@@ -498,6 +531,8 @@ class _Writer:
             return "true" if value else "false"
         if isinstance(value, Path):
             return _toml_string(Path(os.path.relpath(value, self.base)).as_posix())
+        if isinstance(value, TextureRef):  # an image inside the object's model file
+            return _toml_string(value.shown if value.embedded else Path(os.path.relpath(value.path, self.base)).as_posix())
         if isinstance(value, str):
             return _toml_string(value)
         if isinstance(value, (tuple, list)):

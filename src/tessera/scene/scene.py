@@ -6,10 +6,12 @@ The renderer turns this into GL resources; the benchmark and the viewer only pas
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 from pyglm import glm
+
+from tessera.scene.material import TextureRef  # noqa: F401 - named in annotations
 
 
 @dataclass
@@ -29,9 +31,18 @@ class Transform:
 
 @dataclass
 class Material:
-    albedo: Path | None = None
-    height: Path | None = None
-    normal: Path | None = None
+    """An object's material as the scene file (or code) states it.
+
+    For a primitive every key is the material. For a model the model's own materials
+    (tessera.scene.material.SurfaceMaterial, one per sub-mesh) are drawn, and each key the
+    scene file *wrote* replaces the model's value (`explicit`; None = every key, as for a
+    material built in code). Maps are file paths, or for a model an image it embeds
+    (`TextureRef(embedded=...)`, written `embedded:NAME`).
+    """
+
+    albedo: "Path | TextureRef | None" = None
+    height: "Path | TextureRef | None" = None
+    normal: "Path | TextureRef | None" = None
     albedo_color: tuple[float, float, float] = (0.8, 0.8, 0.8)
     ambient_k: float = 1.0  # k_a in I = k_a * I_a
     diffuse_k: float = 1.0  # k_d in k_d * I_l * max(N.L, 0)
@@ -39,11 +50,35 @@ class Material:
     tiling: tuple[float, float] = (1.0, 1.0)
     specular_color: tuple[float, float, float] = (0.0, 0.0, 0.0)
     shininess: float = 32.0
-    specular_map: Path | None = None  # rgb scales specular_color, alpha scales shininess
+    specular_map: "Path | TextureRef | None" = None  # rgb scales specular_color, alpha scales shininess
+    # The metallic-roughness terms (glTF's names; the `pbr` technique shades with them).
+    opacity: float = 1.0
+    normal_scale: float = 1.0
+    occlusion: "Path | TextureRef | None" = None
+    occlusion_strength: float = 1.0
+    emissive: "Path | TextureRef | None" = None
+    emissive_color: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    metallic: float = 0.0  # a primitive is a dielectric unless the file says otherwise
+    roughness: float = 1.0
+    metallic_roughness: "Path | TextureRef | None" = None
+    alpha_mode: str = "opaque"
+    alpha_cutoff: float = 0.5
+    double_sided: bool = False
+    explicit: frozenset | None = field(default=None, compare=False)
+
+    def overrides(self, every_key: bool = False) -> dict:
+        """The keys this material sets over a model's (`every_key`: all of them, as for a
+        primitive, which has no material of its own), with their values."""
+        keys = [f.name for f in fields(self) if f.name != "explicit"]
+        chosen = every_key or self.explicit is None
+        return {k: getattr(self, k) for k in keys if chosen or k in self.explicit}
 
 
 @dataclass
 class SceneObject:
+    """One thing to draw. `mesh` may hold the model already loaded (a scene built from a
+    model file loads it to frame it; the GPU upload then reuses it)."""
+
     name: str
     model: Path | None = None  # a model file, or
     primitive: str | None = None  # a built-in primitive: plane, box, column, sphere
@@ -51,6 +86,7 @@ class SceneObject:
     transform: Transform = field(default_factory=Transform)
     material: Material = field(default_factory=Material)
     casts_shadows: bool = True
+    mesh: object = field(default=None, repr=False, compare=False)  # a loaded tessera.scene.mesh.Mesh
 
 
 @dataclass
@@ -132,3 +168,17 @@ class Scene:
     shadows: ShadowSettings = field(default_factory=ShadowSettings)
     font: Path | None = None  # the bitmap-font atlas (baked); None = text pass disabled
     font_metrics: Path | None = None  # its glyph metrics (JSON, tessera.font/1), beside the atlas
+    # "stored": the thesis' look, maps sampled as stored and the result written as is;
+    # "linear": colour maps decoded from sRGB, light added in linear space, the image
+    # encoded to sRGB for display (README.md "Colours"). Models opened directly use "linear".
+    color_pipeline: str = "stored"
+    # What a scene file left out, for tessera.scene.framing to fill in once the meshes are
+    # loaded: no [camera] (frame the scene's bounds), no light at all (the default sun).
+    camera_given: bool = True
+    lights_given: bool = True
+    # What building the scene left out (a model file's fifth point light, ...), by name: listed
+    # once by render/view with what the models ask for and tessera does not draw.
+    notes: list[str] = field(default_factory=list)
+    # A model's texture that does not load is listed in `notes` and left out, not an error
+    # (`--ignore-missing-textures`: real files name textures from their author's disk).
+    ignore_missing_textures: bool = False

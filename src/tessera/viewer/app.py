@@ -85,6 +85,9 @@ class Viewer:
         self.shot_dir = shot_dir
         self.log_frames = bool(getattr(args, "log_frames", False))
         self.renderer = Renderer(window.context, scene, settings)
+        from tessera.commands.args import print_notes
+
+        print_notes(self.renderer.gpu_scene.notes)
         self.applied_settings = settings
         self.drawn_settings = None  # the settings of the last frame that drew without an error
         self.settings_error: str | None = None
@@ -239,7 +242,7 @@ class Viewer:
             return
         if target is not None:
             target.release()
-        self.target = OffscreenTarget(self.ctx, size, self.state.msaa, name="viewer")
+        self.target = OffscreenTarget(self.ctx, size, self.state.msaa, name="viewer", srgb=self.renderer.output_srgb)
 
     # --- the loop ----------------------------------------------------------------------------
 

@@ -20,7 +20,7 @@ void main() {
     frag.position = world.xyz;
     frag.tangent = normalize(mat3(u_model) * in_tangent.xyz);
     frag.bitangent = cross(frag.normal, frag.tangent) * (in_tangent.w < 0.0 ? -1.0 : 1.0);
-    frag.uv = in_uv * u_tiling;
+    frag.uv = material_uv();
     frag.tess_level = 1.0;
     frag.dpdu = frag.tangent;
     frag.dpdv = frag.bitangent;
