@@ -30,7 +30,7 @@ class Probe(Technique):
         CALLS.append("bind")
         return {}
 
-    def bind_object(self, obj):
+    def bind_object(self, obj, part):
         CALLS.append("bind_object")
         return {}
 

@@ -261,7 +261,7 @@ def stamp_sources() -> list[Path]:
     return sorted((package / "assets" / "bake").glob("*.py")) + [
         package / "assets" / "dds.py", package / "assets" / "images.py", package / "scene" / "primitives.py",
         package / "scene" / "mesh.py", package / "scene" / "mesh_ops.py", package / "scene" / "loader.py",
-        package / "scene" / "scene.py", package / "io.py"]
+        package / "scene" / "scene.py", package / "scene" / "material.py", package / "io.py"]
 
 
 def _version(distribution: str) -> str:
