@@ -22,7 +22,11 @@ def testdata() -> Path:
     return TESTDATA
 
 
-@pytest.fixture(autouse=True)
-def isolated_cache(tmp_path_factory, monkeypatch):
-    """Baked assets go to one cache per test session, never the user's ~/.cache."""
-    monkeypatch.setenv("TESSERA_CACHE", str(tmp_path_factory.getbasetemp() / "tessera-cache"))
+@pytest.fixture(autouse=True, scope="session")
+def isolated_cache(tmp_path_factory):
+    """Baked assets go to one cache per test session, never the user's ~/.cache. Session-wide,
+    so module fixtures that bake (and subprocess environments copied in them) see it too: in
+    ~/.cache, parallel test sessions of other checkouts replaced each other's bakes mid-run."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("TESSERA_CACHE", str(tmp_path_factory.getbasetemp() / "tessera-cache"))
+        yield
