@@ -91,3 +91,25 @@ def test_bench_matrix_uses_the_renderer_registry():
 
     assert set(thesis_techniques()) <= set(names()) and "text" not in thesis_techniques()
     assert len(thesis_techniques()) == 4
+
+
+def test_quality_rounds_give_each_setting_a_frame_time_interval(tmp_path):
+    from tessera.report.quality import quality_chart, validate_quality_json
+
+    out = tmp_path / "q.json"
+    done = bench("--quality", "--repeat", "3", "--size", "64x36", "--views", "1", "--lods", "parallax,fixed:4",
+                 "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    document = validate_quality_json(json.loads(out.read_text()), out)
+    assert document["settings"]["rounds"] == 3
+    for result in document["results"]:
+        rounds = result["rounds"]
+        assert [r["round"] for r in rounds] == [0, 1, 2] and all(r["frames"] == 2 for r in rounds)  # 1 view x 2 timed
+        assert sorted(r["position"] for r in rounds) == [0, 0, 1] or sorted(r["position"] for r in rounds) == [0, 1, 1]
+        means = sorted(r["frame_ms"]["mean"] for r in rounds)
+        across = result["across_rounds"]
+        assert across["statistic"] == "mean" and (across["ci_low_ms"], across["ci_high_ms"]) == (means[0], means[-1])
+        assert result["frames"] == 6 and result["psnr_db"] > 0
+    rows = quality_chart([("llvmpipe", document)]).rows
+    assert all(row[6].endswith("(75.0%)") for row in rows)  # min..max of 3 rounds, its real confidence said
+    assert "95% CI" in done.stdout

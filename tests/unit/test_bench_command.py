@@ -26,3 +26,21 @@ def test_bad_numbers_are_usage_errors(capsys, extra):
         main(["bench", *extra])
     assert caught.value.code == 2
     assert "error:" in capsys.readouterr().err
+
+
+def test_an_interrupted_run_writes_its_complete_rounds_and_exits_130(tmp_path, capsys, monkeypatch):
+    import json
+
+    from test_bench_schema import sample_document
+    from tessera.commands import bench
+
+    document = sample_document(rounds=2)
+    document["settings"]["repeat_requested"] = 5
+    document["warnings"] = ["interrupted: 2 of 5 rounds complete; the partial round was dropped"]
+    monkeypatch.setattr(bench, "measure", lambda args, plan: document)
+    out = tmp_path / "r.json"
+    assert main(["bench", "--quiet", "--repeat", "5", "--out", str(out)]) == 130
+    captured = capsys.readouterr()
+    assert json.loads(out.read_text())["settings"]["repeat"] == 2
+    assert captured.err == "tessera: interrupted after 2 of 5 rounds; the complete rounds were kept and written\n"
+    assert "warning: interrupted: 2 of 5 rounds complete" in captured.out

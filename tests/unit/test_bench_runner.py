@@ -54,18 +54,18 @@ class FakeRenderer:
         self.timer.end_frame()
 
 
-def run(configs="base,lighting,shadows+displacement", finish_ms=0.0, timer_factory=None, **plan):
+def run(configs="base,lighting,shadows+displacement", finish_ms=0.0, timer_factory=None, apply=None, **plan):
     clock = FakeClock()
     glcontext = FakeGLContext(clock, finish_ms)
     timer = (timer_factory or (lambda: CpuFinishTimer(glcontext, count_primitives=False, clock=clock)))()
     renderer = FakeRenderer(clock, timer)
     progress = []
 
-    def apply(config):
+    def switch(config):
         renderer.techniques = config.techniques
         renderer.times.clear()
 
-    hooks = Hooks(apply_config=apply, draw=renderer.draw,
+    hooks = Hooks(apply_config=apply or switch, draw=renderer.draw,
                   progress=lambda i, c, phase, f: progress.append((i, c.name, phase, f)))
     results = run_benchmark(BenchPlan(parse_configs(configs), **plan), hooks, timer, clock=clock)
     return results, renderer, progress
@@ -178,18 +178,27 @@ def test_gl_debug_counts_are_per_configuration():
     assert [r["gl_debug"] for r in results] == [{"errors": 0, "warnings": 0}, {"errors": 0, "warnings": 2}]
 
 
-def test_rounds_rotate_the_order_and_each_result_keeps_its_rounds():
+def run_rounds(configs, renderer_class=FakeRenderer, on_switch=None, **plan):
+    """The plan on a fresh fake clock and renderer; returns the results and the switches made
+    (`on_switch(switches)` runs after each, e.g. to interrupt)."""
     clock = FakeClock()
     timer = CpuFinishTimer(FakeGLContext(clock, 0.0), count_primitives=False, clock=clock)
-    renderer = FakeRenderer(clock, timer)
-    order = []
+    renderer = renderer_class(clock, timer)
+    switches = []
 
     def apply(config):
         renderer.techniques = config.techniques
-        order.append(config.name)
+        switches.append(config.name)
+        if on_switch:
+            on_switch(switches)
 
-    plan = BenchPlan(parse_configs("base,lighting,shadows"), frames=5, warmup_s=0.0, repeat=4)
-    results = run_benchmark(plan, Hooks(apply_config=apply, draw=renderer.draw), timer, clock=clock)
+    results = run_benchmark(BenchPlan(parse_configs(configs), **plan), Hooks(apply_config=apply, draw=renderer.draw),
+                            timer, clock=clock)
+    return results, switches
+
+
+def test_rounds_rotate_the_order_and_each_result_keeps_its_rounds():
+    results, order = run_rounds("base,lighting,shadows", frames=5, warmup_s=0.0, repeat=4)
     assert order == ["base", "lighting", "shadows", "lighting", "shadows", "base",
                      "shadows", "base", "lighting", "base", "lighting", "shadows"]
     assert [r["config"] for r in results] == ["base", "lighting", "shadows"]  # results in the list's order
@@ -214,15 +223,7 @@ class DriftingRenderer(FakeRenderer):
 
 
 def test_round_relative_costs_pair_each_config_with_the_base_of_its_own_round():
-    clock = FakeClock()
-    timer = CpuFinishTimer(FakeGLContext(clock, 0.0), count_primitives=False, clock=clock)
-    renderer = DriftingRenderer(clock, timer)
-
-    def apply(config):
-        renderer.techniques = config.techniques
-
-    plan = BenchPlan(parse_configs("base,lighting"), frames=10, warmup_s=0.0, repeat=3)
-    base, lighting = run_benchmark(plan, Hooks(apply_config=apply, draw=renderer.draw), timer, clock=clock)
+    (base, lighting), _ = run_rounds("base,lighting", DriftingRenderer, frames=10, warmup_s=0.0, repeat=3)
     for b, r in zip(base["rounds"], lighting["rounds"]):
         assert r["relative_cost"] == pytest.approx(r["frame_ms"]["mean"] / b["frame_ms"]["mean"])
     # the drift makes later rounds slower: the rounds scatter and the CV says so
@@ -234,3 +235,21 @@ def test_progress_counts_steps_over_all_rounds():
     results, _, progress = run("base,lighting", frames=2, warmup_s=0.0, repeat=3)
     assert {p[0] for p in progress} == set(range(6))
     assert all(len(r["rounds"]) == 3 for r in results)
+
+
+def test_an_interrupt_keeps_the_complete_rounds_and_drops_the_partial_one():
+    def interrupt(switches):
+        if len(switches) == 5:  # round 3, its first configuration: Ctrl-C
+            raise KeyboardInterrupt
+
+    results, _ = run_rounds("base,lighting", on_switch=interrupt, frames=3, warmup_s=0.0, repeat=4)
+    assert [len(r["rounds"]) for r in results] == [2, 2] and results[0]["frames"] == 6
+    assert results[0]["across_rounds"]["rounds"] == 2
+
+
+def test_an_interrupt_before_one_complete_round_is_not_a_result():
+    def apply(config):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run("base,lighting", frames=3, warmup_s=0.0, repeat=3, apply=apply)

@@ -1,6 +1,7 @@
 """`tessera report`: charts and tables from result files, refusals of foreign input."""
 
 import base64
+import json
 import io
 import re
 
@@ -147,3 +148,29 @@ def test_devices_table_and_warnings_say_how_far_to_trust_each_file(tmp_path):
     row = re.search(r'<table id="devices-table">.*?<tbody>\s*<tr>(.*?)</tr>', html, re.S).group(1)
     cells = re.findall(r"<td>(.*?)</td>", row)
     assert "llvmpipe" in cells and "5" in cells and "1.0% of 2 CPUs" in cells
+
+
+def test_quality_files_without_rounds_chart_as_one_round():
+    from pathlib import Path
+
+    from tessera.report.quality import quality_chart, validate_quality_json
+
+    path = Path(__file__).resolve().parent.parent.parent / "benchmarks" / "results" / "quality-llvmpipe-640x360.json"
+    document = validate_quality_json(json.loads(path.read_text()), path)
+    rows = quality_chart([("llvmpipe", document)]).rows
+    assert rows and all(row[6] == "— (1 round)" for row in rows)
+    assert {row[5] for row in rows} == {f"{r['frame_ms']['mean']:.1f}" for r in document["results"]}
+
+
+@pytest.mark.parametrize("rounds, words", [("x", "rounds: expected a list"), ([{"frame_ms": {}}], "rounds[0].frame_ms.mean")])
+def test_quality_rounds_are_checked(rounds, words):
+    from pathlib import Path
+
+    from tessera.errors import TesseraError
+    from tessera.report.quality import validate_quality_json
+
+    document = {"schema": "tessera.quality/1", "device": {}, "settings": {},
+                "results": [{"lod": "seed", "psnr_db": 30.0, "ssim": 0.9, "primitives": 1, "timing": "cpu-finish",
+                             "frame_ms": {"mean": 1.0, "p50": 1.0, "p95": 1.0}, "rounds": rounds}]}
+    with pytest.raises(TesseraError, match=re.escape(words)):
+        validate_quality_json(document, Path("q.json"))

@@ -6,6 +6,11 @@ tessellated at the maximum level. Each LOD setting renders the same views with t
 techniques; we record mean PSNR and SSIM against the ground truth, primitives per frame, and
 frame times measured like `tessera bench` (wall clock per frame, with the renderer's timing
 method for the passes: cpu-finish on a software rasterizer, gpu-timer on hardware).
+
+With `rounds` > 1 (`--quality --repeat N`) the timing is repeated: round r times every LOD
+setting again, the list rotated to start at setting r (as `tessera bench --repeat` rotates its
+configurations), so each setting's frame time gets one value per round and the report a CI.
+PSNR and SSIM are measured once, in the first round: the images are deterministic.
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from tessera.bench.stability import across_rounds
 from tessera.bench.stats import frame_time_summary
 from tessera.passes import registry
 
@@ -35,6 +41,11 @@ class QualityPlan:
     repeats: int = 2  # timed frames per view and setting (after one untimed frame)
     truth_subdivision: int = 2  # 16 triangles per base triangle before tessellation
     period_s: float = 24.0  # the scene camera's orbit period
+    rounds: int = 1  # timing rounds over every setting (order rotated each round)
+
+    def round_order(self, round_index: int) -> list[str]:
+        shift = round_index % len(self.lods)
+        return [*self.lods[shift:], *self.lods[:shift]]
 
     def view_times(self) -> list[float]:
         return [self.period_s * i / self.views for i in range(self.views)]
@@ -88,16 +99,26 @@ class ViewRenderer:
         return self.target.read_rgb()
 
 
-def measure_setting(view: ViewRenderer, times: list[float], truths: list[np.ndarray], repeats: int) -> dict:
+def time_views(view: ViewRenderer, times: list[float], repeats: int, untimed=None) -> None:
+    """Per view one untimed frame (handed to `untimed(index, image)`), then `repeats` timed ones."""
     view.frame_ms.clear()
     view.timer.drain()
-    psnrs, ssims = [], []
-    for t, truth in zip(times, truths):
+    for index, t in enumerate(times):
         image = view.image(t, timed=False)  # untimed: the first frame of a view pays for nothing new
-        psnrs.append(psnr(image, truth))
-        ssims.append(ssim(image, truth))
+        if untimed is not None:
+            untimed(index, image)
         for _ in range(repeats):
             view.image(t, timed=True)
+
+
+def measure_setting(view: ViewRenderer, times: list[float], truths: list[np.ndarray], repeats: int) -> dict:
+    psnrs, ssims = [], []
+
+    def score(index: int, image: np.ndarray) -> None:
+        psnrs.append(psnr(image, truths[index]))
+        ssims.append(ssim(image, truths[index]))
+
+    time_views(view, times, repeats, score)
     records = view.timer.drain()
     primitives = [sum(r.primitives.values()) if isinstance(r.primitives, dict) else r.primitives for r in records]
     summary = frame_time_summary(view.frame_ms)
@@ -111,6 +132,41 @@ def measure_setting(view: ViewRenderer, times: list[float], truths: list[np.ndar
         "frames": len(view.frame_ms),
         "timing": view.timer.method,
     }
+
+
+def _round_summary(round_index: int, position: int, frame_ms: list[float]) -> dict:
+    summary = frame_time_summary(frame_ms)
+    return {"round": round_index, "position": position, "frames": len(frame_ms),
+            "frame_ms": {"mean": summary["mean"], "p50": summary["p50"], "p95": summary["p95"]}}
+
+
+def measure_rounds(view: ViewRenderer, renderer, settings, plan: "QualityPlan", times, truths, progress=None) -> list[dict]:
+    """Every LOD setting: quality and timing in round 0, timing again in each later round."""
+    results = {lod: {"lod": lod} for lod in plan.lods}
+    frames: dict[str, list[float]] = {lod: [] for lod in plan.lods}
+    rounds: dict[str, list[dict]] = {lod: [] for lod in plan.lods}
+    steps = plan.rounds * len(plan.lods)
+    for round_index in range(plan.rounds):
+        for position, lod in enumerate(plan.round_order(round_index)):
+            renderer.settings = settings.with_changes(lod=lod)
+            if round_index == 0:
+                results[lod].update(measure_setting(view, times, truths, plan.repeats))
+            else:
+                time_views(view, times, plan.repeats)
+                view.timer.drain()
+            frames[lod].extend(view.frame_ms)
+            rounds[lod].append(_round_summary(round_index, position, view.frame_ms))
+            if progress:
+                progress(lod if plan.rounds == 1 else f"round {round_index + 1}/{plan.rounds} {lod}",
+                         (round_index * len(plan.lods) + position + 1) / steps)
+    for lod, result in results.items():
+        pooled = frame_time_summary(frames[lod])
+        result["frame_ms"] = {"mean": pooled["mean"], "p50": pooled["p50"], "p95": pooled["p95"]}
+        result["frames"] = len(frames[lod])
+        result["rounds"] = rounds[lod]
+        result["across_rounds"] = across_rounds([r["frame_ms"]["mean"] for r in rounds[lod]])
+        result["across_rounds"]["statistic"] = "mean"
+    return [results[lod] for lod in plan.lods]
 
 
 def run_quality(args, plan: QualityPlan, progress=None) -> dict:
@@ -150,20 +206,14 @@ def run_quality(args, plan: QualityPlan, progress=None) -> dict:
         timer.drain()
         renderer = Renderer(glcontext, scene, settings)
         view = ViewRenderer(glcontext, renderer, target, timer)
-        results = []
-        for index, lod in enumerate(plan.lods):
-            renderer.settings = settings.with_changes(lod=lod)
-            result = {"lod": lod}
-            result.update(measure_setting(view, times, truths, plan.repeats))
-            results.append(result)
-            if progress:
-                progress(lod, (index + 1) / len(plan.lods))
+        results = measure_rounds(view, renderer, settings, plan, times, truths, progress)
         renderer.release()
         return {
             "schema": QUALITY_SCHEMA, "tessera_version": __version__,
             "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
             "device": device_info(glcontext.caps, glcontext.kind),
             "settings": {"size": list(target.size), "views": plan.views, "view_times_s": times, "repeats": plan.repeats,
+                         "rounds": plan.rounds, "round_order": "rotated",
                          "techniques": sorted(QUALITY_TECHNIQUES), "normals": settings.normals, "msaa": target.samples,
                          "shadow_lod": settings.shadow_lod, "shadow_map_size": settings.shadow_map_size,
                          "shadow_cache": settings.shadow_cache,

@@ -98,12 +98,24 @@ class Runner:
         self._last_progress = float("-inf")
 
     def run(self) -> list[dict]:
+        """Every round; interrupted (Ctrl-C, `timeout --signal=INT`) after at least one complete
+        round, the complete rounds are the results (`interrupted` says so) and the partial one is
+        dropped, so every configuration keeps the same number of rounds."""
         runs: dict[str, list[RoundRun]] = {config.name: [] for config in self.plan.configs}
+        self.interrupted = False
         step = 0
-        for round_index in range(self.plan.repeat):
-            for position, config in enumerate(self.plan.round_order(round_index)):
-                runs[config.name].append(self._run_config(step, config, round_index, position))
-                step += 1
+        try:
+            for round_index in range(self.plan.repeat):
+                this_round = []
+                for position, config in enumerate(self.plan.round_order(round_index)):
+                    this_round.append((config.name, self._run_config(step, config, round_index, position)))
+                    step += 1
+                for name, run in this_round:
+                    runs[name].append(run)
+        except KeyboardInterrupt:
+            if not runs[self.plan.configs[0].name]:
+                raise
+            self.interrupted = True
         results = [self._result(config, runs[config.name]) for config in self.plan.configs]
         add_relative_costs(results, BASE_NAME)
         return results
@@ -193,4 +205,5 @@ class Runner:
 
 
 def run_benchmark(plan: BenchPlan, hooks: Hooks, timer, clock=time.perf_counter) -> list[dict]:
+    """The results; fewer rounds than planned (len(result["rounds"])) when interrupted."""
     return Runner(plan, hooks, timer, clock).run()

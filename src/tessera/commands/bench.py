@@ -117,6 +117,12 @@ def run(args) -> int:
     _write_outputs(args, document)
     _print_table(document)
     _print_warnings(document)
+    if document["settings"].get("repeat_requested"):
+        import sys
+
+        print(f"tessera: interrupted after {document['settings']['repeat']} of {args.repeat} rounds; "
+              "the complete rounds were kept" + (" and written" if args.out or args.csv else ""), file=sys.stderr)
+        return 130
     errors = document["gl_debug"]["errors"]
     if errors:
         raise TesseraError("OpenGL", f"{errors} KHR_debug error(s) during the benchmark; the numbers are suspect"
@@ -132,7 +138,7 @@ def run_quality_command(args) -> int:
 
     _check_writable(args.out)
     lods = tuple(x.strip() for x in args.lods.split(",") if x.strip()) if args.lods else DEFAULT_LODS
-    plan = QualityPlan(lods=lods, views=args.views)
+    plan = QualityPlan(lods=lods, views=args.views, rounds=args.repeat)
     document = run_quality(args, plan, progress=None if args.quiet else _print_progress)
     if args.out:
         write_text(args.out, dumps(document))
@@ -152,17 +158,23 @@ def _print_quality_table(document: dict) -> None:
     from rich.console import Console
     from rich.table import Table
 
+    from tessera.bench.stability import interval_text
+
     device, settings = document["device"], document["settings"]
     table = Table(title=f"LOD quality vs cost on {device['renderer']}, {settings['size'][0]}x{settings['size'][1]}, "
                         f"{settings['views']} views, frame time by {settings['timing']} "
                         f"(truth: {settings['truth']['lod']} on {4 ** settings['truth']['mesh_subdivision']}x subdivided meshes)")
-    for column in ("lod", "PSNR dB", "SSIM", "primitives", "frame ms mean", "p50", "p95"):
+    for column in ("lod", "PSNR dB", "SSIM", "primitives", "frame ms mean", "95% CI", "p50", "p95"):
         table.add_column(column, justify="right")
     for r in document["results"]:
-        ms = r["frame_ms"]
+        ms, across = r["frame_ms"], r["across_rounds"]
         table.add_row(r["lod"], f"{r['psnr_db']:.2f}", f"{r['ssim']:.4f}", str(r["primitives"]),
-                      f"{ms['mean']:.1f}", f"{ms['p50']:.1f}", f"{ms['p95']:.1f}")
-    Console().print(table)
+                      f"{across['median_ms']:.1f}", interval_text(across["ci_low_ms"], across["ci_high_ms"], across["ci_level"], 1),
+                      f"{ms['p50']:.1f}", f"{ms['p95']:.1f}")
+    table.caption = ("frame ms mean: median over the rounds of each round's mean frame time; 95% CI: its distribution-free "
+                     "interval (real confidence in brackets below 6 rounds; none for one round: --repeat N); p50, p95 pool "
+                     "every round's frames")
+    Console(width=max(160, Console().width)).print(table)  # never wrap the numbers (see _print_table)
 
 
 def _check_writable(path: str | None) -> None:
@@ -217,14 +229,19 @@ def measure(args, plan, *, progress: bool | None = None) -> dict:
             "shadow_map_size": base_settings.shadow_map_size, "pcf": base_settings.pcf,
             "shadow_cache": base_settings.shadow_cache, "timing": timer.method,
             "window": bool(args.window), "orbit": plan.orbit, "scene": args.scene or "default",
-            "configs": [c.name for c in plan.configs], "repeat": plan.repeat, "round_order": "rotated",
+            "configs": [c.name for c in plan.configs], "repeat": len(results[0]["rounds"]), "round_order": "rotated",
         }
+        if settings["repeat"] < plan.repeat:
+            settings["repeat_requested"] = plan.repeat
         device = device_info(glcontext.caps, glcontext.kind)
         device["busy"] = busy
         document = build_document(tessera_version=__version__,
                                   created=datetime.now(timezone.utc).isoformat(timespec="seconds"),
                                   device=device, settings=settings, results=results, gl_debug=glcontext.debug.counts())
         document["warnings"] = warnings(document)
+        if settings["repeat"] < plan.repeat:
+            document["warnings"].insert(0, f"interrupted: {settings['repeat']} of {plan.repeat} rounds complete; "
+                                           "the partial round was dropped")
         return document
     finally:
         if timer is not None:

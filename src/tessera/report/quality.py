@@ -9,7 +9,8 @@ from pathlib import Path
 from tessera.bench.quality import QUALITY_SCHEMA
 from tessera.errors import TesseraError
 from tessera.passes.displacement import lod_kind
-from tessera.report.charts import Chart, _figure, _png
+from tessera.report.charts import ERROR_STYLE, Chart, _figure, _png
+from tessera.report.rounds import Estimate, estimate, field
 
 RESULT_KEYS = ("lod", "psnr_db", "ssim", "primitives", "frame_ms", "timing")
 
@@ -28,10 +29,29 @@ def validate_quality_json(obj, path: Path) -> dict:
             raise TesseraError(path, f"results[{index}].frame_ms.mean: expected a number")
         if not isinstance(result["psnr_db"], (int, float)):
             raise TesseraError(path, f"results[{index}].psnr_db: expected a number")
+        _check_rounds(result.get("rounds", []), path, index)
     for key in ("device", "settings"):
         if not isinstance(obj.get(key), dict):
             raise TesseraError(path, f"{key}: expected an object")
     return obj
+
+
+def _check_rounds(rounds, path: Path, index: int) -> None:
+    """Optional timing rounds (`bench --quality --repeat N`): each needs its mean frame time."""
+    if not isinstance(rounds, list):
+        raise TesseraError(path, f"results[{index}].rounds: expected a list")
+    for j, round_result in enumerate(rounds):
+        frame_ms = round_result.get("frame_ms") if isinstance(round_result, dict) else None
+        mean = frame_ms.get("mean") if isinstance(frame_ms, dict) else None
+        if not isinstance(mean, (int, float)) or isinstance(mean, bool) or not math.isfinite(mean):
+            raise TesseraError(path, f"results[{index}].rounds[{j}].frame_ms.mean: expected a number")
+
+
+def frame_time(result: dict) -> Estimate:
+    """The point's x: the median of the rounds' mean frame times with its CI, or the one mean."""
+    if result.get("rounds"):
+        return estimate(result, field("frame_ms", "mean"))
+    return Estimate(float(result["frame_ms"]["mean"]), rounds=1)
 
 
 # Marker per LOD kind: the screen policy's settings are one curve (joined by their pixel
@@ -45,19 +65,22 @@ def quality_chart(documents: list[tuple[str, dict]]) -> Chart:
     rows = []
     for label, document in documents:
         settings = document["settings"]
-        points = sorted(document["results"], key=lambda r: r["frame_ms"]["mean"])
+        points = sorted(document["results"], key=lambda r: frame_time(r).value)
         series = f"{label} ({settings['size'][0]}x{settings['size'][1]}, normals {settings.get('normals', '?')}, shadow LOD {settings.get('shadow_lod') or 'as camera'}, {settings['timing']})"
         screen = [r for r in points if lod_kind(r["lod"]) == "screen"]
-        line = axes.plot([r["frame_ms"]["mean"] for r in screen], [_finite(r["psnr_db"]) for r in screen],
+        line = axes.plot([frame_time(r).value for r in screen], [_finite(r["psnr_db"]) for r in screen],
                          marker=KIND_MARKERS["screen"], label=series)[0]
         for r in points:
-            x, y = r["frame_ms"]["mean"], _finite(r["psnr_db"])
+            x, y = frame_time(r), _finite(r["psnr_db"])
             if lod_kind(r["lod"]) != "screen":
-                axes.plot([x], [y], linestyle="none", marker=KIND_MARKERS.get(lod_kind(r["lod"]), "x"),
+                axes.plot([x.value], [y], linestyle="none", marker=KIND_MARKERS.get(lod_kind(r["lod"]), "x"),
                           color=line.get_color(), markersize=7)
-            axes.annotate(r["lod"], (x, y), textcoords="offset points", xytext=(4, 4), fontsize=8)
+            below, above = x.error()
+            axes.errorbar([x.value], [y], xerr=[[below], [above]], fmt="none", **ERROR_STYLE)
+            axes.annotate(r["lod"], (x.value, y), textcoords="offset points", xytext=(4, 4), fontsize=8)
             rows.append([label, r["lod"], f"{r['psnr_db']:.2f}", f"{r['ssim']:.4f}", str(r["primitives"]),
-                         f"{r['frame_ms']['mean']:.1f}", f"{r['frame_ms']['p50']:.1f}", f"{r['frame_ms']['p95']:.1f}", r["timing"]])
+                         f"{x.value:.1f}", x.ci_text(1), f"{r['frame_ms']['p50']:.1f}", f"{r['frame_ms']['p95']:.1f}",
+                         r["timing"]])
     axes.set_xscale("log")
     axes.set_xlabel("mean frame time, ms (log scale)")
     axes.set_ylabel("PSNR against the ground truth, dB")
@@ -65,8 +88,12 @@ def quality_chart(documents: list[tuple[str, dict]]) -> Chart:
     axes.legend(loc="best", fontsize=8)
     caption = ("Each point is one LOD setting: image quality (higher is better) against frame time (left is cheaper). "
                "The line joins the screen policy's pixel targets; squares: the thesis' rule (seed), triangles: fixed "
-               "levels, diamonds: parallax. Ground truth: every tessellated edge at most one pixel, on pre-subdivided meshes.")
-    headers = ["device", "LOD", "PSNR dB", "SSIM", "primitives", "frame ms mean", "p50", "p95", "timing"]
+               "levels, diamonds: parallax. Ground truth: every tessellated edge at most one pixel, on pre-subdivided meshes. "
+               "Frame time: the median over the timing rounds (bench --quality --repeat N) of each round's mean, with "
+               "a horizontal error bar for its distribution-free CI (order statistics; its real confidence in the table "
+               "below 6 rounds); a one-round file has none. PSNR and SSIM are deterministic: measured once.")
+    headers = ["device", "LOD", "PSNR dB", "SSIM", "primitives", "frame ms mean", "95 % CI", "p50 (all frames)",
+               "p95 (all frames)", "timing"]
     return Chart("quality-vs-time", "Quality against cost per LOD setting", caption, _png(figure), headers, rows)
 
 
