@@ -56,8 +56,12 @@ def test_hot_reload_keeps_the_last_good_program_and_picks_up_the_fix(gl, tmp_pat
 def test_included_file_changes_trigger_a_reload(gl, tmp_path):
     shaders = tmp_path / "shaders"
     shutil.copytree(SHADER_ROOT, shaders)
+    from tessera.passes import lighting, registry
+
     library = ProgramLibrary(gl.ctx, [shaders, shaders / "common"])
-    shader = library.get("lighting/mesh", library.stage_files("lighting", "mesh", ("vert",)) | library.stage_files("lighting", "lit", ("frag",)), {"LIGHTING": True})
+    generated = {"techniques": lighting.composition(library, [registry.get("lighting")])}  # as the lit pass composes it
+    shader = library.get("lighting/mesh", library.stage_files("lighting", "mesh", ("vert",)) | library.stage_files("lighting", "lit", ("frag",)),
+                         {"LIGHTING": True, "LIGHT_SOURCES": True}, generated)
     common = shaders / "common" / "lighting.glsl"
     common.write_text(common.read_text() + "\n// touched\n")
     assert shader in library.reload_changed()
@@ -70,3 +74,19 @@ def test_debug_output_counts_errors(gl):
     assert gl.debug.errors == before + 1
     assert "GL_INVALID_ENUM" in gl.debug.recent[-1][1]
     gl.ctx.error  # clear glGetError's flag too
+
+
+def test_a_hook_file_of_a_technique_triggers_a_reload(gl, tmp_path):
+    """The lit pass' composed files (a technique's hook file) are dependencies like any include."""
+    from tessera.passes import lighting, registry
+
+    shaders = tmp_path / "shaders"
+    shutil.copytree(SHADER_ROOT, shaders)
+    library = ProgramLibrary(gl.ctx, [shaders, shaders / "common"])
+    generated = {"techniques": lighting.composition(library, [registry.get("lighting"), registry.get("specular")])}
+    shader = library.get("lighting/mesh", library.stage_files("lighting", "mesh", ("vert",)) | library.stage_files("lighting", "lit", ("frag",)),
+                         {"LIGHTING": True, "LIGHT_SOURCES": True}, generated)
+    hook_file = shaders / "specular" / "specular.glsl"
+    assert hook_file.resolve() in shader.dependencies
+    hook_file.write_text(hook_file.read_text().replace("return blinn_phong(", "return 2.0 * blinn_phong("))
+    assert shader in library.reload_changed() and shader.generation == 1 and shader.error is None

@@ -96,3 +96,63 @@ def test_scene_needs_say_why_a_light_technique_is_off(gl, scene):
         assert renderer.off_reason("shadows") is None
     finally:
         renderer.release()
+
+
+DIM_GLSL = """// halves the light: an output hook
+uniform float u_dim;
+
+void dim_output(Surface s, inout vec3 direct, inout vec3 ambient) {
+    direct *= u_dim;
+    ambient *= u_dim;
+}
+"""
+
+
+def dim_technique(folder, hook="dim_output"):
+    class Dim(Technique):
+        name = "dim"
+        summary = "halves the light"
+        shader_dir = folder
+        lit_files = ("dim.glsl",)
+        hooks = {"output": hook}
+
+        def bind(self, frame):
+            return {"u_dim": 0.5}
+
+    return Dim
+
+
+def test_an_output_hook_composes_into_the_lit_pass(gl, no_gl_errors, scene, tmp_path):
+    from tessera.renderer import BACKGROUND
+
+    (tmp_path / "dim.glsl").write_text(DIM_GLSL)
+    settings = RenderSettings(techniques=frozenset({"lighting", "shadows"}), msaa=0)
+    full = render(gl, scene, settings).astype(int)
+    with registry.preserved():
+        registry.register(dim_technique(tmp_path))
+        half = render(gl, scene, settings.with_changes(techniques=settings.techniques | {"dim"})).astype(int)
+    lit = np.any(full != np.round(np.array(BACKGROUND) * 255).astype(int), axis=2)
+    assert lit.mean() > 0.2  # the floor, box and column
+    assert np.abs(half[lit] - full[lit] / 2.0).max() <= 1.0  # exactly half, but for 8-bit rounding
+    assert np.array_equal(half[~lit], full[~lit])  # the sky is not the lit pass'
+
+
+def test_an_error_in_a_hook_file_names_that_file_and_line(gl, scene, tmp_path):
+    from tessera.errors import TesseraError
+
+    (tmp_path / "dim.glsl").write_text(DIM_GLSL.replace("direct *= u_dim;", "direct *= u_dimm;"))
+    with registry.preserved():
+        registry.register(dim_technique(tmp_path))
+        with pytest.raises(TesseraError) as error:
+            render(gl, scene, RenderSettings(techniques=frozenset({"lighting", "dim"}), msaa=0))
+    assert error.value.one_line().startswith(f"{tmp_path / 'dim.glsl'}:5: ") and "u_dimm" in error.value.one_line()
+
+
+def test_a_missing_hook_function_is_one_line_naming_the_file(gl, scene, tmp_path):
+    from tessera.errors import TesseraError
+
+    (tmp_path / "dim.glsl").write_text(DIM_GLSL)
+    with registry.preserved():
+        registry.register(dim_technique(tmp_path, hook="dim_outptu"))
+        with pytest.raises(TesseraError, match=r"dim.glsl: technique 'dim': no function dim_outptu\(\) for its 'output' hook"):
+            render(gl, scene, RenderSettings(techniques=frozenset({"lighting", "dim"}), msaa=0))

@@ -9,29 +9,61 @@ import pytest
 
 from tessera.gl.programs import SHADER_ROOT, STAGES, expand
 
-LIT_FEATURES = ["LIGHTING", "SHADOWS", "NORMALMAP", "HEIGHT_NORMALS"]
 VARIANTS = {
-    "lighting/lit.frag": [dict.fromkeys(c, True) for r in range(5) for c in itertools.combinations(LIT_FEATURES, r)]
-    + [{"VIEW_NORMALS": True, "NORMALMAP": True}, {"VIEW_TESSLEVEL": True}, {"VIEW_FLAT": True}],
     "displacement/displacement.tese": [{}, {"SHADOW_PASS": True}, {"GS_NORMALS": True}],
     "lighting/mesh.vert": [{}, {"PARALLAX": True}],
     "shadow/depth.vert": [{}, {"PARALLAX": True}],
 }
-# Parallax (displacement per pixel) on top of every lit combination, and its debug views.
-VARIANTS["lighting/lit.frag"] += [v | {"PARALLAX": True} for v in VARIANTS["lighting/lit.frag"] if "HEIGHT_NORMALS" not in v]
+GEOMETRY = ({}, {"PARALLAX": True}, {"HEIGHT_NORMALS": True})  # what displacement adds for displaced objects
+
+
+class StubFrame:
+    """What the lit-pass builder reads of a frame, for a set of techniques (no GL)."""
+
+    def __init__(self, on, view=None):
+        from tessera.passes import registry
+
+        self.on = frozenset(on)
+        self.parts = [registry.get(name).__new__(registry.get(name)) for name in registry.names() if name in self.on]
+        self.view = view
+
+    def technique(self, name):
+        return name in self.on
+
+
+def lit_variants():
+    """The lit pass as tessera composes it (passes/lighting.py: the techniques' files, hooks and
+    defines), for the thesis' 16 subsets, each added technique alone and on the thesis' four,
+    all together, each lit debug view and the wireframe lines; on plain, parallax and
+    height-normal geometry."""
+    import itertools
+
+    from tessera.gl.programs import ProgramLibrary
+    from tessera.passes import lighting, registry
+
+    programs = ProgramLibrary(None)
+    thesis, added = registry.thesis_techniques(), registry.added_techniques()
+    sets = [c for r in range(len(thesis) + 1) for c in itertools.combinations(thesis, r)]
+    sets += [(name,) for name in added] + [thesis + (name,) for name in added] + [registry.names()]
+    cases = [(StubFrame(on), "lit") for on in sets]
+    for view, owner in registry.views():
+        if view.lit_hook:
+            cases.append((StubFrame(registry.names(), view), "view"))
+    cases.append((StubFrame(registry.names()), lighting.FLAT))
+    for frame, variant in cases:
+        techniques = [type(t) for t in lighting.lit_techniques(frame, variant)]
+        view = frame.view if variant == "view" else None
+        owner = registry.get(registry.find_view(view.name)[1]) if view is not None and registry.find_view(view.name)[1] else None
+        generated = {"techniques": lighting.composition(programs, techniques, view, owner)}
+        for geometry in GEOMETRY if frame.technique("displacement") else GEOMETRY[:1]:  # its defines come with it
+            yield lighting.variant_defines(frame, variant) | geometry, generated
 
 
 def _future_variants():
-    """The future-work techniques' lit-pass variants (issue 8) and the AO passes' sample count."""
-    from tessera.passes import ao, pointlights, spotlights
+    """The AO passes' sample count."""
+    from tessera.passes import ao
 
-    lights = pointlights.defines() | spotlights.defines()
-    VARIANTS["lighting/lit.frag"] += [
-        {"SPECULAR": True, "LIGHTING": True}, pointlights.defines(), spotlights.defines(),
-        lights | {"SHADOWS": True}, pointlights.defines() | {"SHADOWS": True, "SPECULAR": True},
-        spotlights.defines() | {"SHADOWS": True, "SPECULAR": True, "NORMALMAP": True},
-        lights | {"LIGHTING": True, "SHADOWS": True, "SPECULAR": True, "NORMALMAP": True, "HEIGHT_NORMALS": True} | ao.defines(),
-    ]
+    VARIANTS["lighting/lit.frag"] = list(lit_variants())
     for name in ("ssao", "blur", "composite"):
         VARIANTS[f"ao/{name}.frag"] = [{"AO_SAMPLES": ao.AO_SAMPLES}]
 
@@ -49,8 +81,9 @@ def test_glslang_accepts(stage_file, tmp_path):
     validator = shutil.which("glslangValidator")
     assert validator, "glslangValidator missing: make test installs Debian's glslang-tools"
     relative = str(stage_file.relative_to(SHADER_ROOT))
-    for number, defines in enumerate(VARIANTS.get(relative, [{}])):
-        source = expand(stage_file, [SHADER_ROOT, SHADER_ROOT / "common"], defines)
+    for number, variant in enumerate(VARIANTS.get(relative, [{}])):
+        defines, generated = variant if isinstance(variant, tuple) else (variant, None)
+        source = expand(stage_file, [SHADER_ROOT, SHADER_ROOT / "common"], defines, generated)
         out = tmp_path / f"variant{number}{stage_file.suffix}"
         out.write_text(source.text)
         result = subprocess.run([validator, str(out)], capture_output=True, text=True, timeout=60)

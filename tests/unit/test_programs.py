@@ -81,3 +81,32 @@ def test_package_shaders_are_shown_relative_to_the_package():
 
 def test_false_defines_are_left_out():
     assert format_defines({"A": True, "B": 2, "C": False, "D": None}) == ["#define A", "#define B 2"]
+
+
+def test_generated_includes_point_errors_at_the_hook_definitions(tmp_path):
+    from tessera.gl.programs import GeneratedLine
+
+    hooks = write(tmp_path, "tech/hooks.glsl", "// a technique\n\nvec3 tint(vec3 c) {\n    return c;\n}\n")
+    stage = write(tmp_path, "t/t.frag", "#version 430 core\n#include <techniques>\nvoid main() {}\n")
+    generated = {"techniques": (GeneratedLine(f'#include "{hooks}"', (hooks, 1)),
+                                GeneratedLine("vec3 call_tint() { return tint(vec3(1.0)); }", ("function", "tint", str(hooks))),
+                                GeneratedLine("vec3 call_gone() { return gone(); }", ("function", "gone", str(hooks))))}
+    source = expand(stage, [], None, generated)
+    lines = source.text.splitlines()
+    assert source.locate(lines.index("vec3 tint(vec3 c) {") + 1) == (hooks.resolve(), 3)
+    assert source.locate(lines.index("vec3 call_tint() { return tint(vec3(1.0)); }") + 1) == (hooks.resolve(), 3)
+    assert source.locate(lines.index("vec3 call_gone() { return gone(); }") + 1) == (hooks, 1)  # not defined: the file
+    assert hooks.resolve() in source.dependencies
+
+
+def test_a_generated_include_nobody_generated_names_the_stage_line(tmp_path):
+    stage = write(tmp_path, "t/t.frag", "#version 430 core\n\n#include <techniques>\n")
+    with pytest.raises(TesseraError, match=r"t.frag:3: #include <techniques>: nothing was generated"):
+        expand(stage, [])
+
+
+def test_function_definitions_skip_prototypes_and_calls():
+    from tessera.gl.programs import function_definitions
+
+    text = "void f(inout Surface s);\nvec3 g(Surface s) {\n    return h(s);\n}\nvoid f(inout Surface s) {\n}\n"
+    assert function_definitions(text) == {"g": 2, "f": 5}

@@ -7,6 +7,11 @@ and line, because drivers disagree on what `#line`'s source-string number means 
 it). A driver message such as `0:57(3): error: ...` is rewritten as
 `shaders/common/lighting.glsl:42: error: ...`.
 
+Generated includes: `#include <name>` pulls in lines the program's builder generated (the lit
+pass' `<techniques>`: each technique's files and the calls of its hooks, passes/lighting.py).
+A generated line carries its origin, a real file and line (or "where function F is defined", found
+in the files expanded so far), so an error in generated code names a file the user wrote.
+
 Hot reload: `ProgramLibrary.reload_changed()` rebuilds every program one of whose files (stage
 or included) changed on disk. If the new source fails, the error is kept on the program and
 logged, and the last good GL program stays in use.
@@ -35,9 +40,22 @@ STAGES = {
 }
 
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*(//.*)?$')
+_GENERATED_INCLUDE = re.compile(r'^\s*#\s*include\s+<([^>]+)>\s*(//.*)?$')
+# A function's definition (or prototype): a type, its name, "(" -- not a call after `return`.
+_FUNCTION = re.compile(r"^\s*(?!(?:return|else|if|for|while|switch)\b)(?:[A-Za-z_]\w*\s+)+([A-Za-z_]\w*)\s*\(")
 _VERSION = re.compile(r"^\s*#\s*version\b")
 # Driver message locations: Mesa `0:12(5):`, glslang/AMD/Intel `ERROR: 0:12:`, NVIDIA `0(12) :`.
 _LOCATION = re.compile(r"^(?P<pre>\s*(?:ERROR:|WARNING:)?\s*)(?P<src>\d+)(?::(?P<l1>\d+)(?:\(\d+\))?|\((?P<l2>\d+)\))\s*:\s*(?P<msg>.*)$")
+
+
+@dataclass(frozen=True)
+class GeneratedLine:
+    """One line of a generated include: its text, and where an error in it should point: a
+    (file, line), or ("function", NAME, FILE) for the line defining NAME in the files expanded
+    so far (FILE, line 1, when none defines it)."""
+
+    text: str
+    origin: tuple
 
 
 @dataclass
@@ -71,6 +89,16 @@ def format_defines(defines: dict[str, object]) -> list[str]:
     return lines
 
 
+def function_definitions(text: str) -> dict[str, int]:
+    """Function name -> the line (1-based) defining it, in GLSL source text."""
+    found: dict[str, int] = {}
+    for number, line in enumerate(text.splitlines(), start=1):
+        match = _FUNCTION.match(line)
+        if match and not line.rstrip().endswith(";"):
+            found.setdefault(match.group(1), number)
+    return found
+
+
 def resolve_include(name: str, including_file: Path, search_path: list[Path]) -> Path:
     for directory in [including_file.parent, *search_path]:
         candidate = (directory / name).resolve()
@@ -80,8 +108,10 @@ def resolve_include(name: str, including_file: Path, search_path: list[Path]) ->
                        f"or the search path ({', '.join(str(p) for p in search_path)})")
 
 
-def expand(path: Path, search_path: list[Path], defines: dict[str, object] | None = None) -> ExpandedSource:
-    """Expand a stage file: `#version` first, then our `#define`s, then the body with includes.
+def expand(path: Path, search_path: list[Path], defines: dict[str, object] | None = None,
+           generated: dict[str, tuple[GeneratedLine, ...]] | None = None) -> ExpandedSource:
+    """Expand a stage file: `#version` first, then our `#define`s, then the body with includes
+    (`#include <name>`: the lines `generated[name]`, their includes expanded in turn).
 
     Each file is included at most once per stage (like `#pragma once`), which also makes include
     cycles harmless; a file including itself through a chain is reported as a cycle anyway
@@ -92,10 +122,25 @@ def expand(path: Path, search_path: list[Path], defines: dict[str, object] | Non
     line_map: list[tuple[Path, int]] = []
     included: set[Path] = set()
     dependencies: set[Path] = set()
+    definitions: dict[str, tuple[Path, int]] = {}  # function name -> where it is defined
 
     def emit(text: str, origin: tuple[Path, int]) -> None:
         out_lines.append(text)
         line_map.append(origin)
+
+    def walk_generated(name: str, file: Path, number: int, stack: tuple[Path, ...]) -> None:
+        lines = (generated or {}).get(name)
+        if lines is None:
+            raise TesseraError(f"{display_path(file)}:{number}", f"#include <{name}>: nothing was generated under that name")
+        for line in lines:
+            origin = line.origin
+            if origin and origin[0] == "function":
+                origin = definitions.get(origin[1], (Path(origin[2]), 1))
+            match = _INCLUDE.match(line.text)
+            if match:
+                walk(resolve_include(match.group(1), Path(origin[0]), search_path), stack, False)
+            else:
+                emit(line.text, origin)
 
     def walk(file: Path, stack: tuple[Path, ...], is_root: bool) -> None:
         if file in stack:
@@ -119,7 +164,13 @@ def expand(path: Path, search_path: list[Path], defines: dict[str, object] | Non
             if match:
                 walk(resolve_include(match.group(1), file, search_path), (*stack, file), False)
                 continue
+            match = _GENERATED_INCLUDE.match(text)
+            if match:
+                walk_generated(match.group(1), file, number, (*stack, file))
+                continue
             emit(text, (file, number))
+        for name, number in function_definitions("\n".join(lines)).items():
+            definitions.setdefault(name, (file, number))
 
     walk(path, (), True)
     if not out_lines or not _VERSION.match(out_lines[0]):
@@ -165,6 +216,7 @@ class ShaderProgram:
     name: str
     stage_files: dict[str, Path]
     defines: dict[str, object]
+    generated: dict = field(default_factory=dict)  # name -> GeneratedLine tuple (`#include <name>`)
     program: object = None
     generation: int = 0
     error: str | None = None
@@ -180,6 +232,14 @@ class ProgramLibrary:
         self.label_objects = label_objects
         self._cache: dict[tuple, ShaderProgram] = {}
         self._stage_files: dict[tuple, dict[str, Path]] = {}
+        self._memo: dict = {}
+
+    def memo(self, key, make):
+        """What a builder derives from files (the lit pass' composition), made once per key; a
+        forced reload makes it again."""
+        if key not in self._memo:
+            self._memo[key] = make()
+        return self._memo[key]
 
     def stage_files(self, technique: str, role: str | None = None, stages: tuple[str, ...] | None = None) -> dict[str, Path]:
         """Find `shaders/<technique>/<role>.<stage>` files (role defaults to the technique).
@@ -205,19 +265,32 @@ class ProgramLibrary:
             raise TesseraError(display_path(directory), f"no stage files named {role}.{{vert,tesc,tese,geom,frag}}")
         return found
 
+    def find_file(self, relative: str) -> Path:
+        """A shader file by its path below shaders/ (`specular/specular.glsl`), looked up along
+        the search path as includes are (TESSERA_SHADER_DIR overrides first)."""
+        for root in self.search_path:
+            candidate = root / relative
+            if candidate.is_file():
+                return candidate.resolve()
+        raise TesseraError(display_path(SHADER_ROOT / relative), "shader file not found "
+                           f"(searched {', '.join(str(p) for p in self.search_path)})")
+
     def _technique_dir(self, technique: str) -> Path:
         for root in self.search_path:
             if (root / technique).is_dir():
                 return root / technique
         return SHADER_ROOT / technique
 
-    def get(self, name: str, stage_files: dict[str, Path], defines: dict[str, object] | None = None) -> ShaderProgram:
+    def get(self, name: str, stage_files: dict[str, Path], defines: dict[str, object] | None = None,
+            generated: dict | None = None) -> ShaderProgram:
         defines = dict(defines or {})
-        key = (tuple(sorted((ext, str(p)) for ext, p in stage_files.items())), tuple(format_defines(defines)))
+        generated = dict(generated or {})
+        key = (tuple(sorted((ext, str(p)) for ext, p in stage_files.items())), tuple(format_defines(defines)),
+               tuple(sorted(generated.items())))
         cached = self._cache.get(key)
         if cached is not None:
             return cached
-        shader = ShaderProgram(name, dict(stage_files), defines)
+        shader = ShaderProgram(name, dict(stage_files), defines, generated)
         shader.program, shader.dependencies = self._build(shader)  # a failure here is the user's to fix
         self._label(shader)
         self._cache[key] = shader
@@ -229,7 +302,8 @@ class ProgramLibrary:
         return self.get(f"{technique}/{role or technique}", files, defines)
 
     def _build(self, shader: ShaderProgram):
-        sources = {STAGES[ext]: expand(path, self.search_path, shader.defines) for ext, path in shader.stage_files.items()}
+        sources = {STAGES[ext]: expand(path, self.search_path, shader.defines, shader.generated)
+                   for ext, path in shader.stage_files.items()}
         dependencies = {}
         for source in sources.values():
             for dep in source.dependencies:
@@ -257,6 +331,7 @@ class ProgramLibrary:
         or failed; a failure leaves the old program in place and its messages in `.error`."""
         if force:
             self._stage_files.clear()  # a new override file (TESSERA_SHADER_DIR) is found again
+            self._memo.clear()
         touched = []
         for shader in self._cache.values():
             if not force and all(_mtime(p) == t for p, t in shader.dependencies.items()):

@@ -2,7 +2,7 @@
 a cave gets less ambient light".
 
 The geometry is drawn once. With AO on, the lit pass renders into this pass' three targets
-(direct light, the ambient term, view-space normal + linear depth: lit.frag's AO_OUTPUTS), then
+(direct light, the ambient term, view-space normal + linear depth: lit.frag's SPLIT_OUTPUTS), then
 three full-screen passes follow: SSAO (normal-oriented hemisphere samples, ssao.frag), a
 depth-aware 2x2 blur, and the composite `direct + ambient x AO` into the caller's framebuffer.
 Tessellated geometry is the expensive part on llvmpipe, so a second geometry pass for normals
@@ -34,7 +34,7 @@ SKY_DEPTH = 1.0e6
 
 
 def defines() -> dict:
-    return {"AO_OUTPUTS": True}
+    return {"SPLIT_OUTPUTS": True}
 
 
 def half_size(size: tuple[int, int]) -> tuple[int, int]:

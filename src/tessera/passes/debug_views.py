@@ -23,7 +23,7 @@ CORE_VIEWS = (
     View("lit", "lit view (no debug view)", key="0"),
     View("wireframe", "the lit image with the triangle edges over it", key="F3", overlay=True, offset_lit=True),
     View("wireframe-only", "the triangle edges alone, on black", key="F4", main="overlay-only", background=(0.0, 0.0, 0.0)),
-    View("normals", "the shading normal as n * 0.5 + 0.5", key="N", lit_variant="normals", lit_defines={"VIEW_NORMALS": True}),
+    View("normals", "the shading normal as n * 0.5 + 0.5", key="N", lit_hook="debug_normals_view", lit_file="debug/lit_views.glsl"),
     View("tbn", "each triangle's tangent, bitangent and normal as short lines", key="B", overlay=True),
 )
 

@@ -246,8 +246,10 @@ class Displacement(Technique):
     bench = THESIS
     settings = (Setting("displacement_scale", None, "scales every material's displacement", panel_low=0.0, panel_high=3.0,
                         label="displacement"),)
+    lit_files = ("displacement/lit.glsl",)
+    hooks = {"surface": "displacement_surface"}
     views = (View("tesslevel", "each patch's inner tessellation level as a heat map (blue 1 .. red the policy's maximum)",
-                  key="T", lit_variant="tesslevel", lit_defines={"VIEW_TESSLEVEL": True},
+                  key="T", lit_hook="displacement_tesslevel_view", lit_file="displacement/tesslevel_view.glsl",
                   lit_uniforms=_tesslevel_uniforms),)
 
     def displaced_path(self, frame, role: str) -> DisplacedPath:

@@ -1,13 +1,15 @@
 """The lit pass, and the `lighting` technique (shaders/lighting/, shaders/common/lighting.glsl).
 
 The lit pass is one program per variant: shaders/lighting/mesh.vert (or the displaced-object
-stages displacement hands it) and lit.frag. This module builds it from the techniques taking
-part in the frame, in registry order, and names none of them: each adds its `#define`s
-(`Technique.lit_defines`), binds its blocks and textures and returns its uniforms
-(`Technique.bind`, collected by the renderer), and the technique that draws displaced objects
-says how (`Technique.displaced_path`). The same pass, with other `#define`s, draws the lit
-debug views (normals, tessellation level) and the flat-colour wireframe lines, so every view
-sees exactly the geometry the lit image is made of.
+stages displacement hands it) and lit.frag, a skeleton that names no technique. This module
+composes it from the techniques taking part in the frame, in registry order, and names none of
+them either: each adds its GLSL files and hook functions (`Technique.lit_files`, `.hooks`: the
+generated `#include <techniques>`, see `composition`) and its `#define`s (`.lit_defines`),
+binds its blocks and textures and returns its uniforms (`.bind`, collected by the renderer;
+`.bind_object` per object), and the technique that draws displaced objects says how
+(`.displaced_path`). The same pass draws the lit debug views (a view's hook gives the colour)
+and the flat-colour wireframe lines, so every view sees exactly the geometry the lit image is
+made of.
 
 The `lighting` technique is the thesis' own light: `I = k_a * I_a + k_d * I_l * max(N.L, 0)`,
 times the albedo, from the scene's ambient light and sun; with shadows the diffuse term is
@@ -18,10 +20,34 @@ from __future__ import annotations
 
 from pyglm import glm
 
+from tessera.errors import TesseraError
+from tessera.gl.programs import GeneratedLine, function_definitions
 from tessera.gpu_scene import DrawPass
-from tessera.passes.technique import THESIS, Technique
+from tessera.passes.technique import HOOK_STAGES, THESIS, Technique
 
 FLAT = "flat"  # the wireframe lines' variant: a flat colour, no technique
+VIEW = "view"  # a lit debug view's variant: the view's colour instead of light
+
+# Per stage: the generated dispatcher's first line, and how it calls one hook `{f}` (the
+# signatures of common/lit_hooks.glsl). Light, response and ambient hooks each add their own
+# term, so the sums keep the order (and the rounding) of one `+=` per technique.
+DISPATCHERS = {
+    "surface": ("void techniques_surface(inout Surface s) {", "    {f}(s);"),
+    "normal": ("void techniques_normal(inout Surface s) {", "    {f}(s);"),
+    "material": ("void techniques_material(inout Surface s) {", "    {f}(s);"),
+    "light": ("void techniques_light(Surface s, inout vec3 direct) {", "    direct += {f}(s);"),
+    "response": ("void techniques_response(inout vec3 sum, Surface s, vec3 to_light, vec3 radiance, float visibility) {",
+                 "    sum += {f}(s, to_light, radiance) * visibility;"),
+    "ambient": ("void techniques_ambient(Surface s, inout vec3 ambient) {", "    ambient += {f}(s);"),
+    "output": ("void techniques_output(Surface s, inout vec3 direct, inout vec3 ambient) {", "    {f}(s, direct, ambient);"),
+}
+assert tuple(DISPATCHERS) == HOOK_STAGES
+
+
+def lit_techniques(frame, variant: str) -> list:
+    """The techniques whose files and hooks the lit pass composes: those on (wireframe lines
+    take none)."""
+    return [] if variant == FLAT else [t for t in frame.parts if frame.technique(t.name)]
 
 
 def variant_defines(frame, variant: str) -> dict:
@@ -30,22 +56,75 @@ def variant_defines(frame, variant: str) -> dict:
     defines: dict[str, object] = {}
     for technique in frame.parts:
         defines.update(technique.lit_defines(frame, variant))
-    if frame.view is not None and frame.view.lit_variant == variant:
-        defines.update(frame.view.lit_defines)
+    if any(t.hook_names("light") or t.hook_names("ambient") for t in lit_techniques(frame, variant)):
+        defines["LIGHT_SOURCES"] = True
+    if variant == VIEW:
+        defines["LIT_VIEW"] = True
     return defines
+
+
+def composition(programs, techniques, view=None, view_owner=None) -> tuple[GeneratedLine, ...]:
+    """lit.frag's `#include <techniques>`: each technique's files, then one dispatcher per
+    stage calling its hooks in order (and, for a lit debug view, `techniques_view`). A call's
+    errors point at the hook function's own definition."""
+    hooks_file = programs.find_file("common/lit_hooks.glsl")
+    lines = [GeneratedLine(f"// <techniques>: {', '.join(t.name for t in techniques) or 'none'}", (hooks_file, 1))]
+    files = {t: [t.shader_file(programs, name) for name in t.lit_files] for t in techniques}
+    includes = [path for t in techniques for path in files[t]]
+    if view is not None:
+        view_file = (view_owner or Technique).shader_file(programs, view.lit_file)
+        includes.append(view_file)
+    lines += [GeneratedLine(f'#include "{path}"', (path, 1)) for path in includes]
+    for stage, (header, call) in DISPATCHERS.items():
+        lines.append(GeneratedLine(header, (hooks_file, 1)))
+        for t in techniques:
+            for name in t.hook_names(stage):
+                lines.append(GeneratedLine(call.format(f=name), ("function", name, _defining_file(t, stage, name, files[t]))))
+        lines.append(GeneratedLine("}", (hooks_file, 1)))
+    if view is not None:
+        lines += [GeneratedLine("vec3 techniques_view(Surface s) {", (hooks_file, 1)),
+                  GeneratedLine(f"    return {view.lit_hook}(s);", ("function", view.lit_hook, str(view_file))),
+                  GeneratedLine("}", (hooks_file, 1))]
+    return tuple(lines)
+
+
+def _defining_file(technique, stage: str, name: str, files: list) -> str:
+    """The file of `technique` that defines hook `name`; a TesseraError naming its files if none
+    does (a missing hook is the technique's mistake, said before the driver says it worse)."""
+    for path in files:
+        if name in function_definitions(path.read_text(encoding="utf-8", errors="replace")):
+            return str(path)
+    shown = ", ".join(str(p) for p in files) or "(it lists no lit_files)"
+    raise TesseraError(shown.split(", ")[0], f"technique {technique.name!r}: no function {name}() for its "
+                       f"{stage!r} hook in {shown}")
+
+
+def _composition_for(programs, frame, variant: str) -> tuple[GeneratedLine, ...]:
+    """The composition for this frame, made once per set of techniques and view."""
+    techniques = lit_techniques(frame, variant)
+    view = frame.view if variant == VIEW else None
+    owner = None
+    if view is not None:
+        from tessera.passes import registry
+
+        owner_name = registry.find_view(view.name)[1]
+        owner = registry.get(owner_name) if owner_name else None
+    key = ("lit composition", tuple(type(t) for t in techniques), view, owner)
+    return programs.memo(key, lambda: composition(programs, [type(t) for t in techniques], view, owner))
 
 
 def programs_for(programs, frame, variant: str):
     """(plain, displaced, displaced path) programs of the lit pass for this frame and variant."""
     defines = variant_defines(frame, variant)
+    generated = {"techniques": _composition_for(programs, frame, variant)}
     frag = programs.stage_files("lighting", "lit", stages=("frag",))
     plain_files = programs.stage_files("lighting", "mesh", stages=("vert",)) | frag
-    plain = programs.get("lighting/mesh", plain_files, defines)
+    plain = programs.get("lighting/mesh", plain_files, defines, generated)
     path = frame.displaced_path(FLAT if variant == FLAT else "lit")
     displaced = None
     if path is not None:
         files = plain_files if path.stages is None else path.stages | frag
-        displaced = programs.get(f"lighting/{path.label}", files, defines | path.defines)
+        displaced = programs.get(f"lighting/{path.label}", files, defines | path.defines, generated)
     return plain, displaced, path
 
 
@@ -88,6 +167,8 @@ class Lighting(Technique):
     title = "Light"
     short = "L"
     bench = THESIS
+    lit_files = ("lighting/sun.glsl",)
+    hooks = {"light": "lighting_sun", "ambient": "lighting_ambient"}
 
     @classmethod
     def panel(cls, ui, state) -> None:

@@ -11,10 +11,6 @@ from tessera.passes.technique import THESIS, Technique
 NORMAL_MAP_UNIT = 2
 
 
-def defines(enabled: bool) -> dict:
-    return {"NORMALMAP": True} if enabled else {}
-
-
 class NormalMap(Technique):
     """The material's normal map replaces the surface normal (tangent space -> world by TBN)."""
 
@@ -22,9 +18,8 @@ class NormalMap(Technique):
     summary = "the material's normal map, tangent space to world by the TBN frame, replaces the surface normal"
     short = "N"
     bench = THESIS
-
-    def lit_defines(self, frame, variant: str) -> dict:
-        return defines(True)
+    lit_files = ("normalmap/normalmap.glsl",)
+    hooks = {"normal": "normalmap_normal"}
 
 
 TECHNIQUE = NormalMap

@@ -55,7 +55,7 @@ def attenuation(distance: float, light_range: float) -> float:
 
 
 def defines() -> dict:
-    return {"POINT_LIGHTS": True, "MAX_POINT_LIGHTS": MAX_POINT_LIGHTS,
+    return {"MAX_POINT_LIGHTS": MAX_POINT_LIGHTS,
             "MAX_SHADOWED_POINTS": MAX_SHADOWED_POINTS, "POINT_LIGHT_BINDING": POINT_LIGHT_BINDING,
             "POINT_SHADOW_UNIT0": POINT_SHADOW_UNITS[0], "POINT_SHADOW_UNIT1": POINT_SHADOW_UNITS[1]}
 
@@ -182,6 +182,8 @@ class PointLightsTechnique(LocalLights):
     settings = (Setting("point_shadow_map_size", None, "cube shadow map size per face", kind="size",
                         label="point map / face"),)
     scene_key, most = "point_light", MAX_POINT_LIGHTS
+    lit_files = ("pointlights/pointlights.glsl",)
+    hooks = {"light": "pointlights_light"}
 
     def make_lights(self, gpu):
         return PointLights(gpu.glcontext, gpu.programs, gpu.scene)

@@ -255,6 +255,8 @@ class Shadows(Technique):
     title = "Shadows"
     short = "S"
     bench = THESIS
+    lit_files = ("shadow/lit.glsl",)
+    hooks = {"surface": "shadows_surface", "material": "shadows_sun"}
     settings = (
         Setting("shadow_map_size", None, "the sun's shadow map size", kind="size", label="map size"),
         Setting("shadow_bias", None, "constant depth bias of every lookup", panel_low=0.0, panel_high=0.01, label="depth bias", fmt="%.4f"),

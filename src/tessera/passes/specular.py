@@ -20,10 +20,6 @@ from tessera.passes.technique import Technique
 SPECULAR_UNIT = 8  # the specular/gloss map (gpu_scene: 3-7 hold the shadow maps)
 
 
-def defines(enabled: bool) -> dict:
-    return {"SPECULAR": True} if enabled else {}
-
-
 def lobe(n_dot_h: float, n_dot_l: float, shininess: float) -> float:
     """specular.glsl's factor on k_s x I_l, in Python for the analytic tests."""
     if n_dot_l <= 0.0:
@@ -37,9 +33,8 @@ class Specular(Technique):
     name = "specular"
     summary = "normalised Blinn-Phong per material (specular_color, shininess) on the sun, point and spot lights"
     short = "Sp"
-
-    def lit_defines(self, frame, variant: str) -> dict:
-        return defines(True)
+    lit_files = ("specular/specular.glsl",)
+    hooks = {"material": "specular_material", "response": "specular_response"}
 
     def bind_object(self, obj, part) -> dict:
         # rgb x specular_color, alpha x shininess; white (as given) for materials without one

@@ -45,7 +45,7 @@ def cone_factor(cos_angle: float, inner_deg: float, outer_deg: float) -> float:
 
 
 def defines() -> dict:
-    return {"SPOT_LIGHTS": True, "MAX_SPOT_LIGHTS": MAX_SPOT_LIGHTS,
+    return {"MAX_SPOT_LIGHTS": MAX_SPOT_LIGHTS,
             "MAX_SHADOWED_SPOTS": MAX_SHADOWED_SPOTS, "SPOT_LIGHT_BINDING": SPOT_LIGHT_BINDING,
             "SPOT_SHADOW_UNIT0": SPOT_SHADOW_UNITS[0], "SPOT_SHADOW_UNIT1": SPOT_SHADOW_UNITS[1]}
 
@@ -154,6 +154,8 @@ class SpotLightsTechnique(LocalLights):
     gl_limits = {"GL_MAX_TEXTURE_IMAGE_UNITS": max(SPOT_SHADOW_UNITS) + 1}
     settings = (Setting("spot_shadow_map_size", None, "perspective shadow map size", kind="size", label="spot map size"),)
     scene_key, most = "spot_light", MAX_SPOT_LIGHTS
+    lit_files = ("spotlights/spotlights.glsl",)
+    hooks = {"light": "spotlights_light"}
 
     def make_lights(self, gpu):
         return SpotLights(gpu.glcontext, gpu.programs, gpu.scene)

@@ -17,7 +17,11 @@ and the benchmark matrix use them before any window exists):
   is off and the panel says why). `check_scene(scene)` refuses a scene it can never draw.
 - `bench`: THESIS (in the thesis' 16-subset matrix), ADDED (measured on top of the thesis'
   four, alone and all together: `--configs future`), or NEVER (an overlay: never on while timing).
-- the lit pass (shaders/lighting/lit.frag): the `#define`s it adds (`lit_defines`).
+- the lit pass (shaders/lighting/lit.frag, a skeleton that names no technique): the GLSL files
+  it adds (`lit_files`), its hook functions by stage (`hooks`: surface, normal, material, light,
+  response, ambient, output; common/lit_hooks.glsl gives each its signature) and its
+  `#define`s (`lit_defines`). Files and hooks count while the technique is on; defines while it
+  takes part (the AO view asks for AO's split outputs with AO off).
 - `settings`: its values, each a `Setting` with its CLI flag and panel control; `panel()` may
   draw its own controls instead.
 - `views`: its debug views (`View`), with a key each.
@@ -46,11 +50,13 @@ the `shadows` technique is on, and that knowledge lives in passes/pointlights.py
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Callable, ClassVar, Mapping
 
 from tessera.errors import TesseraError
 
+HOOK_STAGES = ("surface", "normal", "material", "light", "response", "ambient", "output")  # common/lit_hooks.glsl
 THESIS = "thesis"  # one of the thesis' four benchmarked techniques: the 16-subset matrix
 ADDED = "added"  # benchmarked on top of the thesis' four (`--configs future`)
 NEVER = "never"  # an overlay: always off while timing
@@ -155,21 +161,28 @@ def _shown(value) -> str:
 class View:
     """A debug view: what `--view NAME` and its key show.
 
-    `main` says how the main pass draws it: "lit" (the lit pass as usual, in `lit_variant`,
-    then `draw_view` over it when `overlay`), "overlay-only" (the owner's `draw_view` alone, on
-    `background`), or "own" (the owner's `draw_view` replaces the whole main pass).
-    `lit_defines` are what the lit pass adds for it (the normals view's encoding)."""
+    `main` says how the main pass draws it: "lit" (the lit pass, then the owner's `draw_view`
+    over it when `overlay`), "overlay-only" (the owner's `draw_view` alone, on `background`), or
+    "own" (the owner's `draw_view` replaces the whole main pass). A view that is a colour of the
+    lit pass names its GLSL function `vec3 f(Surface s)` (`lit_hook`, after the normal stage)
+    and the file defining it (`lit_file`, in the owner's shader folder), plus the uniforms it
+    reads (`lit_uniforms(frame)`)."""
 
     name: str
     help: str
     key: str | None = None
     main: str = "lit"
     overlay: bool = False
-    lit_variant: str = "lit"
-    lit_defines: Mapping[str, object] = field(default_factory=dict)
+    lit_hook: str | None = None
+    lit_file: str | None = None
     background: tuple[float, float, float] | None = None  # None: the sky
     offset_lit: bool = False  # push the lit pass' depth back so overlay lines win (wireframe)
-    lit_uniforms: Callable[[Any], dict] | None = None  # uniforms the view needs in the lit pass
+    lit_uniforms: Callable[[Any], dict] | None = None
+
+    @property
+    def lit_variant(self) -> str:
+        """The lit pass' variant this view draws: "view" (its colour) or "lit" (the light)."""
+        return "view" if self.lit_hook else "lit"
 
 
 @dataclass
@@ -200,11 +213,32 @@ class Technique:
     requires: ClassVar[tuple[str, ...]] = ()
     gl_limits: ClassVar[Mapping[str, int]] = {}
     bench: ClassVar[str] = ADDED
+    # The lit pass: GLSL files included into lit.frag while the technique is on, relative to
+    # `shader_dir` (None: the package's shaders/ folder, where TESSERA_SHADER_DIR can override
+    # them), and its hook functions by stage (common/lit_hooks.glsl: one name, or a tuple).
+    shader_dir: ClassVar[Path | None] = None
+    lit_files: ClassVar[tuple[str, ...]] = ()
+    hooks: ClassVar[Mapping[str, str | tuple[str, ...]]] = {}
     settings: ClassVar[tuple[Setting, ...]] = ()
     views: ClassVar[tuple[View, ...]] = ()
 
     def __init__(self, gpu: GpuContext):
         self.gpu = gpu
+
+    @classmethod
+    def hook_names(cls, stage: str) -> tuple[str, ...]:
+        names = cls.hooks.get(stage, ())
+        return (names,) if isinstance(names, str) else tuple(names)
+
+    @classmethod
+    def shader_file(cls, programs, relative: str) -> Path:
+        """One of its GLSL files (a lit file or a view's), as an absolute path."""
+        if cls.shader_dir is None:
+            return programs.find_file(relative)
+        path = (Path(cls.shader_dir) / relative).resolve()
+        if not path.is_file():
+            raise TesseraError(str(path), f"no such file (technique {cls.name!r} lists it)")
+        return path
 
     # --- what it needs ---------------------------------------------------------------------
 
@@ -270,8 +304,8 @@ class Technique:
         return frame.technique(self.name)
 
     def lit_defines(self, frame, variant: str) -> dict:
-        """The lit pass' `#define`s for this frame; `variant` is "lit", a lit view's variant
-        ("normals", "tesslevel") or "flat" (wireframe lines, which take no technique)."""
+        """The lit pass' `#define`s for this frame; `variant` is "lit" (light), "view" (a lit
+        debug view's colour) or "flat" (wireframe lines, which take no technique)."""
         return {}
 
     def displaced_path(self, frame, role: str):

@@ -13,7 +13,3 @@ vec3 ambient_term(vec3 albedo) {
 float lambert(vec3 normal, vec3 to_light) {
     return max(dot(normal, to_light), 0.0);
 }
-
-vec3 sun_diffuse(vec3 albedo, vec3 normal) {
-    return u_diffuse_k * u_sun_radiance * lambert(normal, -u_sun_direction) * albedo;
-}

@@ -12,3 +12,8 @@ vec3 apply_normal_map(vec2 uv, vec3 normal, vec3 tangent, vec3 bitangent) {
     mat3 tbn = mat3(normalize(tangent), normalize(bitangent), normal);
     return normalize(tbn * n);
 }
+
+// The normal hook (tessera/passes/normalmap.py).
+void normalmap_normal(inout Surface s) {
+    s.normal = apply_normal_map(s.uv, s.normal, s.tangent, s.bitangent);
+}

@@ -53,8 +53,10 @@ float point_visibility(int i, int slot, vec3 world_position, vec3 normal, vec3 t
 }
 #endif
 
-// Diffuse (and, with SPECULAR, Blinn-Phong) light from every point light.
-vec3 point_lights(vec3 albedo, vec3 normal, vec3 world_position, vec3 to_eye) {
+// The light hook (tessera/passes/pointlights.py): every point light through add_light.
+vec3 pointlights_light(Surface s) {
+    vec3 normal = s.normal;
+    vec3 world_position = s.position;
     vec3 sum = vec3(0.0);
     for (int i = 0; i < min(u_point_count.x, MAX_POINT_LIGHTS); ++i) {
         vec4 position_range = u_points[i].position_range;
@@ -65,19 +67,16 @@ vec3 point_lights(vec3 albedo, vec3 normal, vec3 world_position, vec3 to_eye) {
             continue;
         }
         vec3 radiance = u_points[i].radiance.rgb * distance_attenuation(dist, position_range.w);
-        float visibility = 1.0;
+        float visibility = 1.0;  // share of the light that arrives
+        float shadow = 1.0;      // the factor on its diffuse light
 #ifdef SHADOWS
         int slot = int(u_points[i].shadow.x);
         if (slot >= 0) {
             visibility = point_visibility(i, slot, world_position, normal, to_light);
         }
-        sum += u_diffuse_k * radiance * lambert(normal, to_light) * albedo * mix(u_shadow_darkening, 1.0, visibility);
-#else
-        sum += u_diffuse_k * radiance * lambert(normal, to_light) * albedo;
+        shadow = mix(u_shadow_darkening, 1.0, visibility);
 #endif
-#ifdef SPECULAR
-        sum += blinn_phong(normal, to_light, to_eye, radiance) * visibility;
-#endif
+        add_light(sum, s, to_light, radiance, shadow, visibility);
     }
     return sum;
 }

@@ -15,8 +15,9 @@ const float SPECULAR_PI = 3.14159265358979;
 vec3 g_specular_color = vec3(0.0);  // this fragment's k_s and n: set once by specular_material()
 float g_shininess = 1.0;
 
-void specular_material(vec2 uv) {
-    vec4 map = texture(u_specular_map, image_uv(uv));
+// The material hook: this fragment's k_s and n.
+void specular_material(inout Surface s) {
+    vec4 map = texture(u_specular_map, image_uv(s.uv));
     g_specular_color = u_specular_color * map.rgb;
     g_shininess = u_shininess * map.a;
 }
@@ -30,4 +31,9 @@ vec3 blinn_phong(vec3 normal, vec3 to_light, vec3 to_eye, vec3 radiance) {
     float n = max(g_shininess, 0.0);
     float lobe = (n + 8.0) / (8.0 * SPECULAR_PI) * pow(max(dot(normal, half_vector), 0.0), n);
     return g_specular_color * radiance * (lobe * n_dot_l);
+}
+
+// The response hook: the highlight of one light (add_light scales it by the light's visibility).
+vec3 specular_response(Surface s, vec3 to_light, vec3 radiance) {
+    return blinn_phong(s.normal, to_light, s.to_eye, radiance);
 }

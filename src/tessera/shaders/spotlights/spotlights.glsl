@@ -53,10 +53,12 @@ float spot_visibility(int i, int slot, vec3 world_position, vec3 normal, vec3 to
 }
 #endif
 
-// Diffuse (and, with SPECULAR, Blinn-Phong) light from every spot light. Fields are read from
+// The light hook (tessera/passes/spotlights.py): every spot light through add_light. Fields are read from
 // the block one by one: copying the whole struct (mat4 included) per light and fragment made
 // llvmpipe load 128 bytes it mostly does not need.
-vec3 spot_lights(vec3 albedo, vec3 normal, vec3 world_position, vec3 to_eye) {
+vec3 spotlights_light(Surface s) {
+    vec3 normal = s.normal;
+    vec3 world_position = s.position;
     vec3 sum = vec3(0.0);
     for (int i = 0; i < min(u_spot_count.x, MAX_SPOT_LIGHTS); ++i) {
         vec4 position_range = u_spots[i].position_range;
@@ -76,19 +78,16 @@ vec3 spot_lights(vec3 albedo, vec3 normal, vec3 world_position, vec3 to_eye) {
         float cone = radiance_cos_inner.w > direction_cos_outer.w
                    ? smoothstep(direction_cos_outer.w, radiance_cos_inner.w, cos_angle) : 1.0;
         vec3 radiance = radiance_cos_inner.rgb * (cone * distance_attenuation(dist, position_range.w));
-        float visibility = 1.0;
+        float visibility = 1.0;  // share of the light that arrives
+        float shadow = 1.0;      // the factor on its diffuse light
 #ifdef SHADOWS
         int slot = int(u_spots[i].shadow.x);
         if (slot >= 0) {
             visibility = spot_visibility(i, slot, world_position, normal, to_light);
         }
-        sum += u_diffuse_k * radiance * lambert(normal, to_light) * albedo * mix(u_shadow_darkening, 1.0, visibility);
-#else
-        sum += u_diffuse_k * radiance * lambert(normal, to_light) * albedo;
+        shadow = mix(u_shadow_darkening, 1.0, visibility);
 #endif
-#ifdef SPECULAR
-        sum += blinn_phong(normal, to_light, to_eye, radiance) * visibility;
-#endif
+        add_light(sum, s, to_light, radiance, shadow, visibility);
     }
     return sum;
 }

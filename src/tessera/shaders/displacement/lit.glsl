@@ -1,0 +1,22 @@
+// Displacement's hook in the lit pass (tessera/passes/displacement.py): the surface a displaced
+// object shows. With PARALLAX each fragment marches its view ray through the height field below
+// the shell and is shaded where it meets it, with the displaced surface's normal there; with
+// HEIGHT_NORMALS (tessellated, --normals height) the normal comes from the height map's
+// derivatives. Plain objects (neither define) keep their rasterized surface.
+#if defined(HEIGHT_NORMALS) || defined(PARALLAX)
+#include "displacement/height_normals.glsl"
+#endif
+#ifdef PARALLAX
+#include "displacement/parallax.glsl"
+#endif
+
+void displacement_surface(inout Surface s) {
+#if defined(PARALLAX)
+    vec3 dpdu, dpdv;
+    float mip;
+    parallax_march(u_eye, s.normal, s.position, s.uv, s.height, mip, dpdu, dpdv);
+    parallax_normal_frame(s.uv, mip, dpdu, dpdv, s.normal, s.tangent, s.bitangent);
+#elif defined(HEIGHT_NORMALS)
+    height_normal_frame(s.uv, s.dpdu, s.dpdv, s.normal, s.tangent, s.bitangent);
+#endif
+}
