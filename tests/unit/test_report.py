@@ -135,6 +135,8 @@ def test_missing_file_and_unwritable_output(two_devices, tmp_path, capsys):
 
 
 def test_devices_table_and_warnings_say_how_far_to_trust_each_file(tmp_path):
+    from html import unescape
+
     from tessera.report.html import build_html
 
     noisy = sample_document(rounds=5)
@@ -144,10 +146,12 @@ def test_devices_table_and_warnings_say_how_far_to_trust_each_file(tmp_path):
     path.write_text(dumps(noisy))
     series = load_series([path])
     html = build_html(series, all_charts(series))
-    assert '<ul id="warnings"><li><b>' in html and "scatter by CV 11.0% (&gt; 5%)" in html
-    row = re.search(r'<table id="devices-table">.*?<tbody>\s*<tr>(.*?)</tr>', html, re.S).group(1)
-    cells = re.findall(r"<td>(.*?)</td>", row)
-    assert "llvmpipe" in cells and "5" in cells and "1.0% of 2 CPUs" in cells
+    assert '<h3>Warnings</h3><ul id="warnings"><li><b>' in html and "scatter by CV 11.0% (&gt; 5%)" in html
+    table = re.search(r'<table id="devices-table">(.*?)</table>', html, re.S).group(1)
+    rows = (re.findall(r"<td>(.*?)</td>", row) for row in re.findall(r"<tr>(.*?)</tr>", table))
+    facts = {unescape(cells[0]): unescape(cells[1]) for cells in rows if cells}
+    assert facts["driver"] == "llvmpipe" and facts["rounds"] == "5" and facts["other processes' CPU"] == "1.0% of 2 CPUs"
+    assert facts["file"] == "noisy.json"
 
 
 def test_quality_files_without_rounds_chart_as_one_round():
@@ -174,3 +178,20 @@ def test_quality_rounds_are_checked(rounds, words):
                              "frame_ms": {"mean": 1.0, "p50": 1.0, "p95": 1.0}, "rounds": rounds}]}
     with pytest.raises(TesseraError, match=re.escape(words)):
         validate_quality_json(document, Path("q.json"))
+
+
+def test_quality_only_report_counts_its_files(tmp_path, capsys):
+    from pathlib import Path
+
+    results = Path(__file__).resolve().parent.parent.parent / "benchmarks" / "results"
+    out = tmp_path / "q.html"
+    assert main(["report", str(results / "quality-llvmpipe-640x360.json"), str(results / "quality-llvmpipe-1280x720.json"),
+                 "-o", str(out)]) == 0
+    assert capsys.readouterr().out == f"wrote {out} (1 chart from 2 quality files)\n"
+
+
+def test_log_axis_ticks_read_as_plain_numbers():
+    from tessera.report.quality import _plain_tick
+
+    assert [_plain_tick(v, None) for v in (10, 20, 50, 100, 1000, 0.5, 16, 30, 700)] == \
+        ["10", "20", "50", "100", "1000", "0.5", "", "", ""]

@@ -22,6 +22,7 @@ window.addEventListener('load', () => {
   }
   for (const table of document.querySelectorAll('table')) {
     table.setAttribute('data-rendered-height', Math.round(table.getBoundingClientRect().height));
+    table.setAttribute('data-overflow', Math.round(table.getBoundingClientRect().right - document.body.getBoundingClientRect().right));
   }
   document.body.setAttribute('data-probe', 'done');
 });
@@ -67,6 +68,8 @@ def test_charts_decode_and_tables_render_in_chromium(report_html, tmp_path):
     tables = [int(h) for h in re.findall(r'data-rendered-height="(\d+)"', dom)]
     assert len(tables) == 6 and all(h > 40 for h in tables)  # devices + one per chart, laid out with rows
     assert dom.count("<tr>") >= 6 * 2
+    devices = re.search(r'<table id="devices-table"[^>]*data-overflow="(-?\d+)"', dom)
+    assert devices and int(devices.group(1)) <= 0, "the devices table runs past the page margin"
 
 
 def test_the_probe_sees_a_broken_image(report_html, tmp_path):

@@ -50,7 +50,8 @@ def cpu_model() -> str:
 
 
 def load_average() -> list[float] | None:
-    """1, 5 and 15 minute load averages when the run started: a busy machine explains noisy numbers."""
+    """1, 5 and 15 minute load averages now (bench stores the ones from before its run): a busy
+    machine explains noisy numbers."""
     try:
         return [round(v, 2) for v in os.getloadavg()]
     except (OSError, AttributeError):

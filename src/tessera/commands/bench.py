@@ -235,6 +235,8 @@ def measure(args, plan, *, progress: bool | None = None) -> dict:
             settings["repeat_requested"] = plan.repeat
         device = device_info(glcontext.caps, glcontext.kind)
         device["busy"] = busy
+        if busy["load_average_start"] is not None:  # read now it would include the benchmark itself
+            device["load_average"] = busy["load_average_start"]
         document = build_document(tessera_version=__version__,
                                   created=datetime.now(timezone.utc).isoformat(timespec="seconds"),
                                   device=device, settings=settings, results=results, gl_debug=glcontext.debug.counts())

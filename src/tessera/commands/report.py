@@ -51,6 +51,9 @@ def run(args) -> int:
         for chart in charts:
             atomic_write(png_dir / f"{chart.slug}.png", chart.png)
     write_text(args.output, build_html(series, charts))
-    print(f"wrote {args.output} ({len(charts)} charts, {len(series)} result file(s))"
-          + (f" and {len(charts)} PNGs in {png_dir}" if png_dir else ""))
+    files = [f"{len(series)} benchmark file{'s' if len(series) != 1 else ''}"] if series else []
+    files += [f"{len(quality)} quality file{'s' if len(quality) != 1 else ''}"] if quality else []
+    charts_text = f"{len(charts)} chart{'s' if len(charts) != 1 else ''}"
+    print(f"wrote {args.output} ({charts_text} from {' and '.join(files)})"
+          + (f" and {charts_text.replace('chart', 'PNG')} in {png_dir}" if png_dir else ""))
     return 0

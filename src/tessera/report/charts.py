@@ -255,7 +255,7 @@ def relative_cost_chart(series: list[Series], configs: list[str]) -> Chart:
     return Chart("relative-cost", "Cost of each technique",
                  "Mean frame time divided by the base configuration's (the scene without the four techniques) "
                  "in the same round on the same device, so what the machine did to a round cancels; bars: the "
-                 "median over the rounds. 'all frames': pooled over every round. — where the file has no base run."
+                 "median over the rounds. 'all frames': pooled over every round. A dash (—) marks a file without a base run."
                  + CI_CAPTION, _png(figure),
                  ["configuration", "device", "× base (median of rounds)", "95 % CI", "× base (all frames)", "mean ms"],
                  rows)

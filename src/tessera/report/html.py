@@ -16,6 +16,7 @@ img { max-width: 100%; height: auto; display: block; margin: 0.5em 0; }
 table { border-collapse: collapse; font-size: 0.85em; margin: 0.5em 0 1em; }
 th, td { border: 1px solid #ccc; padding: 0.25em 0.6em; text-align: right; }
 th { background: #f3f3f3; } td:first-child, td:nth-child(2), th:first-child, th:nth-child(2) { text-align: left; }
+#devices-table td { text-align: left; overflow-wrap: anywhere; }
 p.caption { color: #555; font-size: 0.9em; }
 """
 
@@ -39,17 +40,31 @@ def _table(headers: list[str], rows: list[list[str]], table_id: str) -> str:
 
 
 def _devices_table(series: list[Series]) -> str:
-    headers = ["device", "file", "vendor", "driver", "GL version", "software", "timing", "size", "rounds", "run per round",
-               "warm-up", "LOD", "MSAA", "CPU", "load 1/5/15 min", "other processes' CPU", "OS", "created"]
-    rows = []
-    for s in series:
-        settings, device = s.settings, s.device
-        run = f"{settings['frames']} frames" if settings.get("frames") else f"{settings['duration_s']:g} s"
-        rows.append([s.label, s.source.name, device["vendor"], device.get("driver", "—"), device["gl_version"],
-                     "yes" if device["software"] else "no", settings["timing"], "x".join(map(str, settings["size"])),
-                     str(settings["repeat"]), run, f"{settings['warmup_s']:g} s", settings["lod"], str(settings["msaa"]),
-                     device["cpu"], _load(device), _other_cpu(device), device["os"], s.document.get("created", "")])
-    return _table(headers, rows, "devices-table")
+    """One column per result file, one row per fact: it stays within the page however many
+    facts there are (a column per fact ran past the margin)."""
+    fields = [("file", lambda s, settings, device: s.source.name),
+              ("vendor", lambda s, settings, device: device["vendor"]),
+              ("driver", lambda s, settings, device: device.get("driver", "—")),
+              ("GL version", lambda s, settings, device: device["gl_version"]),
+              ("software", lambda s, settings, device: "yes" if device["software"] else "no"),
+              ("timing", lambda s, settings, device: settings["timing"]),
+              ("size", lambda s, settings, device: "x".join(map(str, settings["size"]))),
+              ("rounds", lambda s, settings, device: str(settings["repeat"])),
+              ("run per round", lambda s, settings, device: _run(settings)),
+              ("warm-up", lambda s, settings, device: f"{settings['warmup_s']:g} s"),
+              ("LOD", lambda s, settings, device: settings["lod"]),
+              ("MSAA", lambda s, settings, device: str(settings["msaa"])),
+              ("CPU", lambda s, settings, device: device["cpu"]),
+              ("load 1/5/15 min", lambda s, settings, device: _load(device)),
+              ("other processes' CPU", lambda s, settings, device: _other_cpu(device)),
+              ("OS", lambda s, settings, device: device["os"]),
+              ("created", lambda s, settings, device: s.document.get("created", ""))]
+    rows = [[name, *(value(s, s.settings, s.device) for s in series)] for name, value in fields]
+    return _table(["", *(s.label for s in series)], rows, "devices-table")
+
+
+def _run(settings: dict) -> str:
+    return f"{settings['frames']} frames" if settings.get("frames") else f"{settings['duration_s']:g} s"
 
 
 def _load(device: dict) -> str:
@@ -66,7 +81,7 @@ def _other_cpu(device: dict) -> str:
 def _warnings(series: list[Series]) -> str:
     """Each file's warnings (scattered rounds, busy machine): the reader must see them with the charts."""
     items = [f"<li><b>{escape(s.label)}</b>: {escape(line)}</li>" for s in series for line in s.document["warnings"]]
-    return f'<ul id="warnings">{"".join(items)}</ul>' if items else ""
+    return f'<h3>Warnings</h3><ul id="warnings">{"".join(items)}</ul>' if items else ""
 
 
 def _chart_section(chart: Chart) -> str:

@@ -75,17 +75,22 @@ def quality_chart(documents: list[tuple[str, dict]]) -> Chart:
             if lod_kind(r["lod"]) != "screen":
                 axes.plot([x.value], [y], linestyle="none", marker=KIND_MARKERS.get(lod_kind(r["lod"]), "x"),
                           color=line.get_color(), markersize=7)
-            below, above = x.error()
-            axes.errorbar([x.value], [y], xerr=[[below], [above]], fmt="none", **ERROR_STYLE)
+            if x.low is not None:  # one round: no interval, no bar (a zero-length one still draws its caps)
+                below, above = x.error()
+                axes.errorbar([x.value], [y], xerr=[[below], [above]], fmt="none", **ERROR_STYLE)
             axes.annotate(r["lod"], (x.value, y), textcoords="offset points", xytext=(4, 4), fontsize=8)
             rows.append([label, r["lod"], f"{r['psnr_db']:.2f}", f"{r['ssim']:.4f}", str(r["primitives"]),
                          f"{x.value:.1f}", x.ci_text(1), f"{r['frame_ms']['p50']:.1f}", f"{r['frame_ms']['p95']:.1f}",
                          r["timing"]])
+    from matplotlib.ticker import FuncFormatter
+
     axes.set_xscale("log")
+    axes.xaxis.set_major_formatter(FuncFormatter(_plain_tick))
+    axes.xaxis.set_minor_formatter(FuncFormatter(_plain_tick))
     axes.set_xlabel("mean frame time, ms (log scale)")
     axes.set_ylabel("PSNR against the ground truth, dB")
     axes.grid(True, which="both", alpha=0.3)
-    axes.legend(loc="best", fontsize=8)
+    axes.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), fontsize=8)  # below: never over a point
     caption = ("Each point is one LOD setting: image quality (higher is better) against frame time (left is cheaper). "
                "The line joins the screen policy's pixel targets; squares: the thesis' rule (seed), triangles: fixed "
                "levels, diamonds: parallax. Ground truth: every tessellated edge at most one pixel, on pre-subdivided meshes. "
@@ -95,6 +100,14 @@ def quality_chart(documents: list[tuple[str, dict]]) -> Chart:
     headers = ["device", "LOD", "PSNR dB", "SSIM", "primitives", "frame ms mean", "95 % CI", "p50 (all frames)",
                "p95 (all frames)", "timing"]
     return Chart("quality-vs-time", "Quality against cost per LOD setting", caption, _png(figure), headers, rows)
+
+
+def _plain_tick(value: float, _position) -> str:
+    """Log-axis labels as plain numbers ("20", not "2×10¹"), at 1, 2 and 5 per decade only."""
+    if value <= 0:
+        return ""
+    leading = round(value / 10 ** math.floor(math.log10(value) + 1e-9), 6)
+    return f"{value:g}" if leading in (1.0, 2.0, 5.0) else ""
 
 
 def _finite(value: float) -> float:
