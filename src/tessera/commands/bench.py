@@ -9,7 +9,10 @@ from pathlib import Path
 from tessera.commands.args import add_render_arguments
 
 HELP = "benchmark technique configurations (vsync off, warm-up, measured run) and write JSON/CSV"
-DESCRIPTION = """Benchmark the scene with subsets of displacement, lighting, shadows and normal maps.
+DESCRIPTION = """Benchmark the scene with configurations of its techniques: by default the thesis' four
+regimes of displacement, lighting, shadows and normal maps; `--configs all` times every subset of
+those four, `--configs future` adds specular, point lights, spot lights and AO to them one at a
+time and all together, and a list may combine any techniques but text.
 
 Per configuration: programs are compiled and assets uploaded first, then a warm-up (default 1 s,
 at least one frame), then a measured run of --duration seconds or --frames frames while the
@@ -65,8 +68,13 @@ def add_arguments(parser) -> None:
     for action in parser._actions:  # the techniques come from --configs here
         if action.dest == "techniques":
             action.help = argparse.SUPPRESS
+    from tessera.bench.matrix import all_configs, future_configs, seed_configs
+
     parser.add_argument("--configs", default="seed", metavar="LIST",
-                        help="all (16 subsets), seed (the thesis' 4 regimes, default), or e.g. base,displacement+lighting")
+                        help=f"seed (the thesis' {len(seed_configs())} regimes, default), all (the {len(all_configs())} "
+                             f"subsets of its four techniques), future (the {len(future_configs())} configurations "
+                             "adding specular, pointlights, spotlights, ao), or a list such as "
+                             "base,displacement+lighting,lighting+specular")
     parser.add_argument("--duration", type=_positive_float, default=10.0, metavar="S",
                         help="measured seconds per configuration (default 10)")
     parser.add_argument("--frames", type=_positive_int, default=None, metavar="N",
@@ -335,7 +343,7 @@ class _Surface:
             target.release()
             glcontext.release()
 
-        return cls(glcontext, target.fbo, target.size, target.samples, lambda: None, close)
+        return cls(glcontext, target.fbo, target.size, target.samples_used, lambda: None, close)
 
     @classmethod
     def _window(cls, args, msaa: int) -> "_Surface":
@@ -350,8 +358,10 @@ class _Surface:
             if window.should_close():
                 raise TesseraError("bench", "the window was closed before the benchmark finished")
 
+        from tessera.gl.targets import samples_of
+
         size = window.framebuffer_size()  # may differ from --size on HiDPI screens or tiling WMs
-        return cls(window.context, ctx.screen, size, msaa, present, window.close)
+        return cls(window.context, ctx.screen, size, samples_of(ctx, ctx.screen), present, window.close)
 
     def close(self) -> None:
         self._close()

@@ -33,9 +33,13 @@ THESIS_REGIMES = (
 )
 
 # The technique sets `bench --soak` cycles through, text on in most so the overlay is soaked too.
+# Every built-in is in the first, so AO's targets and the local lights' shadow maps are resized
+# and re-made along with the rest.
 SOAK_CYCLE = (
-    frozenset({"displacement", "lighting", "shadows", "normalmap", "text"}),
+    frozenset({"displacement", "lighting", "shadows", "normalmap", "text", "specular", "pointlights", "spotlights", "ao"}),
     frozenset(),
+    frozenset({"displacement", "lighting", "shadows", "normalmap", "text"}),
+    frozenset({"specular", "pointlights", "spotlights", "ao", "lighting", "shadows"}),
     frozenset({"lighting", "shadows", "normalmap", "text"}),
     frozenset({"displacement", "lighting", "text"}),
     frozenset({"displacement", "shadows"}),
