@@ -26,6 +26,18 @@ def check_writable(path: str | os.PathLike) -> None:
         raise TesseraError(path, "cannot write: permission denied")
     if path.is_dir():
         raise TesseraError(path, "cannot write: it is a folder")
+    _probe(path, directory)
+
+
+def _probe(path: Path, directory: Path) -> None:
+    """Create (and remove) a temporary file where the output will go: the permission bits say
+    nothing for root, a read-only mount or /proc, and only trying tells."""
+    try:
+        fd, name = tempfile.mkstemp(dir=directory, prefix=f".{path.name}.", suffix=".probe")
+    except OSError as exc:
+        raise TesseraError(path, f"cannot write: {exc.strerror or exc}") from None
+    os.close(fd)
+    _remove_quietly(name)
 
 
 def atomic_write(path: str | os.PathLike, data: bytes) -> Path:

@@ -85,7 +85,7 @@ class RenderSettings:
             setting.validate(self.value(setting.name))
         parse_lod(self.lod)
         if self.shadow_lod is not None:
-            parse_lod(self.shadow_lod)
+            parse_lod(self.shadow_lod, "--shadow-lod")
 
     @property
     def lod_policy(self) -> LodPolicy:
@@ -93,7 +93,7 @@ class RenderSettings:
 
     @property
     def shadow_lod_policy(self) -> LodPolicy | None:
-        return parse_lod(self.shadow_lod) if self.shadow_lod else None
+        return parse_lod(self.shadow_lod, "--shadow-lod") if self.shadow_lod else None
 
     @classmethod
     def from_values(cls, **values) -> "RenderSettings":

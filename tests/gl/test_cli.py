@@ -81,3 +81,15 @@ def test_existing_output_survives_a_failed_render(tmp_path):
     result = tessera("render", "--size", "32x18", "--lod", "fixed:0", "--out", str(out))
     assert result.returncode == 2
     assert out.read_bytes() == b"precious"
+
+
+def test_demo_headless_with_a_display_gives_the_flag_as_its_reason(tmp_path):
+    scene = tmp_path / "box.toml"
+    scene.write_text('format = "tessera.scene/1"\n[[object]]\nprimitive = "box"\n')
+    out = tmp_path / "demo.png"
+    result = tessera("demo", "--headless", "--scene", str(scene), "--size", "32x18", "--out", str(out),
+                     env={"DISPLAY": ":99"})  # a display is named: the reason to go headless is the flag
+    assert result.returncode == 0, result.stderr
+    first = result.stdout.splitlines()[0]
+    assert first == "--headless: rendering one frame headless instead of opening the viewer", first
+    assert out.is_file()

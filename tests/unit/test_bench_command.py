@@ -21,11 +21,10 @@ def test_refused_in_one_line(tmp_path, capsys, extra, words):
 
 @pytest.mark.parametrize("extra", [["--frames", "0"], ["--duration", "-1"], ["--duration", "nan"],
                                    ["--warmup", "x"], ["--warmup", "-0.5"], ["--soak", "0"], ["--size", "0x10"], ["--timing", "stopwatch"]])
-def test_bad_numbers_are_usage_errors(capsys, extra):
-    with pytest.raises(SystemExit) as caught:
-        main(["bench", *extra])
-    assert caught.value.code == 2
-    assert "error:" in capsys.readouterr().err
+def test_bad_numbers_are_one_line_usage_errors(capsys, extra):
+    assert main(["bench", *extra]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"tessera: {extra[0]}: ") and err.count("\n") == 1 and "usage:" not in err
 
 
 def test_an_interrupted_run_writes_its_complete_rounds_and_exits_130(tmp_path, capsys, monkeypatch):

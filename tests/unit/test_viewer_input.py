@@ -98,7 +98,7 @@ def test_script_parses_keys_actions_modes_and_comments():
     ("10 F3\n5 F4", "keep the lines in frame order"),
     ("10 resize", "resize needs a size"),
     ("10 resize 0x10", "outside 1..16384"),
-    ("10 resize big", "size must look like 640x360"),
+    ("10 resize big", "resize: the size must look like 640x360"),
 ])
 def test_script_errors_name_file_and_line(text, message):
     with pytest.raises(TesseraError) as caught:

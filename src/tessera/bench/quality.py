@@ -183,7 +183,7 @@ def run_quality(args, plan: QualityPlan, progress=None) -> dict:
     from tessera.renderer import Renderer
 
     for lod in plan.lods:
-        parse_lod(lod)  # refuse a bad list before minutes of rendering
+        parse_lod(lod, "--lods")  # refuse a bad list before minutes of rendering
     scene = scene_from_args(args)
     settings = settings_from_args(args, scene).with_changes(techniques=QUALITY_TECHNIQUES)
     times = [scene.camera.period_s * i / plan.views for i in range(plan.views)]
@@ -214,7 +214,7 @@ def run_quality(args, plan: QualityPlan, progress=None) -> dict:
             "device": device_info(glcontext.caps, glcontext.kind),
             "settings": {"size": list(target.size), "views": plan.views, "view_times_s": times, "repeats": plan.repeats,
                          "rounds": plan.rounds, "round_order": "rotated",
-                         "techniques": sorted(QUALITY_TECHNIQUES), "normals": settings.normals, "msaa": target.samples,
+                         "techniques": sorted(QUALITY_TECHNIQUES), "normals": settings.normals, "msaa": target.samples_used,
                          "shadow_lod": settings.shadow_lod, "shadow_map_size": settings.shadow_map_size,
                          "shadow_cache": settings.shadow_cache,
                          "truth": {"lod": TRUTH_LOD, "mesh_subdivision": plan.truth_subdivision},

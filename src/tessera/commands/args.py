@@ -3,23 +3,40 @@
 from __future__ import annotations
 
 import argparse
+import math
 import re
+
+from tessera.gl import MSAA_LEVELS
+
+MAX_SIDE = 16384  # GL_MAX_RENDERBUFFER_SIZE on llvmpipe; the renderer checks its own again
 
 
 def size(text: str) -> tuple[int, int]:
     match = re.fullmatch(r"(\d+)[xX](\d+)", text.strip())
     if not match:
-        raise argparse.ArgumentTypeError(f"size must look like 640x360, not {text!r}")
+        raise argparse.ArgumentTypeError(f"must look like 640x360 (width x height in pixels), not {text!r}")
     width, height = int(match.group(1)), int(match.group(2))
-    if not (1 <= width <= 16384 and 1 <= height <= 16384):
-        raise argparse.ArgumentTypeError(f"size {width}x{height} is outside 1..16384 per side")
+    if not (1 <= width <= MAX_SIDE and 1 <= height <= MAX_SIDE):
+        raise argparse.ArgumentTypeError(f"{width}x{height} is outside 1..{MAX_SIDE} pixels per side")
     return width, height
 
 
 def msaa(text: str) -> int:
     value = int(text) if text.isdigit() else -1
-    if value not in (0, 1, 2, 4, 8, 16):
-        raise argparse.ArgumentTypeError(f"msaa must be one of 0, 1, 2, 4, 8, 16, not {text!r}")
+    if value not in MSAA_LEVELS:
+        raise argparse.ArgumentTypeError(f"must be one of {', '.join(map(str, MSAA_LEVELS))} (samples per pixel; "
+                                         f"0 is off), not {text!r}")
+    return value
+
+
+def finite_seconds(text: str) -> float:
+    """A time along the orbit: any finite number of seconds (negative runs the orbit backwards)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number of seconds, not {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number of seconds, not {text!r}")
     return value
 
 
@@ -52,7 +69,9 @@ def add_render_arguments(parser, *, default_size: str = "1280x720", positional_f
                         help=f"comma-separated: {','.join(registry.names())}, or all / none (default all)")
     parser.add_argument("--view", default="lit", choices=registry.view_names(), help="what to draw (default lit)")
     parser.add_argument("--size", type=size, default=size(default_size), metavar="WxH", help=f"image size (default {default_size})")
-    parser.add_argument("--msaa", type=msaa, default=defaults.msaa, metavar="N", help=f"multisampling: 0, 2, 4, 8 (default {defaults.msaa})")
+    parser.add_argument("--msaa", type=msaa, default=defaults.msaa, metavar="N",
+                        help=f"multisampling: {', '.join(map(str, MSAA_LEVELS))} samples (0 off; default {defaults.msaa}); "
+                             "the renderer may use another count, which the output says")
     for technique in registry.techniques():
         source = registry.source(technique.name)
         group = _TechniqueGroup(parser, f"technique {technique.name}" + (f" (from {source.where})" if source else ""),

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from tessera.commands.args import add_render_arguments
+from tessera.commands.args import add_render_arguments, finite_seconds
 
 HELP = "open the viewer with all techniques (headless render to tessera-demo.png without a display)"
 DEMO_PNG = "tessera-demo.png"
@@ -12,7 +12,7 @@ DEMO_PNG = "tessera-demo.png"
 
 def add_arguments(parser) -> None:
     add_render_arguments(parser)
-    parser.add_argument("--time", type=float, default=3.0, metavar="T", help="orbit time of the headless image (default 3)")
+    parser.add_argument("--time", type=finite_seconds, default=3.0, metavar="T", help="orbit time of the headless image (default 3)")
     parser.add_argument("--out", default=DEMO_PNG, metavar="FILE.png", help=f"headless image (default {DEMO_PNG})")
     parser.add_argument("--headless", action="store_true", help="render the PNG even when a display exists")
 
@@ -24,11 +24,14 @@ def run(args) -> int:
         from tessera.viewer.app import run_viewer
 
         return run_viewer(_viewer_args(args))
-    from tessera.commands.render import render_to_png
+    from tessera.commands.render import check_png_output, render_to_png
 
-    print("no display: rendering one frame headless instead of opening the viewer")
-    path, renderer_name = render_to_png(args, Path(args.out))
-    print(f"wrote {path.resolve()} ({args.size[0]}x{args.size[1]}, techniques {args.techniques}, rendered by {renderer_name})")
+    check_png_output(Path(args.out))
+    reason = "--headless" if args.headless else "no display"
+    print(f"{reason}: rendering one frame headless instead of opening the viewer")
+    path, renderer_name, msaa = render_to_png(args, Path(args.out))
+    print(f"wrote {path.resolve()} ({args.size[0]}x{args.size[1]}, {msaa}, techniques {args.techniques}, "
+          f"rendered by {renderer_name})")
     return 0
 
 

@@ -100,7 +100,24 @@ def inspect_scene(path: str | os.PathLike) -> dict:
         "objects": [_object_summary(o, Path(path).parent) for o in scene.objects],
         "files": files,
         "all_files_load": all(f["ok"] for f in files),
+        "notes": _notes(scene),
     }
+
+
+def _notes(scene) -> list[str]:
+    """What renders otherwise than the file might suggest (not errors: the file is valid)."""
+    from tessera.scene.scene import MAX_SHADOWED_POINT_LIGHTS, MAX_SHADOWED_SPOT_LIGHTS
+
+    notes = []
+    for lights, most, key in ((scene.point_lights, MAX_SHADOWED_POINT_LIGHTS, "point_light"),
+                              (scene.spot_lights, MAX_SHADOWED_SPOT_LIGHTS, "spot_light")):
+        casting = [i for i, light in enumerate(lights) if light.casts_shadows]
+        if len(casting) > most:
+            unshadowed = ", ".join(f"{key}[{i}]" for i in casting[most:])
+            verb = "casts" if len(casting) - most == 1 else "cast"
+            notes.append(f"{len(casting)} [[{key}]] tables cast shadows; tessera gives the first {most} a shadow map, "
+                         f"so {unshadowed} {verb} none")
+    return notes
 
 
 def _references(scene) -> dict[Path, _Reference]:
@@ -247,6 +264,8 @@ def _print_report(report: dict) -> None:
     camera = report["camera"]
     console.print(objects, lights, files)
     console.print(f"camera: {camera['mode']}, target {_text(camera['target'])}, fov {camera['fov_deg']:g}°")
+    for note in report["notes"]:
+        console.print(f"note: {note}", markup=False)
 
 
 def _materials_table(materials: list[dict]):

@@ -24,7 +24,7 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     from tessera.errors import TesseraError
-    from tessera.io import atomic_write, write_text
+    from tessera.io import atomic_write, check_writable, write_text
     from tessera.report.charts import all_charts
     from tessera.report.data import load_series
     from tessera.report.html import build_html
@@ -37,9 +37,7 @@ def run(args) -> int:
     quality = [(p, validate_quality_json(d, p)) for p, d in documents if isinstance(d, dict) and d.get("schema") == QUALITY_SCHEMA]
     bench_paths = [p for p, d in documents if not (isinstance(d, dict) and d.get("schema") == QUALITY_SCHEMA)]
     series = load_series(bench_paths) if bench_paths else []
-    charts = all_charts(series) if series else []
-    if quality:
-        charts.append(quality_chart([(f"{d['device']['renderer']} [{p.name}]", d) for p, d in quality]))
+    check_writable(args.output)  # before the charts are drawn, not after
     png_dir = Path(args.png) if args.png else None
     if png_dir is not None:
         if png_dir.exists() and not png_dir.is_dir():
@@ -48,6 +46,11 @@ def run(args) -> int:
             png_dir.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise TesseraError(png_dir, f"cannot create the folder: {exc.strerror}") from None
+        check_writable(png_dir / "chart.png")
+    charts = all_charts(series) if series else []
+    if quality:
+        charts.append(quality_chart([(f"{d['device']['renderer']} [{p.name}]", d) for p, d in quality]))
+    if png_dir is not None:
         for chart in charts:
             atomic_write(png_dir / f"{chart.slug}.png", chart.png)
     write_text(args.output, build_html(series, charts))

@@ -24,11 +24,11 @@ automation:
 
 
 def add_arguments(parser) -> None:
-    from tessera.commands.args import add_render_arguments
+    from tessera.commands.args import add_render_arguments, finite_seconds
 
     add_render_arguments(parser, positional_file=True)
     group = parser.add_argument_group("viewer")
-    group.add_argument("--time", type=float, default=0.0, metavar="T",
+    group.add_argument("--time", type=finite_seconds, default=0.0, metavar="T",
                        help="start this many seconds along the camera orbit (default 0; R returns here)")
     group.add_argument("--frames", type=_positive_int, metavar="N",
                        help="draw N frames with a fixed time step, then exit (for tests and captures)")

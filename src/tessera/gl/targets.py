@@ -22,7 +22,7 @@ class OffscreenTarget:
     def __init__(self, ctx, size: tuple[int, int], samples: int = 4, name: str = "main", srgb: bool = False):
         self.ctx = ctx
         self.size = (max(1, int(size[0])), max(1, int(size[1])))
-        self.samples = min(int(samples), ctx.max_samples) if samples > 1 else 0
+        self.samples = min(int(samples), ctx.max_samples) if samples > 1 else 0  # what was asked for
         self.srgb = srgb
         if srgb:  # moderngl's renderbuffers take no internal format; a (multisample) texture does
             self.color_rb = ctx.texture(self.size, 4, samples=self.samples, internal_format=GL_SRGB8_ALPHA8)
@@ -30,6 +30,7 @@ class OffscreenTarget:
             self.color_rb = ctx.renderbuffer(self.size, 4, samples=self.samples)
         self.depth_rb = ctx.depth_renderbuffer(self.size, samples=self.samples)
         self.fbo = ctx.framebuffer(color_attachments=[self.color_rb], depth_attachment=self.depth_rb)
+        self.samples_used = samples_of(ctx, self.fbo)  # what the driver made of it (llvmpipe: 2 -> 4)
         # Single-sample resolve target that later passes (and readback) can sample.
         self.resolved = ctx.texture(self.size, 4, internal_format=GL_SRGB8_ALPHA8 if srgb else None)
         self.resolve_fbo = ctx.framebuffer(color_attachments=[self.resolved])
@@ -54,6 +55,28 @@ class OffscreenTarget:
         unbind_framebuffers(self.ctx)
         for obj in (self.fbo, self.resolve_fbo, self.color_rb, self.depth_rb, self.resolved):
             obj.release()
+
+
+def samples_of(ctx, fbo) -> int:
+    """The samples per pixel GL gave `fbo`: a driver may round a request up (llvmpipe makes
+    every multisampled target 4x), so what is reported is read back, not what was asked."""
+    from OpenGL import GL
+
+    previous = ctx.fbo
+    fbo.use()
+    samples = int(GL.glGetIntegerv(GL.GL_SAMPLES))
+    if previous is not None:
+        previous.use()
+    return samples
+
+
+def msaa_text(asked: int, used: int) -> str:
+    """`MSAA 4x`, with what was asked for where the driver gave another count: `MSAA 4x (asked 8x)`."""
+    def name(samples: int) -> str:
+        return f"{samples}x" if samples > 1 else "off"
+
+    shown = f"MSAA {name(used)}"
+    return shown if name(asked) == name(used) else f"{shown} (asked {name(asked)})"
 
 
 def unbind_framebuffers(ctx) -> None:

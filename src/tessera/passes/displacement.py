@@ -71,33 +71,50 @@ def lod_kind(lod: str) -> str:
     return lod.split(":", 1)[0]
 
 
-def parse_lod(text: str) -> LodPolicy:
+def parse_lod(text: str, flag: str = "--lod") -> LodPolicy:
     """`screen`, `screen:PX`, `seed`, `fixed:N`, `parallax`, `parallax:T` -> LodPolicy
-    (TesseraError on anything else)."""
+    (TesseraError naming `flag` on anything else)."""
     match = re.fullmatch(r"\s*(screen|seed|fixed|parallax)(?::([0-9]*\.?[0-9]+))?\s*", text or "")
     if not match:
-        raise TesseraError("--lod", f"{text!r} is not one of screen[:PX], seed, fixed:N, parallax[:T]")
+        raise TesseraError(flag, f"{text!r} is not one of screen[:PX], seed, fixed:N, parallax[:T]")
     kind, value = match.group(1), match.group(2)
     if kind == "parallax":
         step = DEFAULT_PARALLAX_TEXELS_PER_STEP if value is None else float(value)
         if not 0.125 <= step <= 16.0:
-            raise TesseraError("--lod", f"parallax step {step:g} texels is outside 0.125..16")
+            raise TesseraError(flag, f"parallax step {step:g} texels is outside 0.125..16")
         return LodPolicy("parallax", step)
     if kind == "seed":
         if value is not None:
-            raise TesseraError("--lod", "seed takes no value")
+            raise TesseraError(flag, "seed takes no value")
         return LodPolicy("seed")
     if kind == "fixed":
         if value is None:
-            raise TesseraError("--lod", "fixed needs a level, e.g. fixed:16")
+            raise TesseraError(flag, "fixed needs a level, e.g. fixed:16")
         level = float(value)
         if not 1.0 <= level <= 64.0:
-            raise TesseraError("--lod", f"fixed level {level:g} is outside 1..64")
+            raise TesseraError(flag, f"fixed level {level:g} is outside 1..64")
         return LodPolicy("fixed", level)
     pixels = DEFAULT_SCREEN_PIXELS if value is None else float(value)
     if not 0.5 <= pixels <= 1000.0:
-        raise TesseraError("--lod", f"screen target {pixels:g} pixels per edge is outside 0.5..1000")
+        raise TesseraError(flag, f"screen target {pixels:g} pixels per edge is outside 0.5..1000")
     return LodPolicy("screen", pixels)
+
+
+def lod_argument(flag: str, also: tuple[str, ...] = ()):
+    """An argparse type checking a policy while the command line is parsed (before a scene is
+    baked or loaded), its errors naming `flag`; `also`: words accepted as they are."""
+    import argparse
+
+    def check(text: str) -> str:
+        if text.strip() in also:
+            return text.strip()
+        try:
+            parse_lod(text, flag)
+        except TesseraError as exc:
+            raise argparse.ArgumentTypeError(exc.reason) from None
+        return text.strip()
+
+    return check
 
 
 def vertices_per_patch(level: float) -> int:
@@ -257,10 +274,11 @@ class Displacement(Technique):
 
     @classmethod
     def add_arguments(cls, parser, defaults) -> None:
-        parser.add_argument("--lod", default=defaults.lod, metavar="POLICY",
+        parser.add_argument("--lod", type=lod_argument("--lod"), default=defaults.lod, metavar="POLICY",
                             help="displacement detail: parallax[:T] (default: per-pixel ray march, T height texels per step), "
                                  "or tessellation: screen[:PX] (PX pixels per triangle edge), seed (the thesis' rule), fixed:N")
-        parser.add_argument("--shadow-lod", default=defaults.shadow_lod, metavar="POLICY",
+        parser.add_argument("--shadow-lod", type=lod_argument("--shadow-lod", also=("camera",)),
+                            default=defaults.shadow_lod, metavar="POLICY",
                             help=f"LOD policy of the shadow pass for tessellated --lod policies, screen:PX in shadow-map texels "
                                  f"(default {defaults.shadow_lod}); `camera`: tessellate shadows as the camera sees. "
                                  "With --lod parallax shadows are cast by the parallax shells")

@@ -29,9 +29,8 @@ from tessera.passes.displacement import LodView
 from tessera.passes.shadow import LightView, depth_draw_pass, render_depth, set_depth_filter, shadow_slots
 from tessera.passes.local_lights import LocalLights
 from tessera.passes.technique import Setting
+from tessera.scene.scene import MAX_POINT_LIGHTS, MAX_SHADOWED_POINT_LIGHTS as MAX_SHADOWED_POINTS  # the scene format's limits
 
-MAX_POINT_LIGHTS = 8
-MAX_SHADOWED_POINTS = 2
 POINT_LIGHT_BINDING = 1  # uniform block binding of PointLightBlock
 POINT_SHADOW_UNITS = (6, 7)
 SHADOW_NEAR = 0.05  # near plane of every face, in world units

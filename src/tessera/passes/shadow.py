@@ -106,6 +106,19 @@ def depth_content_key(frame, gpu_scene: GpuScene, draw: DrawPass, light: LightVi
             lod, settings.shadow_slope_bias, programs)
 
 
+def shadow_map_size_argument(text: str) -> int:
+    """--shadow-map-size by the scene format's rule for `map_size`, so a flag and a file agree."""
+    import argparse
+
+    from tessera.scene.loader import SHADOW_MAP_SIZES
+
+    value = int(text) if text.isdigit() else -1
+    if value not in SHADOW_MAP_SIZES:
+        raise argparse.ArgumentTypeError(f"must be a power of two from {SHADOW_MAP_SIZES[0]} to "
+                                         f"{SHADOW_MAP_SIZES[-1]}, not {text!r}")
+    return value
+
+
 def set_depth_filter(texture, pcf: bool) -> None:
     import moderngl
 
@@ -280,8 +293,9 @@ class Shadows(Technique):
 
     @classmethod
     def add_arguments(cls, parser, defaults) -> None:
-        parser.add_argument("--shadow-map-size", type=int, default=None, metavar="N",
-                            help="shadow map resolution (default: the scene file's, 2048 if it says none)")
+        parser.add_argument("--shadow-map-size", type=shadow_map_size_argument, default=None, metavar="N",
+                            help="shadow map resolution, a power of two in 64..16384 "
+                                 "(default: the scene file's, 2048 if it says none)")
         parser.add_argument("--no-pcf", action="store_true", help="single shadow-map lookup instead of PCF")
         parser.add_argument("--no-shadow-cache", action="store_true",
                             help="redraw every shadow map every frame (default: only when light, casters or settings change)")
@@ -289,13 +303,10 @@ class Shadows(Technique):
     @classmethod
     def settings_from_args(cls, args, scene) -> dict:
         """The flags, and what they leave open from the scene file's [shadows] table."""
-        from tessera.errors import TesseraError
         from tessera.scene.scene import ShadowSettings
 
         shadows = scene.shadows if scene is not None else ShadowSettings()
-        map_size = args.shadow_map_size or shadows.map_size
-        if not 16 <= map_size <= 16384:
-            raise TesseraError("--shadow-map-size", f"{map_size} is outside 16..16384")
+        map_size = args.shadow_map_size or shadows.map_size  # both checked by one rule: SHADOW_MAP_SIZES
         return {"shadow_map_size": map_size, "shadow_bias": shadows.depth_bias, "shadow_slope_bias": shadows.slope_bias,
                 "shadow_darkening": shadows.darkening, "pcf": shadows.pcf and not args.no_pcf,
                 "shadow_cache": not getattr(args, "no_shadow_cache", False)}

@@ -22,9 +22,8 @@ from tessera.passes.displacement import LodView
 from tessera.passes.local_lights import LocalLights
 from tessera.passes.shadow import LightView, depth_draw_pass, render_depth, set_depth_filter, shadow_slots
 from tessera.passes.technique import Setting
+from tessera.scene.scene import MAX_SPOT_LIGHTS, MAX_SHADOWED_SPOT_LIGHTS as MAX_SHADOWED_SPOTS  # the scene format's limits
 
-MAX_SPOT_LIGHTS = 8
-MAX_SHADOWED_SPOTS = 2
 SPOT_LIGHT_BINDING = 2  # uniform block binding of SpotLightBlock
 SPOT_SHADOW_UNITS = (4, 5)
 SHADOW_NEAR = 0.05

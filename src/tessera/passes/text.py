@@ -81,7 +81,10 @@ def layout(text_lines: list[str], font: FontMetrics, origin=(MARGIN, MARGIN), sc
     return np.array(quads, dtype=np.float32).reshape(-1, 4)
 
 
-def hud_lines(frame, hud: dict, renderer_name: str) -> list[str]:
+def hud_lines(frame, hud: dict, renderer_name: str, samples_used: int | None = None) -> list[str]:
+    """The HUD's text. `samples_used`: the target's real MSAA (a driver may round the request)."""
+    from tessera.gl.targets import msaa_text
+
     settings = frame.settings
     from tessera.passes import registry
 
@@ -91,7 +94,8 @@ def hud_lines(frame, hud: dict, renderer_name: str) -> list[str]:
     if "fps" in hud and "timing" in hud:
         lines.append(f"{hud['fps']:.1f} FPS  {hud.get('frame_ms', 1000.0 / max(hud['fps'], 1e-9)):.2f} ms/frame ({hud['timing']})")
     lines.append(techniques)
-    lines.append(f"view {settings.view}  lod {frame.lod}  normals {settings.normals}")
+    used = settings.msaa if samples_used is None else samples_used
+    lines.append(f"view {settings.view}  lod {frame.lod}  normals {settings.normals}  {msaa_text(settings.msaa, used)}")
     for extra in hud.get("lines", ()):
         lines.append(str(extra))
     return lines
@@ -115,7 +119,10 @@ class TextPass:
         self.shader = programs.technique("text")
 
     def render(self, fbo, frame, hud: dict, renderer_name: str) -> None:
-        vertices = layout(hud_lines(frame, hud, renderer_name), self.font, scale=text_scale(frame.size[1]))
+        from tessera.gl.targets import samples_of
+
+        lines = hud_lines(frame, hud, renderer_name, samples_of(self.ctx, fbo))
+        vertices = layout(lines, self.font, scale=text_scale(frame.size[1]))
         if len(vertices) == 0:
             return
         data = vertices.tobytes()

@@ -25,8 +25,8 @@ from typing import Any
 from tessera.errors import TesseraError
 from tessera.scene.material import ALPHA_MODES, TextureRef
 from tessera.scene.primitives import PRIMITIVES
-from tessera.scene.scene import (Ambient, Camera, DirectionalLight, Material, PointLight, Scene, SceneObject,
-                                 ShadowSettings, SpotLight, Transform)
+from tessera.scene.scene import (MAX_POINT_LIGHTS, MAX_SPOT_LIGHTS, Ambient, Camera, DirectionalLight, Material,
+                                 PointLight, Scene, SceneObject, ShadowSettings, SpotLight, Transform)
 
 FORMAT = "tessera.scene/1"
 TEXTURE_SUFFIXES = (".dds", ".png", ".jpg", ".jpeg", ".tga")
@@ -279,8 +279,8 @@ def _read_scene(top: _Table) -> Scene:
         camera=_read_camera(top.table("camera")),
         ambient=_read_ambient(top.table("ambient")),
         sun=_read_sun(top.table("sun")) if top.has("sun") else None,
-        point_lights=[_read_point_light(t) for t in top.tables("point_light")],
-        spot_lights=[_read_spot_light(t) for t in top.tables("spot_light")],
+        point_lights=[_read_point_light(t) for t in _at_most(top, "point_light", MAX_POINT_LIGHTS)],
+        spot_lights=[_read_spot_light(t) for t in _at_most(top, "spot_light", MAX_SPOT_LIGHTS)],
         objects=objects,
         shadows=_read_shadows(top.table("shadows")),
         font=atlas,
@@ -288,6 +288,13 @@ def _read_scene(top: _Table) -> Scene:
         camera_given=top.has("camera"),
         lights_given=any(top.has(key) for key in ("sun", "point_light", "spot_light")),
     )
+
+
+def _at_most(top: _Table, key: str, most: int) -> list[_Table]:
+    tables = top.tables(key)
+    if len(tables) > most:
+        raise top.fail(f"{key}[{most}]", f"{len(tables)} [[{key}]] tables; tessera draws at most {most}")
+    return tables
 
 
 def _check_format(top: _Table) -> None:

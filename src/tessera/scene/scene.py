@@ -14,6 +14,16 @@ from pyglm import glm
 from tessera.scene.material import TextureRef  # noqa: F401 - named in annotations
 
 
+# What the renderer draws of a scene's local lights: the lit pass has room for this many of each
+# kind (std140 uniform blocks), and with shadows on the first that many with `casts_shadows` of
+# each kind get a shadow map (the samplers the lit pass binds). The scene loader refuses more
+# lights than the renderer has room for, so `inspect` and `render` agree.
+MAX_POINT_LIGHTS = 8
+MAX_SPOT_LIGHTS = 8
+MAX_SHADOWED_POINT_LIGHTS = 2
+MAX_SHADOWED_SPOT_LIGHTS = 2
+
+
 @dataclass
 class Transform:
     translation: tuple[float, float, float] = (0.0, 0.0, 0.0)

@@ -24,6 +24,7 @@ from pathlib import Path
 
 from tessera.errors import TesseraError
 from tessera.gl.window import NO_DISPLAY_MESSAGE, Window, display_available
+from tessera.io import check_writable
 from tessera.viewer import keys, screenshot
 from tessera.viewer.camera import CameraController
 from tessera.viewer.script import ScriptPlayer, load_script
@@ -55,11 +56,12 @@ def run_viewer(args) -> int:
     shot_dir = Path(getattr(args, "screenshot_dir", None) or ".")
     if not shot_dir.is_dir():
         raise TesseraError(shot_dir, "screenshot folder does not exist")
+    check_writable(shot_dir / "tessera-screenshot.png")
 
     from tessera.commands.args import scene_from_args, settings_from_args
 
-    settings = settings_from_args(args)
     scene = scene_from_args(args)
+    settings = settings_from_args(args, scene)  # the scene file's [shadows] where the flags leave them
     width, height = getattr(args, "size", None) or DEFAULT_SIZE
     window = Window(width, height, "tessera view", msaa=0, vsync=not getattr(args, "no_vsync", False),
                     debug=True, visible=True)
@@ -192,9 +194,8 @@ class Viewer:
             manual = state.reload_requested
             state.reload_requested = state.reload_poll_due = False
             self._reload_shaders(manual)
-        if state.settings.msaa != state.msaa:  # the settings record what the target uses
-            state.update_settings(msaa=state.msaa)
-            self._note(f"MSAA {state.msaa}x" if state.msaa else "MSAA off")
+        if state.settings.msaa != state.msaa:  # the settings record what the target asks for
+            state.update_settings(msaa=state.msaa)  # (the note comes with the new target: what it got)
         if state.settings != self.applied_settings:
             try:
                 self.renderer.settings = state.settings  # compiles what the new settings draw with
@@ -235,14 +236,16 @@ class Viewer:
         self.state.note(text)
 
     def _ensure_target(self, size: tuple[int, int]) -> None:
-        from tessera.gl.targets import OffscreenTarget
+        from tessera.gl.targets import OffscreenTarget, msaa_text
 
-        target = self.target
-        if target is not None and target.size == size and target.samples == _target_samples(self.state.msaa, self.ctx):
+        target, samples = self.target, _target_samples(self.state.msaa, self.ctx)
+        if target is not None and target.size == size and target.samples == samples:
             return
         if target is not None:
             target.release()
         self.target = OffscreenTarget(self.ctx, size, self.state.msaa, name="viewer", srgb=self.renderer.output_srgb)
+        if target is not None and target.samples != samples:
+            self._note(msaa_text(self.state.msaa, self.target.samples_used))
 
     # --- the loop ----------------------------------------------------------------------------
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from tessera.errors import TesseraError
-from tessera.io import write_png
+from tessera.io import check_writable, write_png
 
 
 def read_framebuffer_rgb(fbo, size: tuple[int, int]) -> np.ndarray:
@@ -44,11 +44,9 @@ def check_output_png(path: str | os.PathLike) -> Path:
     path = Path(path)
     if path.suffix.lower() != ".png":
         raise TesseraError(path, "screenshot must be a .png file")
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise TesseraError(path, f"cannot write: folder {folder} does not exist")
     if path.is_dir():
         raise TesseraError(path, "is a folder, not a .png file")
+    check_writable(path)
     return path
 
 

@@ -91,7 +91,7 @@ def _parse_size(rest: list[str], where: str) -> tuple[int, int]:
     try:
         return size(rest[0])
     except ArgumentTypeError as exc:
-        raise TesseraError(where, str(exc)) from None
+        raise TesseraError(where, f"resize: the size {exc}") from None
 
 
 def load_script(path: str | os.PathLike, last_frame: int | None = None) -> list[ScriptEvent]:

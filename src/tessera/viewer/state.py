@@ -12,10 +12,10 @@ import dataclasses
 from collections import deque
 from dataclasses import dataclass, field
 
+from tessera.gl import MSAA_LEVELS
 from tessera.passes.displacement import LOD_KINDS, lod_kind
 from tessera.viewer.camera import CameraController
 
-MSAA_LEVELS = (0, 2, 4, 8)
 LOD_DEFAULTS = {"parallax": "parallax", "screen": "screen", "seed": "seed", "fixed": "fixed:8"}
 
 
