@@ -29,6 +29,7 @@ DOC_PAGES = {
     "view": "docs/viewer.md",  # its own flags and every render flag it shares
     "bench": "docs/benchmark.md",
     "report": "docs/benchmark.md",
+    "compare": "docs/benchmark.md",
 }
 
 
