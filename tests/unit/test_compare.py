@@ -119,9 +119,9 @@ def test_bad_files_are_one_line_errors(tmp_path, capsys, content, words):
 @pytest.mark.parametrize("level", ["0.3", "1", "x", "95"])
 def test_bad_levels_are_refused(tmp_path, capsys, level):
     good = write(tmp_path, "good.json", sample_document(CONFIGS, rounds=5))
-    with pytest.raises(SystemExit) as caught:
-        main(["compare", good, good, "--level", level])
-    assert caught.value.code == 2 and "--level" in capsys.readouterr().err
+    assert main(["compare", good, good, "--level", level]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("tessera: --level: ") and err.count("\n") == 1  # one line, no usage block
 
 
 def test_a_higher_level_needs_more_rounds(tmp_path, capsys):
