@@ -235,11 +235,15 @@ class GpuScene:
             if line not in self.notes:
                 self.notes.append(line)
 
-    def bounds(self) -> tuple[glm.vec3, glm.vec3]:
-        if not self.objects:
+    def bounds(self, casters_only: bool = False) -> tuple[glm.vec3, glm.vec3]:
+        """The box around every object (`casters_only`: around those casting shadows; all of
+        them if none does)."""
+        objects = [o for o in self.objects if o.casts_shadows] if casters_only else []
+        objects = objects or self.objects
+        if not objects:
             return glm.vec3(-1), glm.vec3(1)
-        lows = [o.bounds[0] for o in self.objects]
-        highs = [o.bounds[1] for o in self.objects]
+        lows = [o.bounds[0] for o in objects]
+        highs = [o.bounds[1] for o in objects]
         return (glm.vec3(min(v.x for v in lows), min(v.y for v in lows), min(v.z for v in lows)),
                 glm.vec3(max(v.x for v in highs), max(v.y for v in highs), max(v.z for v in highs)))
 

@@ -284,3 +284,57 @@ def test_scene_keys_override_a_model_material_key_by_key(tmp_path):
     assert model.height is None  # the model's material itself is left as it was
     everything = resolve_material(model, Material().overrides())  # a material built in code: every key
     assert everything.albedo is None and everything.albedo_color == (0.8, 0.8, 0.8)
+
+
+# ---------------------------------------------------------------- untrusted material JSON
+
+from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
+
+_JSON = st.recursive(st.none() | st.booleans() | st.integers(-5, 70000) | st.floats(allow_nan=True) | st.text(max_size=8),
+                     lambda children: st.lists(children, max_size=4) | st.dictionaries(st.text(max_size=6), children,
+                                                                                          max_size=4), max_leaves=8)
+_MATERIAL_PATHS = [("pbrMetallicRoughness",), ("pbrMetallicRoughness", "baseColorTexture"),
+                   ("pbrMetallicRoughness", "baseColorTexture", "extensions"),
+                   ("pbrMetallicRoughness", "baseColorTexture", "extensions", "KHR_texture_transform"),
+                   ("normalTexture",), ("normalTexture", "scale"), ("occlusionTexture",), ("emissiveFactor",),
+                   ("extensions",), ("extensions", "KHR_materials_emissive_strength"), ("alphaMode",), ("alphaCutoff",),
+                   ("doubleSided",)]
+
+
+@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(where=st.sampled_from(_MATERIAL_PATHS), value=_JSON, other=st.sampled_from(["samplers", "images", "textures",
+                                                                                   "cameras", "extensions"]),
+       other_value=_JSON)
+def test_any_json_in_a_material_is_a_material_or_one_clean_line(tmp_path, where, value, other, other_value):
+    import json
+
+    path = every_map_gltf(tmp_path)
+    from tessera.assets.models.gltf import _split_glb
+
+    document_bytes, blob = _split_glb(path.read_bytes(), str(path))
+    document = json.loads(document_bytes)
+    target = document["materials"][0]
+    for key in where[:-1]:
+        target = target.setdefault(key, {}) if isinstance(target.get(key, {}), dict) else target
+    target[where[-1]] = value
+    if other == "extensions":
+        document["extensions"] = {"KHR_lights_punctual": other_value}
+        document["nodes"][0]["extensions"] = {"KHR_lights_punctual": {"light": 0}}
+    else:
+        document[other] = other_value if other != "samplers" else [other_value]
+    from model_files import GltfWriter
+
+    writer = GltfWriter()
+    writer.blob, writer.doc = bytearray(blob), document
+    mutated = writer.write_glb(tmp_path / "mutated.glb")
+    try:
+        mesh = load_model(mutated)
+    except TesseraError as error:
+        assert "\n" not in error.one_line() and error.one_line().startswith(str(mutated))
+        return
+    for material in mesh.materials:
+        for ref in material.maps().values():
+            try:
+                read_map(ref, mesh.images)
+            except TesseraError:
+                pass

@@ -87,9 +87,14 @@ def scene_for_model(path: Path, options: ModelOptions = ModelOptions()) -> Scene
     cameras = mesh.cameras if options.use_file_camera else []
     if cameras:
         scene.camera = _scene_camera(cameras[0], place, high - low)
+        scene.notes.append(f"{path.name}: the file's camera '{cameras[0].name}' is used "
+                           "(--no-file-camera: an orbit framing the model)")
     lights = mesh.lights if options.use_file_lights else []
     if lights:
         _use_file_lights(scene, lights, place, low, high)
+        named = ", ".join(f"{light.kind} '{light.name}'" for light in lights)
+        scene.notes.append(f"{path.name}: the file's lights are used instead of the default sun: {named} "
+                           "(--no-file-lights: the default sun)")
     if options.ground is not False:
         scene.objects.append(ground_object(low, high))
     return scene

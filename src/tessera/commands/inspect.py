@@ -127,7 +127,7 @@ def _references(scene) -> dict[Path, _Reference]:
         if file is not None:
             found.setdefault(file, _Reference(file, role, [])).users.append(user)
 
-    from tessera.scene.loader import MAP_KEYS
+    from tessera.scene.material import MAP_KEYS
 
     for obj in scene.objects:
         add(obj.model, "model", obj.name)
@@ -193,7 +193,7 @@ def _lights(scene) -> list[dict]:
 
 
 def _object_summary(obj, base: Path) -> dict:
-    from tessera.scene.loader import MAP_KEYS
+    from tessera.scene.material import MAP_KEYS
 
     material = obj.material
     return {

@@ -45,6 +45,21 @@ def fuzz_one(data: bytes) -> None:
     finally:
         path.unlink(missing_ok=True)
     _check_invariants(mesh)
+    _decode_embedded_maps(mesh, path)
+
+
+def _decode_embedded_maps(mesh, path: Path) -> None:
+    """Every map naming an image the file embeds decodes, or fails as one line about the file."""
+    from tessera.assets.maps import map_error, read_map
+
+    for material in mesh.materials:
+        for key, ref in material.maps().items():
+            if ref.embedded is None:
+                continue  # files beside a fuzz input do not exist
+            try:
+                read_map(ref, mesh.images)
+            except TesseraError as error:
+                assert map_error(path, material.name, key, ref, error).one_line().startswith(str(path))
 
 
 _MAGIC_SUFFIXES = ((b"Kaydara FBX Binary", ".fbx"), (b"; FBX", ".fbx"), (b"glTF", ".glb"), (b"{", ".gltf"))
@@ -69,6 +84,8 @@ def _check_invariants(mesh) -> None:
     for sub in mesh.submeshes:
         assert 0 <= sub.first <= sub.first + sub.count <= len(mesh.indices)
         assert 0 <= sub.material < len(mesh.materials)
+    for array, width in ((mesh.uvs1, 2), (mesh.colors, 4)):
+        assert array is None or (array.dtype == np.float32 and array.shape == (count, width) and np.isfinite(array).all())
 
 
 def write_seeds(folder: Path, testdata: Path | None) -> int:
@@ -81,10 +98,12 @@ def write_seeds(folder: Path, testdata: Path | None) -> int:
     }
     if testdata is not None:
         for relative in ("gltf/BoxTextured.glb", "fbx/box.fbx", "fbx/boxWithCompressedCTypeArray.FBX",
-                         "fbx/embedded_ascii_box.FBX", "fbx/spider.fbx"):
+                         "fbx/embedded_ascii_box.FBX", "fbx/spider.fbx", "fbx/box_orphant_embedded_texture.fbx",
+                         "gltf/BoxTextured-embedded/BoxTextured.gltf", "gltf/TextureTransformTest/TextureTransformTest.gltf",
+                         "obj/concave_polygon.obj"):
             source = testdata / relative
-            if source.is_file():
-                seeds[source.name] = source.read_bytes()  # recognised by their magic
+            if source.is_file():  # recognised by their magic; OBJ has none: its format byte first
+                seeds[source.name] = (bytes([0]) if source.suffix == ".obj" else b"") + source.read_bytes()
     for name, data in seeds.items():
         (folder / name).write_bytes(data)
     return len(seeds)
@@ -119,8 +138,9 @@ def main(argv: list[str] | None = None) -> None:
         return
     from tessera.fuzz import fuzz
 
-    fuzz(fuzz_one, ["tessera.assets.models", *(f"tessera.assets.models.{m}" for m in ("common", "fbx", "fbx_document", "gltf", "obj")),
-                    "tessera.assets.validate"], argv)
+    fuzz(fuzz_one, ["tessera.assets.models", *(f"tessera.assets.models.{m}" for m in
+                                               ("common", "fbx", "fbx_document", "gltf", "obj", "triangulate")),
+                    "tessera.assets.validate", "tessera.assets.maps", "tessera.scene.mesh_ops"], argv)
 
 
 if __name__ == "__main__":

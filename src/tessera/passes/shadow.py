@@ -185,13 +185,21 @@ class ShadowPass:
         set_depth_filter(self.depth, pcf)
 
     def fit(self, gpu_scene: GpuScene, direction: glm.vec3) -> glm.mat4:
-        low, high = gpu_scene.bounds()
+        """The map covers the casters' bounding sphere across the light (a receiver outside
+        it has no caster between it and the sun), and in depth reaches past every receiver
+        (a ground plane beyond the casters still reads their shadow)."""
+        low, high = gpu_scene.bounds(casters_only=True)
         center = (low + high) * 0.5
         radius = max(glm.length(high - low) * 0.5, 1e-3)
         light_dir = glm.normalize(direction)
         up = glm.vec3(0, 1, 0) if abs(light_dir.y) < 0.99 else glm.vec3(1, 0, 0)
-        view = glm.lookAt(center - light_dir * (2.0 * radius), center, up)
-        projection = glm.ortho(-radius, radius, -radius, radius, radius * 0.5, radius * 3.5)
+        eye = center - light_dir * (2.0 * radius)
+        view = glm.lookAt(eye, center, up)
+        every_low, every_high = gpu_scene.bounds()
+        corners = [glm.vec3(x, y, z) for x in (every_low.x, every_high.x) for y in (every_low.y, every_high.y)
+                   for z in (every_low.z, every_high.z)]
+        far = max([radius * 3.5] + [glm.dot(corner - eye, light_dir) * 1.001 for corner in corners])
+        projection = glm.ortho(-radius, radius, -radius, radius, radius * 0.5, far)
         view_proj = projection * view
         # Snap: move the projection so the world origin falls on a texel corner.
         origin = view_proj * glm.vec4(0, 0, 0, 1)

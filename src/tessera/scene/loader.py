@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from tessera.errors import TesseraError
-from tessera.scene.material import ALPHA_MODES, TextureRef
+from tessera.scene.material import ALPHA_MODES, MAP_KEYS, TextureRef
 from tessera.scene.primitives import PRIMITIVES
 from tessera.scene.scene import (MAX_POINT_LIGHTS, MAX_SPOT_LIGHTS, Ambient, Camera, DirectionalLight, Material,
                                  PointLight, Scene, SceneObject, ShadowSettings, SpotLight, Transform)
@@ -52,7 +52,6 @@ MATERIAL_KEYS = ("albedo", "height", "normal", "albedo_color", "ambient_k", "dif
                  "specular_color", "shininess", "specular_map", "opacity", "normal_scale", "occlusion",
                  "occlusion_strength", "emissive", "emissive_color", "metallic", "roughness", "metallic_roughness",
                  "alpha_mode", "alpha_cutoff", "double_sided")
-MAP_KEYS = ("albedo", "height", "normal", "specular_map", "occlusion", "emissive", "metallic_roughness")
 EMBEDDED_PREFIX = "embedded:"  # a map naming an image the object's model file holds
 COLOR_PIPELINES = ("stored", "linear")
 

@@ -646,7 +646,10 @@ class _TextureReader:
             texcoord = 0
         texture = document.items("textures")[number]
         source = _get(texture, "source")
-        for name in _get(texture, "extensions", {}) or {}:
+        texture_extensions = _get(texture, "extensions", {})
+        if not isinstance(texture_extensions, dict):
+            document.fail(f"texture {number}: extensions is not an object")
+        for name in texture_extensions:
             self._note(f"{name} (texture {number})")
         if source is None:
             self._note(f"texture {number} without a core image source ({slot} left out)")
