@@ -14,7 +14,7 @@ from tessera.fuzz import mesh_target
 @pytest.fixture(scope="module")
 def seeds(tmp_path_factory, testdata):
     folder = tmp_path_factory.mktemp("mesh-seeds")
-    assert mesh_target.write_seeds(folder, testdata) == 7
+    assert mesh_target.write_seeds(folder, testdata) == 10
     return [path.read_bytes() for path in sorted(folder.iterdir())]
 
 

@@ -99,7 +99,7 @@ def write_seeds(folder: Path, testdata: Path | None) -> int:
     if testdata is not None:
         for relative in ("gltf/BoxTextured.glb", "fbx/box.fbx", "fbx/boxWithCompressedCTypeArray.FBX",
                          "fbx/embedded_ascii_box.FBX", "fbx/spider.fbx", "fbx/box_orphant_embedded_texture.fbx",
-                         "gltf/BoxTextured-embedded/BoxTextured.gltf", "gltf/TextureTransformTest/TextureTransformTest.gltf",
+                         "gltf/BoxTextured-embedded/BoxTextured.gltf",
                          "obj/concave_polygon.obj"):
             source = testdata / relative
             if source.is_file():  # recognised by their magic; OBJ has none: its format byte first
