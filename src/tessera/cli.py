@@ -120,6 +120,29 @@ def _parsers(parser: argparse.ArgumentParser):
 
 
 def main(argv: list[str] | None = None) -> int:
+    from tessera.passes import registry
+
+    with registry.preserved():  # users' techniques are this call's (tests call main in-process)
+        try:
+            _load_user_techniques(sys.argv[1:] if argv is None else argv)
+        except TesseraError as exc:  # before the parser: their flags are part of it
+            print(f"tessera: {exc.one_line()}", file=sys.stderr)
+            return EXIT_USER_ERROR
+        return _main(argv)
+
+
+def _load_user_techniques(argv: list[str]) -> None:
+    """Register --technique-path folders (wherever they are on the line), TESSERA_TECHNIQUE_PATH
+    and the `tessera.techniques` entry points (passes/user.py)."""
+    from tessera.passes import user
+
+    prescan = argparse.ArgumentParser(add_help=False, allow_abbrev=False)
+    prescan.add_argument("--technique-path", action="append", default=[])
+    known, _ = prescan.parse_known_args(argv)
+    user.load(known.technique_path)
+
+
+def _main(argv: list[str] | None) -> int:
     parser = build_parser()
     argv = attach_dash_values(parser, list(sys.argv[1:] if argv is None else argv))
     try:

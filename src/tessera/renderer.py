@@ -14,6 +14,7 @@ never pays for a compile.
 
 from __future__ import annotations
 
+import logging
 import os
 import time
 from contextlib import nullcontext
@@ -29,7 +30,10 @@ from tessera.passes.debug_views import DebugViews
 from tessera.passes.displacement import NORMAL_PATHS, LodPolicy, parse_lod
 from tessera.passes.frame import CameraView, Frame
 from tessera.passes.technique import GpuContext
+from tessera.passes.user import blame
 from tessera.scene.scene import Scene
+
+log = logging.getLogger("tessera.techniques")
 
 BACKGROUND = (0.55, 0.68, 0.85)  # a pale sky, so unlit silhouettes read against it
 GL_FRAMEBUFFER_SRGB = 0x8DB9
@@ -164,6 +168,8 @@ class Renderer:
         self.gl_info = dict(self.ctx.info, GL_MAX_TESS_GEN_LEVEL=glcontext.caps.max_tess_gen_level)
         self.techniques = {}  # name -> the technique's instance, in registry order
         self.unavailable = {}  # name -> why it cannot run here (GL limits)
+        self.technique_errors = {}  # name -> why its edited version did not load (the last good one draws)
+        self._on_probation = {}  # name -> (class, source, instance) it replaced, until a frame draws
         for technique in registry.techniques():
             self._add_technique(technique)
         started = time.perf_counter()
@@ -175,7 +181,16 @@ class Renderer:
         if reason is not None:
             self.unavailable[technique.name] = reason
             return
-        self.techniques[technique.name] = technique(self.gpu)
+        with blame(technique):
+            self.techniques[technique.name] = technique(self.gpu)
+
+    def _each(self, frame, step: str, *args) -> list:
+        """Call `step` of every technique taking part, in order (a user's bug named by its line)."""
+        results = []
+        for technique in frame.parts:
+            with blame(technique):
+                results.append(getattr(technique, step)(*args))
+        return results
 
     @property
     def settings(self) -> RenderSettings:
@@ -194,8 +209,7 @@ class Renderer:
         """Compile every program these settings draw with (cached after the first time)."""
         frame = self._frame(settings, (16, 16), 0.0, None)
         lighting.programs_for(self.programs, frame, frame.view.lit_variant)
-        for technique in frame.parts:
-            technique.prepare(frame)
+        self._each(frame, "prepare", frame)
 
     def off_reason(self, name: str, settings: RenderSettings | None = None) -> str | None:
         """Why technique `name` is off although asked for (None: it is on, or not asked for)."""
@@ -227,7 +241,12 @@ class Renderer:
                       lod=settings.lod_policy, shadow_lod=settings.shadow_lod_policy,
                       gl_max_level=caps.max_tess_gen_level, software=caps.software,
                       on=self.on_techniques(settings), view=view)
-        return replace(frame, parts=tuple(t for t in self.techniques.values() if t.takes_part(frame)))
+        parts = []
+        for technique in self.techniques.values():
+            with blame(technique):
+                if technique.takes_part(frame):
+                    parts.append(technique)
+        return replace(frame, parts=tuple(parts))
 
     def _view_owner(self, frame):
         _, owner = registry.find_view(frame.view.name)
@@ -236,26 +255,33 @@ class Renderer:
     def render(self, fbo, size: tuple[int, int], t: float = 0.0, *, camera: CameraView | None = None,
                timer=None, hud: dict | None = None) -> Frame:
         """Draw one frame into `fbo` (size in pixels) at time `t` along the camera orbit."""
-        settings = self._settings
         self.glcontext.debug.note_error_flag(self.ctx.error)  # left by code between frames (a UI)
-        frame = self._frame(settings, size, t, camera)
-        section = timer.section if timer is not None else (lambda name: nullcontext())
-        if timer is not None:
-            timer.begin_frame()
-        with section("shadow"):
-            for technique in frame.parts:
-                technique.render_maps(frame)
-        with section("main"), pass_group(self.ctx, "main"):
-            self._main_pass(fbo, frame)
-        with section("overlay"):
-            for technique in frame.parts:
-                technique.overlay(fbo, frame, hud or {})
-        if timer is not None:
-            timer.end_frame()
+        try:
+            frame = self._draw(fbo, size, t, camera, timer, hud)
+        except TesseraError as exc:
+            if self._on_probation:  # a technique swapped in since the last frame broke it: back to the old one
+                self._revert_reloads(exc.one_line())
+            raise
+        self._end_probation()
         # A GL error leaves glGetError's flag set, and moderngl raises it from the next call it
         # checks (in any later frame, even another pass): read it at both ends of a frame, so
         # an error is reported (KHR_debug counts it) instead of crashing the viewer or the bench.
         self.glcontext.debug.note_error_flag(self.ctx.error)
+        return frame
+
+    def _draw(self, fbo, size, t, camera, timer, hud) -> Frame:
+        frame = self._frame(self._settings, size, t, camera)
+        section = timer.section if timer is not None else (lambda name: nullcontext())
+        if timer is not None:
+            timer.begin_frame()
+        with section("shadow"):
+            self._each(frame, "render_maps", frame)
+        with section("main"), pass_group(self.ctx, "main"):
+            self._main_pass(fbo, frame)
+        with section("overlay"):
+            self._each(frame, "overlay", fbo, frame, hud or {})
+        if timer is not None:
+            timer.end_frame()
         return frame
 
     @property
@@ -289,7 +315,7 @@ class Renderer:
             self._view_owner(frame).draw_view(fbo, frame, view)
             return
         # A technique that post-processes the lit image (AO) has the lit pass draw into its targets.
-        finishing = [t for t in frame.parts if t.begin_lit(frame, background)]
+        finishing = [t for t, took in zip(frame.parts, self._each(frame, "begin_lit", frame, background)) if took]
         ctx.enable_only(ctx.DEPTH_TEST | ctx.CULL_FACE)
         ctx.depth_func = "<"
         ctx.cull_face = "back"
@@ -298,8 +324,8 @@ class Renderer:
             self._view_owner(frame).draw_view(fbo, frame, view)
             return
         uniforms = {}
-        for technique in frame.parts:
-            uniforms.update(technique.bind(frame))
+        for bound in self._each(frame, "bind", frame):
+            uniforms.update(bound)
         with pass_group(ctx, "lit"):
             if view.offset_lit:
                 ctx.polygon_offset = (1.0, 1.0)  # push the fill back so the lines win the depth test
@@ -307,15 +333,67 @@ class Renderer:
             ctx.polygon_offset = (0.0, 0.0)
         if finishing:
             for technique in finishing:
-                technique.finish_lit(fbo, frame)
+                with blame(technique):
+                    technique.finish_lit(fbo, frame)
             return
         if view.overlay:
             self._view_owner(frame).draw_view(fbo, frame, view)
 
     def reload_shaders(self, force: bool = False) -> list[str]:
-        """Rebuild programs whose files changed; returns the current errors (last good kept)."""
+        """Re-import users' techniques whose module changed, rebuild programs whose files
+        changed; returns the current errors, one line each (the last good versions are kept)."""
+        self.reload_techniques()
         self.programs.reload_changed(force)
-        return self.programs.errors()
+        return self.programs.errors() + list(self.technique_errors.values())
+
+    def reload_techniques(self) -> list[str]:
+        """Swap in the new version of each user technique whose module file changed; a version
+        that fails to import, declare or compile leaves the last good one drawing and its one
+        line in `technique_errors` until an edit loads. Returns the names swapped in."""
+        from tessera.passes import user
+
+        swapped = []
+        for name in user.changed():
+            # The version drawing now, kept until a frame draws with the new one.
+            self._on_probation[name] = (registry.get(name), registry.source(name), self.techniques.get(name))
+            try:
+                new_class = user.reload(name)
+                self.unavailable.pop(name, None)
+                self._add_technique(new_class)
+                self.prepare(self._settings)  # compiles what the new version draws with
+            except TesseraError as exc:
+                self._revert(name, exc.one_line())
+                continue
+            self.technique_errors.pop(name, None)
+            swapped.append(name)
+            log.info("reloaded technique %s", name)
+        return swapped
+
+    def _revert(self, name: str, error: str) -> None:
+        """Put technique `name`'s last good version back (class, source and instance)."""
+        old_class, old_source, old = self._on_probation.pop(name)
+        new = self.techniques.get(name)
+        if new is not None and new is not old:
+            new.release()
+        registry.replace(old_class, old_source)
+        if old is not None:
+            self.techniques[name] = old
+        else:
+            self.techniques.pop(name, None)
+        self.technique_errors[name] = error
+        log.error("technique %s: %s; the last good version keeps drawing", name, error)
+
+    def _revert_reloads(self, error: str) -> None:
+        for name in list(self._on_probation):
+            self._revert(name, error)
+        self.prepare(self._settings)
+
+    def _end_probation(self) -> None:
+        """A frame drew with the reloaded versions: the old ones can go."""
+        for name, (_, _, old) in self._on_probation.items():
+            if old is not None and old is not self.techniques.get(name):
+                old.release()
+        self._on_probation.clear()
 
     def release(self) -> None:
         for technique in reversed(list(self.techniques.values())):

@@ -341,6 +341,63 @@ def test_hot_reload_keeps_drawing_through_a_broken_edit_and_picks_up_the_fix(xvf
     assert latency < 5.0, f"the broken edit took {latency:.2f} s to show (the target is about a second)"
 
 
+def test_a_users_technique_toggles_by_its_key_and_hot_reloads_with_its_last_good_version(xvfb_env, tmp_path):
+    """Issue 14: the example technique from a folder outside the package gets the next free key
+    (F6), its GLSL edit shows, a broken edit of its Python is one line naming the file and line
+    while the last good version keeps drawing, and the fix loads."""
+    import os
+    import shutil
+    import signal
+
+    folder = tmp_path / "mine"
+    shutil.copytree(Path(__file__).resolve().parents[2] / "examples" / "techniques" / "fog", folder / "fog")
+    glsl, module = folder / "fog" / "fog.glsl", folder / "fog" / "fog.py"
+    good_glsl, good_module = glsl.read_text(), module.read_text()
+
+    def rewrite(path, text):  # a later mtime than the last write, whatever the clock's resolution
+        before = path.stat().st_mtime_ns
+        path.write_text(text)
+        os.utime(path, ns=(before + 2_000_000_000,) * 2)
+
+    script = tmp_path / "press.txt"
+    script.write_text("2 F6\n")
+    command = [sys.executable, "-m", "tessera", "view", *SCENE_ARGS, *FAST, "--technique-path", str(folder),
+               "--techniques", "lighting", "--fog-density", "0.15", "--paused", "--no-panel", "--log-frames",
+               "--frames", "5000", "--script", str(script)]
+    viewer = subprocess.Popen(command, env=xvfb_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, bufsize=1)
+    try:
+        log = LineLog(viewer.stderr)
+        _, _, line = log.wait_for(lambda l: (frame_fields(l) or {}).get("frame") == 1, timeout=60)
+        without = frame_fields(line)
+        index, _, line = log.wait_for(lambda l: (frame_fields(l) or {}).get("frame") == 3, timeout=60)
+        fogged = frame_fields(line)
+        assert fogged["techniques"] == "fog,lighting" and fogged["scene"] != without["scene"], line
+
+        rewrite(glsl, good_glsl.replace("u_fog_density * distance", "3.0 * u_fog_density * distance"))
+        index, _, line = log.wait_for(lambda l: (frame_fields(l) or {}).get("scene") not in (None, fogged["scene"]),
+                                      timeout=30, start=index + 1)
+        thicker = frame_fields(line)
+        assert thicker["shader_errors"] == "0", line
+
+        broken = good_module.replace("    def bind(self, frame) -> dict:", "    undefined_name\n\n    def bind(self, frame) -> dict:")
+        rewrite(module, broken)
+        bad_line = broken.splitlines().index("    undefined_name") + 1
+        index, _, error = log.wait_for(lambda l: f"{module}:{bad_line}: NameError" in l, timeout=30, start=index + 1)
+        for _ in range(3):  # it keeps drawing the last good version
+            index, _, line = log.wait_for(lambda l: frame_fields(l) is not None, timeout=30, start=index + 1)
+            assert frame_fields(line)["scene"] == thicker["scene"] and frame_fields(line)["shader_errors"] == "1", line
+
+        rewrite(module, good_module)
+        index, _, line = log.wait_for(lambda l: (frame_fields(l) or {}).get("shader_errors") == "0", timeout=30, start=index + 1)
+        assert frame_fields(line)["scene"] == thicker["scene"], line
+        viewer.send_signal(signal.SIGTERM)
+        assert viewer.wait(timeout=60) == 0, log.text()
+    finally:
+        if viewer.poll() is None:
+            viewer.kill()
+            viewer.wait()
+
+
 def test_switching_to_a_view_whose_shader_is_broken_keeps_the_previous_view(xvfb_env, tmp_path):
     """The TBN view's geometry shader is broken before the viewer starts; it is only built when
     the view is first shown. Pressing B must not close the window: the lit view stays, the

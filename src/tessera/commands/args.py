@@ -72,6 +72,7 @@ def add_render_arguments(parser, *, default_size: str = "1280x720", positional_f
     parser.add_argument("--msaa", type=msaa, default=defaults.msaa, metavar="N",
                         help=f"multisampling: {', '.join(map(str, MSAA_LEVELS))} samples (0 off; default {defaults.msaa}); "
                              "the renderer may use another count, which the output says")
+    add_technique_path_argument(parser)
     for technique in registry.techniques():
         source = registry.source(technique.name)
         group = _TechniqueGroup(parser, f"technique {technique.name}" + (f" (from {source.where})" if source else ""),
@@ -95,6 +96,15 @@ class _TechniqueGroup:
         if self.group is None:
             self.group = self.parser.add_argument_group(self.title, self.description)
         return self.group.add_argument(*args, **kwargs)
+
+
+def add_technique_path_argument(parser) -> None:
+    """--technique-path: read by the CLI before this parser exists (passes/user.py), declared
+    here so --help shows it and the parser accepts it."""
+    parser.add_argument("--technique-path", action="append", default=[], metavar="DIR",
+                        help="load your own techniques from DIR (DIR/NAME.py, or sub-folders NAME/NAME.py; "
+                             "repeatable; also TESSERA_TECHNIQUE_PATH and the tessera.techniques entry points): "
+                             "docs/writing-a-technique.md")
 
 
 def settings_from_args(args, scene=None):

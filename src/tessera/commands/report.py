@@ -20,6 +20,9 @@ def add_arguments(parser) -> None:
                         help="files written by `tessera bench --out` (and `tessera bench --quality --out`)")
     parser.add_argument("-o", "--output", default="report.html", metavar="FILE", help="HTML file to write (default report.html)")
     parser.add_argument("--png", metavar="DIR", help="also write each chart as DIR/<chart>.png (the folder is created)")
+    from tessera.commands.args import add_technique_path_argument
+
+    add_technique_path_argument(parser)  # their short labels and names on the charts
 
 
 def run(args) -> int:

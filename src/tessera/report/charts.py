@@ -96,7 +96,7 @@ def _grouped_bars(axes, series: list[Series], configs: list[str], values) -> Non
 def _config_axis(axes, configs: list[str]) -> None:
     names = [short_name(c) for c in configs]
     axes.set_xticks(range(len(configs)), names, rotation=30 if len(configs) > 6 or max(map(len, names), default=0) > 12 else 0)
-    legend = ", ".join(f"{short_name(name)} {name}" for name in techniques_in(configs) if short_name(name) != name)
+    legend = ", ".join(f"{short_name(name)} {name}" for name in techniques_in(configs) if short_name(name).lower() != name)
     axes.set_xlabel(f"configuration ({legend})" if legend else "configuration")
     axes.grid(axis="y", alpha=0.3)
 

@@ -35,7 +35,7 @@ class Binding:
 
 
 FIXED_BINDINGS: tuple[Binding, ...] = (
-    Binding("F5", "KEY_F5", "reload-shaders", "reload changed shaders now (edits also reload on their own)"),
+    Binding("F5", "KEY_F5", "reload-shaders", "reload changed shaders and your techniques now (edits also reload on their own)"),
     Binding("F7", "KEY_F7", "toggle-vsync", "vsync on/off"),
     Binding("F8", "KEY_F8", "cycle-msaa", "next MSAA level (0, 2, 4, 8, 16 up to the renderer's maximum)"),
     Binding("F12", "KEY_F12", "screenshot", "screenshot to a timestamped PNG (its path is printed)"),
