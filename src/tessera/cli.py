@@ -136,9 +136,12 @@ def _load_user_techniques(argv: list[str]) -> None:
     and the `tessera.techniques` entry points (passes/user.py)."""
     from tessera.passes import user
 
-    prescan = argparse.ArgumentParser(add_help=False, allow_abbrev=False)
+    prescan = OneLineParser(add_help=False, allow_abbrev=False)
     prescan.add_argument("--technique-path", action="append", default=[])
-    known, _ = prescan.parse_known_args(argv)
+    try:
+        known, _ = prescan.parse_known_args(argv)
+    except UsageError:  # `--technique-path` without a folder: the full parser says so
+        return
     user.load(known.technique_path)
 
 
