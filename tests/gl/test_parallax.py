@@ -96,3 +96,33 @@ def test_every_debug_view_draws_with_parallax(gl, no_gl_errors, tmp_path, view):
     scene = courtyard(write_textures(tmp_path))
     image = render(gl, scene, RenderSettings(view=view, lod="parallax"))
     assert image.std() > 5.0, f"{view}: a blank image"
+
+
+
+def flag_floor(tmp_path, displacement: float = 0.04, camera: Camera | None = None) -> Scene:
+    """Flags 32 texels wide with sharp 3-texel mortar grooves (height 0, albedo 40) between them
+    (height 1, a noisy albedo around 190), tiled twice over a 4 m plane."""
+    cells = np.arange(256) % 32 < 3
+    mortar = cells[:, None] | cells[None, :]
+    rng = np.random.default_rng(1)
+    albedo = np.where(mortar, 40, 190 + rng.integers(-25, 25, (256, 256))).astype(np.uint8)
+    Image.fromarray(np.stack([albedo] * 3, axis=2)).save(tmp_path / "flags.png")
+    Image.fromarray(np.where(mortar, 0, 65535).astype(np.uint16)).save(tmp_path / "flags-height.png")
+    material = Material(albedo=tmp_path / "flags.png", height=tmp_path / "flags-height.png", displacement=displacement,
+                        tiling=(2.0, 2.0))
+    camera = camera or Camera(mode="fixed", position=(1.5, 0.7, 1.2), target=(-0.6, 0.0, -0.5), fov_deg=50.0)
+    return Scene(path=None, camera=camera, sun=None,
+                 objects=[SceneObject("plane", primitive="plane", primitive_args={"size": 4.0, "divisions": 4}, material=material)])
+
+
+def test_the_albedo_is_filtered_by_the_surface_footprint_not_the_hit_s(gl, no_gl_errors, tmp_path):
+    """A parallax hit's uv jumps where a flag's lip hides the mortar behind it. Filtered by those
+    jumps (the hit's own derivatives) the albedo blurred to its mean along every lip: 30.6 dB
+    against the sub-pixel truth here, unlit; filtered by the rasterized surface's footprint
+    (common/surface.glsl sample_map) 32.5 dB."""
+    scene = flag_floor(tmp_path)
+    settings = RenderSettings(techniques=frozenset({"displacement"}))
+    size = (320, 180)
+    truth = sub_pixel_truth(gl, scene, settings, size)
+    score = psnr(render(gl, scene, settings.with_changes(lod="parallax"), size=size), truth)
+    assert score > 31.6, f"{score:.2f} dB against the sub-pixel truth"

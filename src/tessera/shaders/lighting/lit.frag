@@ -52,6 +52,8 @@ Surface rasterized_surface() {
     s.tangent = frag.tangent;
     s.bitangent = frag.bitangent;
     s.uv = frag.uv;
+    s.uv_dx = dFdx(frag.uv);
+    s.uv_dy = dFdy(frag.uv);
     s.base_normal = s.normal;
     s.dpdu = frag.dpdu;
     s.dpdv = frag.dpdv;
@@ -78,7 +80,7 @@ void main() {
 #ifdef LIT_VIEW
     out_color = vec4(techniques_view(s), 1.0);
 #else
-    s.albedo = texture(u_albedo_map, image_uv(s.uv)).rgb * u_albedo_color;
+    s.albedo = sample_map(u_albedo_map, s).rgb * u_albedo_color;
     s.to_eye = normalize(u_eye - s.position);
     techniques_material(s);
     vec3 direct = vec3(0.0);

@@ -7,6 +7,10 @@
 uniform sampler2D u_normal_map;
 
 vec3 apply_normal_map(vec2 uv, vec3 normal, vec3 tangent, vec3 bitangent) {
+    // Filtered by the uv's own footprint, unlike the albedo (sample_map): at a parallax hit's
+    // occlusion edges that flattens the map's detail, much as the sub-pixel truth's steep
+    // triangles there do -- filtered like the albedo it measured 0.9 dB further from the truth
+    // (640x360 quality run).
     vec2 xy = texture(u_normal_map, image_uv(uv)).rg * 2.0 - 1.0;
     vec3 n = vec3(xy, sqrt(max(1.0 - dot(xy, xy), 0.0)));
     mat3 tbn = mat3(normalize(tangent), normalize(bitangent), normal);

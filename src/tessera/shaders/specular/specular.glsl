@@ -17,7 +17,7 @@ float g_shininess = 1.0;
 
 // The material hook: this fragment's k_s and n.
 void specular_material(inout Surface s) {
-    vec4 map = texture(u_specular_map, image_uv(s.uv));
+    vec4 map = sample_map(u_specular_map, s);  // filtered like the albedo (common/surface.glsl)
     g_specular_color = u_specular_color * map.rgb;
     g_shininess = u_shininess * map.a;
 }
