@@ -84,7 +84,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--repeat", type=_positive_rounds, default=1, metavar="N",
                         help="measure the whole configuration list N times, rotating its order each round, and "
                              "report each configuration's median with a 95 %% CI and CV (default 1; 6+ for a full "
-                             "95 %% interval)")
+                             "95 %% interval); with --quality: timing rounds over the LOD settings")
     parser.add_argument("--orbit-step", type=_positive_float, default=None, metavar="S",
                         help="advance the camera orbit S seconds per frame (default: with wall time, as the thesis)")
     parser.add_argument("--timing", choices=("auto", "cpu-finish", "gpu-timer"), default="auto",
