@@ -248,6 +248,13 @@ class Renderer:
                     parts.append(technique)
         return replace(frame, parts=tuple(parts))
 
+    def _gpu_barrier(self, timer):
+        """Frame.gpu_barrier: the timer's (it counts the wait as GPU time), else a glFinish on a
+        software rasterizer (which would wait inside the next reading call anyway), else nothing."""
+        if timer is not None:
+            return timer.barrier
+        return self.ctx.finish if self.glcontext.caps.software else (lambda: None)
+
     def _view_owner(self, frame):
         _, owner = registry.find_view(frame.view.name)
         return self.debug_views if owner is None else self.techniques[owner]
@@ -270,7 +277,7 @@ class Renderer:
         return frame
 
     def _draw(self, fbo, size, t, camera, timer, hud) -> Frame:
-        frame = self._frame(self._settings, size, t, camera)
+        frame = replace(self._frame(self._settings, size, t, camera), gpu_barrier=self._gpu_barrier(timer))
         section = timer.section if timer is not None else (lambda name: nullcontext())
         if timer is not None:
             timer.begin_frame()
@@ -292,6 +299,10 @@ class Renderer:
 
     def _main_pass(self, fbo, frame: Frame) -> None:
         view = frame.view
+        if view.main != "own":
+            # Techniques' own passes whose results the lit pass reads (AO's) draw into their own
+            # targets first; the frame's target is bound and cleared after them.
+            self._each(frame, "before_lit", frame)
         fbo.use()
         self.ctx.viewport = (0, 0, *frame.size)
         background = view.background or BACKGROUND

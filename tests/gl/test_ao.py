@@ -83,3 +83,29 @@ def test_ao_settings_are_checked():
         RenderSettings(ao_radius=0.0)
     with pytest.raises(TesseraError, match="--ao-intensity"):
         RenderSettings(ao_intensity=-1.0)
+
+
+def convex_scene():
+    """Two convex solids and nothing else: a smooth column 1.3 m in front of a wall whose top edge
+    stands against the sky. Nothing here occludes anything within the AO radius (0.5): the `ao`
+    view must be white everywhere -- along the column's silhouettes, against the wall and the
+    sky, and along the wall's top edge (issue 13: regularly spaced dark dots there)."""
+    camera = Camera(mode="fixed", position=(0.4, 1.2, 3.0), target=(0.0, 1.5, -2.0), fov_deg=60.0)
+    wall = SceneObject("wall", primitive="box", primitive_args={"size": (8.0, 2.0, 0.4)},
+                       transform=Transform(translation=(0.0, 1.0, -2.0)), material=Material(albedo_color=(0.6,) * 3))
+    column = SceneObject("column", primitive="column", primitive_args={"radius": 0.22, "height": 1.6, "flute_depth": 0.0},
+                         transform=Transform(translation=(0.0, 0.0, -0.5)), material=Material(albedo_color=(0.6,) * 3))
+    return Scene(path=None, camera=camera, ambient=Ambient(intensity=1.0), sun=None, objects=[wall, column])
+
+
+@pytest.mark.parametrize("msaa", [4, 0])
+def test_ao_view_is_white_where_nothing_occludes(gl, no_gl_errors, msaa):
+    size = (320, 180)
+    scene = convex_scene()
+    view = render(gl, scene, RenderSettings(techniques=frozenset({"lighting", "ao"}), view="ao", msaa=msaa), size=size)
+    lit = render(gl, scene, RenderSettings(techniques=frozenset({"lighting"}), msaa=msaa), size=size)
+    surface = np.abs(lit.astype(int) - np.asarray([140, 173, 217])).max(axis=2) > 8  # not the sky
+    assert 0.3 < surface.mean() < 0.9  # the wall and the column fill much of the view, and the sky shows
+    darkest = view[..., 0].astype(int)
+    where = np.unravel_index(np.argmin(darkest), darkest.shape)
+    assert darkest.min() >= 250, f"AO {darkest.min()}/255 at pixel (row, column) {where}: a surface occluded by nothing"

@@ -60,12 +60,12 @@ def lit_variants():
 
 
 def _future_variants():
-    """The AO passes' sample count."""
+    """The AO passes' tap count."""
     from tessera.passes import ao
 
     VARIANTS["lighting/lit.frag"] = list(lit_variants())
-    for name in ("ssao", "blur", "composite"):
-        VARIANTS[f"ao/{name}.frag"] = [{"AO_SAMPLES": ao.AO_SAMPLES}]
+    for name in ("ssao", "blur"):
+        VARIANTS[f"ao/{name}.frag"] = [{"AO_TAPS": ao.AO_TAPS}]
 
 
 _future_variants()

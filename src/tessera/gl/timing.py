@@ -127,6 +127,12 @@ class _TimerBase:
             self._frame.wait_ms += waited
         return waited
 
+    def barrier(self) -> None:
+        """A pass is about to read what queued GPU work writes (a texture rendered a moment ago).
+        GPU drivers order that themselves; a software rasterizer would block inside the reading
+        call, where the time looked like Python's (`host`): CpuFinishTimer waits here instead
+        and counts the wait as the GPU's."""
+
     def release(self) -> None:
         self.pool.release()
 
@@ -139,6 +145,9 @@ class CpuFinishTimer(_TimerBase):
     def __init__(self, glcontext, **kwargs):
         super().__init__(glcontext, **kwargs)
         self._prim_queries: dict[str, int] = {}
+
+    def barrier(self) -> None:
+        self._finish()
 
     @contextmanager
     def section(self, name: str):

@@ -7,6 +7,7 @@ Built once per frame by the renderer; passes read it and never change it.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from pyglm import glm
@@ -47,6 +48,11 @@ class Frame:
     on: frozenset = frozenset()
     view: object = None  # the shown View (tessera.passes.technique.View)
     parts: tuple = ()  # the technique instances taking part in this frame, in registry order
+    # Call before a pass reads what the passes just before it rendered (AO's blur reading its
+    # obscurance): on a software rasterizer it waits for them there -- counted as GPU time by
+    # the frame's timer (gl/timing.py `barrier`) -- instead of inside the reading draw call;
+    # on hardware it does nothing (the GPU orders its own work).
+    gpu_barrier: Callable[[], None] = lambda: None
 
     @property
     def lod_view(self) -> LodView:

@@ -113,25 +113,32 @@ def _composition_for(programs, frame, variant: str) -> tuple[GeneratedLine, ...]
     return programs.memo(key, lambda: composition(programs, [type(t) for t in techniques], view, owner))
 
 
-def programs_for(programs, frame, variant: str):
-    """(plain, displaced, displaced path) programs of the lit pass for this frame and variant."""
+LIT_FRAGMENT = ("lighting", "lit")  # shaders/lighting/lit.frag
+
+
+def programs_for(programs, frame, variant: str, fragment: tuple[str, str] = LIT_FRAGMENT):
+    """(plain, displaced, displaced path) programs of the lit pass for this frame and variant.
+    `fragment` (technique folder, role) replaces lit.frag by another fragment stage over the
+    same geometry and composition (AO's depth pre-pass: ao/depth.frag)."""
     defines = variant_defines(frame, variant)
     generated = {"techniques": _composition_for(programs, frame, variant)}
-    frag = programs.stage_files("lighting", "lit", stages=("frag",))
+    frag = programs.stage_files(*fragment, stages=("frag",))
     plain_files = programs.stage_files("lighting", "mesh", stages=("vert",)) | frag
-    plain = programs.get("lighting/mesh", plain_files, defines, generated)
+    prefix = "lighting" if fragment == LIT_FRAGMENT else "/".join(fragment)
+    plain = programs.get(f"{prefix}/mesh", plain_files, defines, generated)
     path = frame.displaced_path(FLAT if variant == FLAT else "lit")
     displaced = None
     if path is not None:
         files = plain_files if path.stages is None else path.stages | frag
-        displaced = programs.get(f"lighting/{path.label}", files, defines | path.defines, generated)
+        displaced = programs.get(f"{prefix}/{path.label}", files, defines | path.defines, generated)
     return plain, displaced, path
 
 
-def draw_pass(programs, frame, variant: str = "lit", uniforms: dict | None = None) -> DrawPass:
+def draw_pass(programs, frame, variant: str = "lit", uniforms: dict | None = None,
+              fragment: tuple[str, str] = LIT_FRAGMENT) -> DrawPass:
     """The lit pass (or one of its variants) with the camera's uniforms, the displaced path's,
     the shown view's and `uniforms` (what the techniques' `bind` returned)."""
-    plain, displaced, path = programs_for(programs, frame, variant)
+    plain, displaced, path = programs_for(programs, frame, variant, fragment)
     camera = frame.camera
     values = {"u_view_proj": camera.view_proj, "u_eye": camera.eye, "u_view": camera.view}
     if path is not None:

@@ -35,10 +35,13 @@ shown may take part while off, e.g. the shadow-map view draws the sun's map):
     prepare(frame)          compile the programs it will draw with (the first timed frame never
                             compiles: glmark2's `setup`)
     render_maps(frame)      depth maps before the main pass (shadow maps of every light)
-    begin_lit(frame, bg)    take over the lit pass' targets (AO's three); True if it did
+    before_lit(frame)       its own passes whose results the lit pass reads (AO's depth pre-pass,
+                            occlusion and blur at a lower resolution), before the frame's target
+                            is bound and cleared; leave any framebuffer bound
+    begin_lit(frame, bg)    take over the lit pass' targets (a post-process); True if it did
     bind(frame) -> dict     bind its uniform blocks and textures; return the lit pass' uniforms
     bind_object(obj, part) -> dict   the same per object part (its material's maps and values)
-    finish_lit(fbo, frame)  after the lit pass, into the frame's target (AO's composite)
+    finish_lit(fbo, frame)  after the lit pass, into the frame's target (the post-process' composite)
     draw_view(fbo, frame, view)   its debug view's own drawing (replacing or over the lit pass)
     overlay(fbo, frame, hud)      after everything (the text HUD)
     release()               free every GL object it made (glmark2's `teardown`)
@@ -318,6 +321,9 @@ class Technique:
         pass
 
     def render_maps(self, frame) -> None:
+        pass
+
+    def before_lit(self, frame) -> None:
         pass
 
     def begin_lit(self, frame, background) -> bool:

@@ -1,70 +1,80 @@
 #version 430 core
-// Screen-space ambient occlusion from the lit pass' normal/depth target: AO_SAMPLES points in
-// the hemisphere around each pixel's view-space normal, within u_radius; a point counts as
-// occluded when the surface the camera sees there is nearer than the point itself. A per-pixel
-// rotation of the kernel, repeating every 2x2 pixels, trades banding for noise that the blur
-// pass (blur.frag, 2x2) removes. It runs at half resolution (tessera.passes.ao). A range check fades occluders far outside the radius, so
-// a foreground edge does not darken the background behind it.
-in vec2 screen_uv;
-uniform sampler2D u_normal_depth;  // xyz view-space normal, w linear view depth (u_sky_depth = sky)
-uniform float u_sky_depth;         // tessera.passes.ao.SKY_DEPTH
-uniform mat4 u_projection;         // the camera's
-uniform float u_radius;            // world units
-uniform float u_intensity;         // occlusion multiplier: 0 none, 1 as sampled
-out vec4 out_ao;
+// Screen-space ambient obscurance from the pre-pass' linear view depth and normals
+// (ao/depth.frag), at the AO resolution. Per pixel: its view-space point P and normal n, then
+// AO_TAPS points Q of the depth image on a disk around the pixel whose radius is u_radius
+// projected at P's depth. Each counts as much as it rises above P's tangent plane, as the sine
+// of its elevation seen from P:
+//     occlusion = (3 / taps) * sum max(dot(Q - P, n) / |Q - P| - bias, 0) * falloff,
+// the falloff taking occluders smoothly to nothing at u_radius (3: about a third of a pixel's
+// taps can lie on an occluder at all; it matches the first AO's darkness in the default scene's
+// creases, benchmarks/README.md). A plane occludes itself exactly zero, however grazing (Q - P
+// lies in it); a depth step far beyond the radius -- a column in front of a distant wall --
+// adds nothing, and every tap reads one texel's own depth, never a blend across a silhouette.
+// Each pixel of a 4x4 block turns and shifts the spiral of taps its own way (an interleaved
+// pattern: 16 x AO_TAPS directions per block), and blur.frag's 4x4 depth-aware average turns
+// that noise into a smooth result. Written packed with the depth (ao/packing.glsl), so the
+// blur reads both in one lookup.
+#include "ao/packing.glsl"
+uniform sampler2D u_view_depth;  // R32F, linear view depth, u_sky_depth where nothing was drawn
+uniform sampler2D u_view_normal; // RGBA8, view-space normal * 0.5 + 0.5
+uniform float u_sky_depth;       // tessera.passes.ao.SKY_DEPTH
+uniform vec2 u_view_scale;       // (1 / projection[0][0], 1 / projection[1][1]): NDC -> view at depth 1
+uniform vec2 u_texel_to_ndc;     // 2 / the AO size
+uniform float u_pixels_per_unit; // AO pixels one world unit spans at depth 1
+uniform float u_radius;          // world units
+uniform float u_intensity;       // 0 none, 1 as estimated
+out float out_packed;
 
-const float GOLDEN_ANGLE = 2.39996323;
+const float TWO_PI = 6.28318530718;
+// Unit directions of the taps: a golden-angle spiral, tap i at i x 137.5 degrees (AO_TAPS <= 16).
+const vec2 SPIRAL[16] = vec2[16](
+    vec2(1.0000, 0.0000), vec2(-0.7374, 0.6755), vec2(0.0874, -0.9962), vec2(0.6084, 0.7936),
+    vec2(-0.9847, -0.1742), vec2(0.8438, -0.5367), vec2(-0.2596, 0.9657), vec2(-0.4609, -0.8874),
+    vec2(0.9393, 0.3430), vec2(-0.9243, 0.3816), vec2(0.4238, -0.9057), vec2(0.2993, 0.9542),
+    vec2(-0.8652, -0.5014), vec2(0.9767, -0.2147), vec2(-0.5751, 0.8181), vec2(-0.1285, -0.9917));
 
-vec3 view_position(vec2 uv, float depth) {
-    vec2 ndc = uv * 2.0 - 1.0;
-    return vec3(ndc.x * depth / u_projection[0][0], ndc.y * depth / u_projection[1][1], -depth);
+// A 4x4 ordered-dither (Bayer) index, 0..15: neighbouring pixels get far-apart values.
+int bayer2(ivec2 p) {
+    return ((p.x ^ p.y) & 1) * 2 + (p.y & 1);
+}
+int bayer4(ivec2 p) {
+    return 4 * bayer2(p & 1) + bayer2((p >> 1) & 1);
 }
 
-// Sample i of AO_SAMPLES in a unit hemisphere around +z: a spiral over the hemisphere, never
-// flatter than ~10 degrees above the surface, and denser near the centre (scale^2 ramp).
-vec3 kernel(int i) {
-    float t = (float(i) + 0.5) / float(AO_SAMPLES);
-    float z = mix(0.18, 1.0, fract(t * 7.0 + 0.13));
-    float r = sqrt(max(1.0 - z * z, 0.0));
-    float a = float(i) * GOLDEN_ANGLE;
-    float scale = mix(0.1, 1.0, t * t);
-    return vec3(cos(a) * r, sin(a) * r, z) * scale;
+ivec2 g_size;
+
+vec3 view_point(ivec2 texel, float depth) {
+    vec2 ndc = (vec2(texel) + 0.5) * u_texel_to_ndc - 1.0;
+    return vec3(ndc * u_view_scale * depth, -depth);
 }
 
 void main() {
-    // The pixel's own normal and depth exactly (texelFetch): a filtered lookup a hair off the
-    // texel centre would blend in a neighbour, and next to the sky's far depth that is metres.
-    // This pass runs at half resolution: a pixel stands for the 2x2 block it starts.
-    vec4 nd = texelFetch(u_normal_depth, ivec2(gl_FragCoord.xy) * 2, 0);
-    // Sky, or a multisampled silhouette pixel whose resolved depth blends in the sky's (at least
-    // 1/32 of u_sky_depth with up to 32 samples): nothing to occlude, and no surface to place.
-    if (nd.w >= u_sky_depth / 64.0) {
-        out_ao = vec4(1.0);
+    g_size = textureSize(u_view_depth, 0);
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    float depth = texelFetch(u_view_depth, pixel, 0).r;
+    if (depth >= u_sky_depth * 0.5) {
+        out_packed = pack_ao_depth(1.0, depth);  // the sky: nothing to occlude
         return;
     }
-    vec2 uv_full = (vec2(ivec2(gl_FragCoord.xy) * 2) + 0.5) / vec2(textureSize(u_normal_depth, 0));
-    vec3 p = view_position(uv_full, nd.w);
-    vec3 n = normalize(nd.xyz);
-    ivec2 cell = ivec2(gl_FragCoord.xy) & 1;  // 2x2 rotations: the blur's footprint
-    float angle = float(cell.x * 2 + cell.y) * (6.28318530718 / 4.0);
-    vec3 spin = vec3(cos(angle), sin(angle), 0.0);
-    vec3 t = spin - n * dot(spin, n);
-    t = length(t) < 1e-3 ? normalize(cross(n, vec3(0.0, 1.0, 0.0)) + vec3(1e-4, 0.0, 0.0)) : normalize(t);
-    vec3 b = cross(n, t);
-    float bias = 0.02 * u_radius;
+    vec3 p = view_point(pixel, depth);
+    vec3 n = normalize(texelFetch(u_view_normal, pixel, 0).xyz * 2.0 - 1.0);
+    float radius_pixels = u_radius * u_pixels_per_unit / depth;
+    // This pixel's turn of the tap spiral (one rotation for all taps: two trigonometric calls
+    // per pixel, not two per tap) and its shift along it.
+    float pattern = float(bayer4(pixel)) / 16.0;
+    float turn = pattern * TWO_PI;
+    mat2 rotation = mat2(cos(turn), sin(turn), -sin(turn), cos(turn));
+    const float bias = 0.05;  // ~3 degrees: a facet or a parallax step is not an occluder
+    float inverse_radius2 = 1.0 / (u_radius * u_radius);
     float occlusion = 0.0;
-    for (int i = 0; i < AO_SAMPLES; ++i) {
-        vec3 k = kernel(i);
-        vec3 s = p + (t * k.x + b * k.y + n * k.z) * u_radius;
-        vec4 clip = u_projection * vec4(s, 1.0);
-        vec2 uv = clip.xy / clip.w * 0.5 + 0.5;
-        if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) {
-            continue;
-        }
-        float scene_depth = texture(u_normal_depth, uv).w;  // the sky's is far: never occludes
-        float in_range = smoothstep(0.0, 1.0, u_radius / max(abs(nd.w - scene_depth), 1e-4));
-        occlusion += (scene_depth < -s.z - bias ? 1.0 : 0.0) * in_range;
+    for (int i = 0; i < AO_TAPS; ++i) {
+        float along = (float(i) + pattern + 0.5 / 16.0) / float(AO_TAPS);  // 0..1, never 0
+        // Off the image the tap is clamped to its edge: another point of the image, seen right.
+        ivec2 tap = clamp(pixel + ivec2(floor(rotation * SPIRAL[i] * (along * radius_pixels) + 0.5)), ivec2(0), g_size - 1);
+        vec3 v = view_point(tap, texelFetch(u_view_depth, tap, 0).r) - p;
+        float v2 = dot(v, v);  // 0 for a tap on the pixel itself: it adds max(-bias, 0) = 0
+        float falloff = max(1.0 - v2 * inverse_radius2, 0.0);
+        occlusion += max(dot(v, n) * inversesqrt(max(v2, 1e-12)) - bias, 0.0) * falloff;
     }
-    float ao = clamp(1.0 - u_intensity * occlusion / float(AO_SAMPLES), 0.0, 1.0);
-    out_ao = vec4(ao, ao, ao, 1.0);
+    out_packed = pack_ao_depth(1.0 - u_intensity * (3.0 / float(AO_TAPS)) * occlusion, depth);
 }

@@ -19,8 +19,9 @@
 //                                       (specular); add_light scales it by the light's visibility
 //   ambient   vec3 f(Surface s)         ambient light (AO darkens this part only)
 //   output    void f(Surface s, inout vec3 direct, inout vec3 ambient)
-//                                       the final colours (fog); ambient is scaled by AO after
-//                                       this, so keep a change linear in it
+//                                       the final colours, in registry order (AO scales the
+//                                       ambient term here; a later hook, fog, sees it scaled);
+//                                       lit.frag writes direct + ambient
 //
 // With no light or ambient hook taking part the pass is unlit: the texture as authored, times
 // the sun's shadow factor.

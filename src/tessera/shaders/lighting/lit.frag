@@ -4,10 +4,6 @@
 // `Technique.lit_files` and `Technique.hooks`); the stages run in the order of
 // common/lit_hooks.glsl: surface -> normal -> (a lit debug view) -> material -> light ->
 // ambient -> output. VIEW_FLAT draws the wireframe lines' flat colour and takes no technique.
-//
-// With SPLIT_OUTPUTS (a technique that post-processes the image asks for it: ambient occlusion)
-// the pass writes three targets instead of one colour: direct light (0), the ambient term
-// (1), and the view-space normal with the linear view depth (2).
 #include "lighting.glsl"
 #include "debug_colors.glsl"
 #include "image_uv.glsl"
@@ -21,28 +17,11 @@ uniform sampler2D u_albedo_map;
 uniform vec3 u_albedo_color;
 uniform vec3 u_flat_color;       // wireframe lines
 uniform vec3 u_eye;              // camera position
-uniform mat4 u_view;             // camera view matrix (split outputs: normals and depth)
+uniform mat4 u_view;             // camera view matrix
 
 #include <techniques>
 
-#ifdef SPLIT_OUTPUTS
-layout(location = 0) out vec4 out_color;
-layout(location = 1) out vec4 out_ambient;
-layout(location = 2) out vec4 out_normal_depth;
-#else
 out vec4 out_color;
-#endif
-
-void write_color(vec3 direct, vec3 ambient, vec3 normal, vec3 position) {
-#ifdef SPLIT_OUTPUTS
-    out_color = vec4(direct, 1.0);
-    out_ambient = vec4(ambient, 1.0);
-    vec4 view_position = u_view * vec4(position, 1.0);
-    out_normal_depth = vec4(normalize(mat3(u_view) * normal), -view_position.z);
-#else
-    out_color = vec4(direct + ambient, 1.0);
-#endif
-}
 
 // The point as rasterized: interpolated attributes, nothing moved or turned yet.
 Surface rasterized_surface() {
@@ -92,6 +71,6 @@ void main() {
     direct = s.albedo * s.sun_shadow;  // no light at all: the texture as authored, shadows still shown
 #endif
     techniques_output(s, direct, ambient);
-    write_color(direct, ambient, s.normal, s.position);
+    out_color = vec4(direct + ambient, 1.0);
 #endif
 }

@@ -1,0 +1,245 @@
+"""Where a frame's time goes: variants of one configuration, measured interleaved in one process.
+
+    .venv/bin/python benchmarks/breakdown.py --set lit [--size 1280x720] [--views 4] [--rounds 5]
+
+A variant is render settings plus optional edits to shader files (written to a temporary
+folder searched before the packaged shaders, TESSERA_SHADER_DIR), e.g. the sun's lookup
+replaced by `return 1.0;` to see what the lookup costs. Every variant renders the same views
+(orbit times 0, 24/views, ...), round after round, the variants' order rotated each round, so
+a busy machine's drift is spread over all of them. Reported per variant: the median over
+rounds of the frame time (CPU clock around renderer.render + glFinish: `cpu-finish`), its
+min..max over rounds, and the ratio to the set's first variant, each round's ratio taken in
+that round (paired). Each variant's first frame (llvmpipe's shader JIT) is not measured.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+FOUR = ("displacement", "lighting", "shadows", "normalmap")
+LSN = ("lighting", "shadows", "normalmap")
+
+
+@dataclass
+class Variant:
+    label: str
+    techniques: tuple = FOUR
+    settings: dict = field(default_factory=dict)
+    # shader file (relative to shaders/) -> list of (old text, new text) replacements
+    edits: dict = field(default_factory=dict)
+    tweak: object = None  # called with the renderer after it is made (a knob not in the settings)
+
+
+SUN_LOOKUP_OFF = {"shadow/lit.glsl": [("s.sun_visibility = sun_matters ? shadow_visibility(s.position, s.normal) : 0.0;",
+                                       "s.sun_visibility = sun_matters ? 1.0 : 0.0;")]}
+NORMAL_MAP_OFF = {"normalmap/normalmap.glsl": [("s.normal = apply_normal_map(s.uv, s.normal, s.tangent, s.bitangent);", "")]}
+ALBEDO_OFF = {"lighting/lit.frag": [("s.albedo = texture(u_albedo_map, image_uv(s.uv)).rgb * u_albedo_color;",
+                                     "s.albedo = u_albedo_color;")]}
+
+
+PREPASS_PLAIN = {"ao/depth.frag": [("    techniques_surface(s);\n", "")]}
+
+
+def ao_downscale(factor: int):
+    def tweak(renderer):
+        renderer.techniques["ao"].ao.downscale = factor
+    return tweak
+
+
+def ao_coarse(factor: int):
+    def tweak(renderer):
+        renderer.techniques["ao"].ao.coarse = factor
+    return tweak
+
+
+def variant_sets() -> dict[str, list[Variant]]:
+    return {
+        # the thesis' lit pass without displacement: lighting + shadows + normal maps, feature by feature
+        "lit": [
+            Variant("lighting+shadows+normalmap", LSN),
+            Variant("  sun lookup -> 1.0", LSN, edits=SUN_LOOKUP_OFF),
+            Variant("  no PCF (one 2x2 lookup)", LSN, settings={"pcf": False}),
+            Variant("  normal map lookup off", LSN, edits=NORMAL_MAP_OFF),
+            Variant("  albedo lookup off", LSN, edits=ALBEDO_OFF),
+            Variant("lighting+normalmap (no shadows)", ("lighting", "normalmap")),
+            Variant("lighting", ("lighting",)),
+            Variant("base (no technique)", ()),
+            Variant("base, MSAA off", (), settings={"msaa": 0}),
+            Variant("lighting+shadows+normalmap, MSAA off", LSN, settings={"msaa": 0}),
+        ],
+        "future": [
+            Variant("the four", FOUR),
+            Variant("+ specular", FOUR + ("specular",)),
+            Variant("+ pointlights", FOUR + ("pointlights",)),
+            Variant("+ spotlights", FOUR + ("spotlights",)),
+            Variant("+ ao", FOUR + ("ao",)),
+            Variant("everything", FOUR + ("specular", "pointlights", "spotlights", "ao")),
+        ],
+        "ao": [
+            Variant("the four", FOUR),
+            Variant("+ ao", FOUR + ("ao",)),
+            Variant("+ ao, MSAA off", FOUR + ("ao",), settings={"msaa": 0}),
+            Variant("the four, MSAA off", FOUR, settings={"msaa": 0}),
+        ],
+        "ao-parts": [
+            Variant("the four", FOUR),
+            Variant("+ ao", FOUR + ("ao",)),
+            Variant("+ ao, lit-pass lookup -> 1", FOUR + ("ao",),
+                    edits={"ao/lit.glsl": [("float ambient_occlusion(Surface s) {", "float ambient_occlusion(Surface s) { return 1.0;")]}),
+            Variant("+ ao, lit-pass lookup: nearest texel", FOUR + ("ao",),
+                    edits={"ao/lit.glsl": [("float ambient_occlusion(Surface s) {",
+                                            "float ambient_occlusion(Surface s) { return unpacked_ao(texelFetch(u_ao_map, ivec2(gl_FragCoord.xy * u_ao_scale), 0).r);")]}),
+            Variant("+ ao, pre-pass without surface hooks", FOUR + ("ao",), edits=PREPASS_PLAIN),
+            Variant("+ ao, obscurance and blur -> 1", FOUR + ("ao",),
+                    edits={"ao/ssao.frag": [("void main() {", "void main() { out_packed = 1.0; return;")],
+                           "ao/blur.frag": [("void main() {", "void main() { out_packed = 1.0; return;")]}),
+            Variant("+ ao, pre-pass march 2x coarser", FOUR + ("ao",), tweak=ao_coarse(2)),
+            Variant("+ ao, pre-pass march 4x coarser", FOUR + ("ao",), tweak=ao_coarse(4)),
+            Variant("+ ao at 1/4 x 1/4", FOUR + ("ao",), tweak=ao_downscale(4)),
+            Variant("+ ao at 1/4 x 1/4, pre-pass without surface hooks", FOUR + ("ao",), edits=PREPASS_PLAIN, tweak=ao_downscale(4)),
+        ],
+        "branch": [
+            Variant("the four", FOUR),
+            Variant("+ spotlights", FOUR + ("spotlights",)),
+            Variant("+ spotlights, lookup under an always-false per-pixel branch", FOUR + ("spotlights",),
+                    edits={"spotlights/spotlights.glsl": [("        if (slot >= 0) {\n            visibility = spot_visibility", "        if (slot >= 0 && gl_FragCoord.x < -1.0) {\n            visibility = spot_visibility")]}),
+            Variant("+ spotlights, no lookups", FOUR + ("spotlights",),
+                    edits={"spotlights/spotlights.glsl": [("visibility = spot_visibility(i, slot, world_position, normal, to_light);", "")]}),
+        ],
+        "loop": [
+            Variant("the four", FOUR),
+            Variant("+ pointlights", FOUR + ("pointlights",)),
+            Variant("+ pointlights, loop bound 0 at run time", FOUR + ("pointlights",),
+                    edits={"pointlights/pointlights.glsl": [("for (int i = 0; i < min(u_point_count.x, MAX_POINT_LIGHTS); ++i) {", "for (int i = 0; i < u_point_count.y; ++i) {")]}),
+        ],
+        "lights": [
+            Variant("the four", FOUR),
+            Variant("+ pointlights", FOUR + ("pointlights",)),
+            Variant("+ pointlights, no shadow lookups", FOUR + ("pointlights",),
+                    edits={"pointlights/pointlights.glsl": [("visibility = point_visibility(i, slot, world_position, normal, to_light);", "")]}),
+            Variant("+ spotlights", FOUR + ("spotlights",)),
+            Variant("+ spotlights, no shadow lookups", FOUR + ("spotlights",),
+                    edits={"spotlights/spotlights.glsl": [("visibility = spot_visibility(i, slot, world_position, normal, to_light);", "")]}),
+        ],
+    }
+
+
+def write_edits(root: Path, shaders: Path, edits: dict) -> None:
+    import shutil
+
+    for relative in edits:  # a technique folder in the override is searched whole: copy it whole
+        folder = Path(relative).parent
+        if not (root / folder).exists():
+            shutil.copytree(shaders / folder, root / folder)
+    for relative, replacements in edits.items():
+        text = (root / relative).read_text()
+        for old, new in replacements:
+            assert old in text, f"{relative}: {old!r} not found"
+            text = text.replace(old, new)
+        target = root / relative
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_text(text)
+
+
+def make_renderer(glcontext, scene, variant: Variant, size, tmp: Path):
+    import tessera
+    from tessera.gl.targets import OffscreenTarget
+    from tessera.renderer import Renderer, RenderSettings
+
+    shaders = Path(tessera.__file__).parent / "shaders"
+    saved = os.environ.get("TESSERA_SHADER_DIR")
+    if variant.edits:
+        folder = Path(tempfile.mkdtemp(dir=tmp))
+        write_edits(folder, shaders, variant.edits)
+        os.environ["TESSERA_SHADER_DIR"] = str(folder)
+    try:
+        settings = RenderSettings.from_values(techniques=frozenset(variant.techniques), **variant.settings)
+        renderer = Renderer(glcontext, scene, settings)
+    finally:
+        if saved is None:
+            os.environ.pop("TESSERA_SHADER_DIR", None)
+        else:
+            os.environ["TESSERA_SHADER_DIR"] = saved
+    if variant.tweak is not None:
+        variant.tweak(renderer)
+    target = OffscreenTarget(glcontext.ctx, size, settings.msaa)
+    return renderer, target
+
+
+CLOCKS = {"wall": time.perf_counter, "cpu": time.process_time}
+
+
+def frame_ms(glcontext, renderer, target, t: float, clock=time.perf_counter) -> float:
+    ctx = glcontext.ctx
+    ctx.finish()
+    start = clock()
+    renderer.render(target.fbo, target.size, t)
+    ctx.finish()
+    return (clock() - start) * 1000.0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--set", default="lit", choices=sorted(variant_sets()))
+    parser.add_argument("--size", default="1280x720")
+    parser.add_argument("--views", type=int, default=4, help="orbit positions per round")
+    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--clock", choices=sorted(CLOCKS), default="wall",
+                        help="wall: the CPU clock around render + glFinish (cpu-finish); cpu: the process' CPU time "
+                             "(every llvmpipe thread), which a busy machine disturbs far less")
+    parser.add_argument("--only", default=None, help="comma-separated variant indices to run (0 is the reference)")
+    args = parser.parse_args(argv)
+    size = tuple(int(v) for v in args.size.split("x"))
+
+    from tessera.assets.bake import default_scene_path
+    from tessera.gl.context import create_headless
+    from tessera.scene.loader import load_scene
+
+    variants = variant_sets()[args.set]
+    if args.only:
+        variants = [variants[int(i)] for i in args.only.split(",")]
+    glcontext = create_headless()
+    scene = load_scene(default_scene_path())
+    period = scene.camera.period_s
+    times = [period * i / args.views for i in range(args.views)]
+    print(f"breakdown '{args.set}' on {glcontext.caps.renderer}, {size[0]}x{size[1]}, {args.views} views x "
+          f"{args.rounds} rounds, timing " + ("cpu-finish (CPU clock around render + glFinish)" if args.clock == "wall"
+                                             else "process CPU time of render + glFinish (all threads)") + ", "
+          f"load average {os.getloadavg()[0]:.1f}", flush=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        made = [make_renderer(glcontext, scene, v, size, Path(tmp)) for v in variants]
+        for renderer, target in made:  # JIT and shadow maps before anything is measured
+            frame_ms(glcontext, renderer, target, times[0])
+        rounds: list[list[float]] = []  # per round, per variant: mean frame ms over the views
+        for r in range(args.rounds):
+            order = list(range(len(made)))
+            order = order[r % len(order):] + order[:r % len(order)]
+            this = [0.0] * len(made)
+            for i in order:
+                renderer, target = made[i]
+                this[i] = statistics.mean(frame_ms(glcontext, renderer, target, t, CLOCKS[args.clock]) for t in times)
+            rounds.append(this)
+            print(f"  round {r + 1}: " + " ".join(f"{v:.1f}" for v in this), flush=True)
+        for renderer, target in made:
+            target.release()
+            renderer.release()
+    glcontext.release()
+    print(f"{'variant':48s} {'median ms':>10s} {'min..max':>16s} {'x ref (paired median)':>22s}")
+    for i, variant in enumerate(variants):
+        values = [row[i] for row in rounds]
+        ratios = [row[i] / row[0] for row in rounds]
+        print(f"{variant.label:48s} {statistics.median(values):10.1f} {min(values):7.1f}..{max(values):<7.1f} "
+              f"{statistics.median(ratios):10.3f} ({min(ratios):.3f}..{max(ratios):.3f})")
+    print(f"load average at the end {os.getloadavg()[0]:.1f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

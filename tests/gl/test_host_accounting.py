@@ -1,0 +1,63 @@
+"""Honest accounting: a frame's GPU work is timed as GPU work, so `host` (frame time not spent
+waiting for the GPU: what Python and driver submission cost) does not grow with the pixels.
+
+On llvmpipe the rasterizer works in its own threads while the calling thread queues; a call
+that reads what queued work writes -- a pass sampling the texture the pass before rendered, a
+resolve blit -- waits inside that call, where the wait looked like Python's (issue 16: `host`
+195 ms with AO on at 1280x720). Passes now wait at `Frame.gpu_barrier`, which the cpu-finish
+timer counts as GPU time. The check: the same frames at 80x45 and 640x360 (57x the pixels)
+with every timed technique on; Python and submission are the same at both sizes, the GPU's
+work is not. AO is run at full resolution here (its passes are what read each other), so a
+leak is tens of milliseconds; 640x360 because at 320x180 that leak comes too close to a busy
+machine's noise.
+"""
+
+import statistics
+import time
+
+from scenes import courtyard, write_textures
+from tessera.gl.targets import OffscreenTarget
+from tessera.gl.timing import CpuFinishTimer
+from tessera.passes import registry
+from tessera.renderer import Renderer, RenderSettings
+from tessera.scene.scene import PointLight, SpotLight
+
+SMALL, LARGE = (80, 45), (640, 360)
+FRAMES = 5
+
+
+def host_and_wait(renderer, timer, target, size):
+    """Median (host ms, GPU wait ms) over FRAMES frames, as tessera bench computes them."""
+    hosts, waits = [], []
+    for i in range(FRAMES + 1):
+        start = time.perf_counter()
+        renderer.render(target.fbo, size, 0.5 * i, timer=timer)
+        total = (time.perf_counter() - start) * 1000.0
+        record = timer.drain()[-1]
+        if i:  # the first frame draws shadow maps and compiles llvmpipe's variants
+            hosts.append(total - record.wait_ms)
+            waits.append(record.wait_ms)
+    return statistics.median(hosts), statistics.median(waits)
+
+
+def test_gpu_work_is_not_billed_to_host(gl, no_gl_errors, tmp_path):
+    scene = courtyard(write_textures(tmp_path))
+    scene.point_lights = [PointLight(position=(1.1, 0.7, 0.5), intensity=2.5, range=3.5, casts_shadows=True)]
+    scene.spot_lights = [SpotLight(position=(-1.8, 2.2, -1.5), direction=(1.6, -2.2, 2.1), intensity=14.0,
+                                   range=8.0, casts_shadows=True)]
+    renderer = Renderer(gl, scene, RenderSettings(techniques=frozenset(registry.timed_techniques())))
+    renderer.techniques["ao"].ao.downscale = 1
+    timer = CpuFinishTimer(gl)
+    targets = {size: OffscreenTarget(gl.ctx, size, 4) for size in (SMALL, LARGE)}
+    try:
+        small_host, _ = host_and_wait(renderer, timer, targets[SMALL], SMALL)
+        large_host, large_wait = host_and_wait(renderer, timer, targets[LARGE], LARGE)
+    finally:
+        for target in targets.values():
+            target.release()
+        timer.release()
+        renderer.release()
+    assert large_wait > 10 * max(small_host, 1.0)  # the large frames hold real GPU work to leak
+    leaked = large_host - small_host
+    assert leaked < 0.1 * large_wait + 3.0, (f"host {small_host:.1f} ms at {SMALL}, {large_host:.1f} ms at {LARGE} "
+                                            f"(GPU wait {large_wait:.1f} ms): GPU work is being billed to host")
