@@ -70,7 +70,7 @@ def test_fog_is_the_exponential_squared_mix_at_each_distance(gl, no_gl_errors, f
 
 
 def test_fog_with_ambient_occlusion_fogs_the_composite(gl, no_gl_errors, fog):
-    """AO scales the ambient term after the output hook: fog over the AO image is still the mix."""
+    """AO scales the ambient term in its own output hook, before the fog's: fog over the AO image is still the mix."""
     scene = lambert_scene((0.0, -1.0, 0.0))
     base = RenderSettings(techniques=frozenset({"lighting", "ao"}), msaa=0)
     fogged = base.with_changes(techniques=base.techniques | {"fog"}, fog_density=0.05, fog_color=(0.0, 0.0, 1.0))

@@ -8,8 +8,9 @@ float fog_transmittance(Surface s) {
     return exp(-optical_depth * optical_depth);
 }
 
-// The output hook: mix towards the fog colour. AO scales `ambient` after this hook, so the fog
-// scales it and adds its colour to `direct` alone: direct + ambient * AO stays the fogged image.
+// The output hook: mix towards the fog colour. AO (a built-in, so earlier in the order) has
+// scaled `ambient` in its own output hook already; the fog scales both terms and adds its colour
+// to `direct` alone, so direct + ambient is the fogged image with or without AO.
 void fog_output(Surface s, inout vec3 direct, inout vec3 ambient) {
     float through = fog_transmittance(s);
     direct = mix(u_fog_color, direct, through);
