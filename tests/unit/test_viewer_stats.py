@@ -27,6 +27,28 @@ def test_empty_stats_say_nothing():
     assert stats.percentiles() is None and stats.fps() is None and stats.pass_means() == {}
 
 
+def test_plot_axis_of_a_flat_history_has_distinct_rounded_ticks_around_it():
+    """The first frames: one value (603.548 ms) repeated; implot labelled its six ticks alike."""
+    stats = FrameStats()
+    assert stats.plot_axis() is None
+    for _ in range(3):
+        stats.add_frame(603.548)
+    axis = stats.plot_axis()
+    assert len(set(axis.labels)) == len(axis.labels) >= 3
+    assert all(label.replace(",", "").isdigit() for label in axis.labels), axis.labels  # 20 ms steps
+    assert axis.low < 603.548 < axis.high and axis.high - axis.low >= 60.0
+
+
+def test_plot_axis_covers_the_history_and_its_percentiles():
+    stats = FrameStats()
+    for value in (16.6, 16.7, 16.6, 40.0):
+        stats.add_frame(value)
+    axis = stats.plot_axis()
+    assert axis.low <= 16.6 and axis.high >= 40.0
+    assert axis.values[0] == axis.low and axis.values[-1] == axis.high
+    assert len(set(axis.labels)) == len(axis.labels)
+
+
 def test_pass_means_and_method():
     stats = FrameStats()
     stats.add_passes({"shadow": 2.0, "main": 10.0}, "cpu-finish")

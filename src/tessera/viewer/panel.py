@@ -130,11 +130,14 @@ class Panel:
         if percentiles:
             imgui.text("p50 {p50:.1f}  p95 {p95:.1f}  p99 {p99:.1f} ms".format(**percentiles))
             imgui.text_colored(imgui.ImVec4(*NOTE_GREY), f"  over the last {len(stats.frame_ms)} frames")
-        history = stats.history_array()
+        history, axis = stats.history_array(), stats.plot_axis()
         flags = implot.Flags_.no_title | implot.Flags_.no_menus | implot.Flags_.no_box_select
-        if history.size and implot.begin_plot("frame time", imgui.ImVec2(-1, 120), flags):
-            implot.setup_axes("", "ms", implot.AxisFlags_.no_tick_labels, implot.AxisFlags_.auto_fit)
+        if axis is not None and implot.begin_plot("frame time", imgui.ImVec2(-1, 120), flags):
+            # Our own ticks: implot's repeat one value at every tick while the history is flat.
+            implot.setup_axes("", "ms", implot.AxisFlags_.no_tick_labels)
             implot.setup_axis_limits(implot.ImAxis_.x1, 0, float(stats.frame_ms.maxlen), implot.Cond_.always)
+            implot.setup_axis_limits(implot.ImAxis_.y1, axis.low, axis.high, implot.Cond_.always)
+            implot.setup_axis_ticks(implot.ImAxis_.y1, list(axis.values), list(axis.labels))
             implot.plot_line("frame", history)
             for name, value in (percentiles or {}).items():
                 implot.plot_inf_lines(name, np.array([value], dtype=np.float64),

@@ -10,8 +10,14 @@ from collections import deque
 
 import numpy as np
 
+from tessera.ticks import Ticks, linear_ticks
+
 HISTORY_FRAMES = 240  # about 4 s at 60 Hz: long enough for stable percentiles, short enough to react
 WALL_CLOCK = "wall clock"
+# The plot's y range spans at least this share of its largest frame time (and MIN_PLOT_SPAN_MS):
+# frame-to-frame noise of a few per cent must not fill the plot as if it were a stutter.
+MIN_PLOT_SPAN_SHARE = 0.1
+MIN_PLOT_SPAN_MS = 0.5
 
 
 class FrameStats:
@@ -53,3 +59,11 @@ class FrameStats:
 
     def history_array(self) -> np.ndarray:
         return np.fromiter(self.frame_ms, dtype=np.float32)
+
+    def plot_axis(self) -> Ticks | None:
+        """The frame-time plot's y limits and ticks, over the history and its percentile lines."""
+        if not self.frame_ms:
+            return None
+        values = [*self.frame_ms, *(self.percentiles() or {}).values()]
+        low, high = min(values), max(values)
+        return linear_ticks(low, high, min_span=max(MIN_PLOT_SPAN_MS, MIN_PLOT_SPAN_SHARE * high))
