@@ -94,6 +94,7 @@ def test_bench_matrix_uses_the_renderer_registry():
 
 
 def test_quality_rounds_give_each_setting_a_frame_time_interval(tmp_path):
+    from tessera.report.data import QUALITY, Series
     from tessera.report.quality import quality_chart, validate_quality_json
 
     out = tmp_path / "q.json"
@@ -110,6 +111,6 @@ def test_quality_rounds_give_each_setting_a_frame_time_interval(tmp_path):
         across = result["across_rounds"]
         assert across["statistic"] == "mean" and (across["ci_low_ms"], across["ci_high_ms"]) == (means[0], means[-1])
         assert result["frames"] == 6 and result["psnr_db"] > 0
-    rows = quality_chart([("llvmpipe", document)]).rows
+    rows = quality_chart([Series("llvmpipe", out, document, QUALITY)]).rows
     assert all(row[6].endswith("(75.0%)") for row in rows)  # min..max of 3 rounds, its real confidence said
     assert "95% CI" in done.stdout

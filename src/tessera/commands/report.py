@@ -29,17 +29,20 @@ def run(args) -> int:
     from tessera.errors import TesseraError
     from tessera.io import atomic_write, check_writable, write_text
     from tessera.report.charts import all_charts
-    from tessera.report.data import load_series
-    from tessera.report.html import build_html
+    from tessera.report.data import BENCH, QUALITY, Series, label_series, load_series
+    from tessera.report.html import build_html, plural, summary
 
     from tessera.bench.quality import QUALITY_SCHEMA
     from tessera.bench.schema import read_json
     from tessera.report.quality import quality_chart, validate_quality_json
 
     documents = [(Path(p), read_json(p)) for p in args.results]
-    quality = [(p, validate_quality_json(d, p)) for p, d in documents if isinstance(d, dict) and d.get("schema") == QUALITY_SCHEMA]
-    bench_paths = [p for p, d in documents if not (isinstance(d, dict) and d.get("schema") == QUALITY_SCHEMA)]
-    series = load_series(bench_paths) if bench_paths else []
+    is_quality = [isinstance(d, dict) and d.get("schema") == QUALITY_SCHEMA for _, d in documents]
+    bench_paths = [p for (p, _), quality in zip(documents, is_quality) if not quality]
+    loaded = iter(load_series(bench_paths) if bench_paths else ())
+    # One list in the order given, so labels are unique over benchmark and quality files alike.
+    series = label_series([Series("", p, validate_quality_json(d, p), QUALITY) if quality else next(loaded)
+                           for (p, d), quality in zip(documents, is_quality)])
     check_writable(args.output)  # before the charts are drawn, not after
     png_dir = Path(args.png) if args.png else None
     if png_dir is not None:
@@ -50,16 +53,14 @@ def run(args) -> int:
         except OSError as exc:
             raise TesseraError(png_dir, f"cannot create the folder: {exc.strerror}") from None
         check_writable(png_dir / "chart.png")
-    charts = all_charts(series) if series else []
-    if quality:
-        charts.append(quality_chart([(f"{d['device']['renderer']} [{p.name}]", d) for p, d in quality]))
+    bench = [s for s in series if s.kind == BENCH]
+    charts = all_charts(bench) if bench else []
+    if any(is_quality):
+        charts.append(quality_chart([s for s in series if s.kind == QUALITY]))
     if png_dir is not None:
         for chart in charts:
             atomic_write(png_dir / f"{chart.slug}.png", chart.png)
     write_text(args.output, build_html(series, charts))
-    files = [f"{len(series)} benchmark file{'s' if len(series) != 1 else ''}"] if series else []
-    files += [f"{len(quality)} quality file{'s' if len(quality) != 1 else ''}"] if quality else []
-    charts_text = f"{len(charts)} chart{'s' if len(charts) != 1 else ''}"
-    print(f"wrote {args.output} ({charts_text} from {' and '.join(files)})"
-          + (f" and {charts_text.replace('chart', 'PNG')} in {png_dir}" if png_dir else ""))
+    print(f"wrote {args.output} ({summary(len(charts), series)})"
+          + (f" and {plural(len(charts), 'PNG')} in {png_dir}" if png_dir else ""))
     return 0

@@ -11,11 +11,16 @@ from tessera.errors import TesseraError
 from tessera.passes import registry
 
 
+QUALITY = "quality"
+BENCH = "bench"
+
+
 @dataclass
 class Series:
     label: str
     source: Path
     document: dict
+    kind: str = BENCH  # BENCH (`tessera bench`) or QUALITY (`tessera bench --quality`)
 
     @property
     def device(self) -> dict:
@@ -33,13 +38,16 @@ def load_series(paths) -> list[Series]:
     paths = [Path(p) for p in paths]
     if not paths:
         raise TesseraError("report", "no result files given")
-    documents = [load_bench_json(p) for p in paths]
-    renderers = [d["device"]["renderer"] for d in documents]
-    repeated = Counter(renderers)
-    series = []
-    for path, document, renderer in zip(paths, documents, renderers):
-        label = renderer if repeated[renderer] == 1 else f"{renderer} [{path.name}]"
-        series.append(Series(label, path, document))
+    return label_series([Series("", path, load_bench_json(path)) for path in paths])
+
+
+def label_series(series: list[Series]) -> list[Series]:
+    """Each series labelled by its device's renderer, with the file name where two files share
+    a renderer (and a number where the file names agree too), so every label is one file."""
+    renderers = Counter(s.device["renderer"] for s in series)
+    for s in series:
+        renderer = s.device["renderer"]
+        s.label = renderer if renderers[renderer] == 1 else f"{renderer} [{s.source.name}]"
     labels = Counter(s.label for s in series)
     for index, s in enumerate(series):  # the same file name twice (different folders)
         if labels[s.label] > 1:

@@ -10,7 +10,9 @@ from tessera.bench.quality import QUALITY_SCHEMA
 from tessera.errors import TesseraError
 from tessera.passes.displacement import lod_kind
 from tessera.report.charts import ERROR_STYLE, Chart, _figure, _png
+from tessera.report.data import Series
 from tessera.report.rounds import Estimate, estimate, field
+from tessera.ticks import log_ticks
 
 RESULT_KEYS = ("lod", "psnr_db", "ssim", "primitives", "frame_ms", "timing")
 
@@ -59,38 +61,14 @@ def frame_time(result: dict) -> Estimate:
 KIND_MARKERS = {"screen": "o", "seed": "s", "fixed": "^", "parallax": "D"}
 
 
-def quality_chart(documents: list[tuple[str, dict]]) -> Chart:
-    figure = _figure()
-    axes = figure.add_subplot()
-    rows = []
-    for label, document in documents:
-        settings = document["settings"]
-        points = sorted(document["results"], key=lambda r: frame_time(r).value)
-        series = f"{label} ({settings['size'][0]}x{settings['size'][1]}, normals {settings.get('normals', '?')}, shadow LOD {settings.get('shadow_lod') or 'as camera'}, {settings['timing']})"
-        screen = [r for r in points if lod_kind(r["lod"]) == "screen"]
-        line = axes.plot([frame_time(r).value for r in screen], [_finite(r["psnr_db"]) for r in screen],
-                         marker=KIND_MARKERS["screen"], label=series)[0]
-        for r in points:
-            x, y = frame_time(r), _finite(r["psnr_db"])
-            if lod_kind(r["lod"]) != "screen":
-                axes.plot([x.value], [y], linestyle="none", marker=KIND_MARKERS.get(lod_kind(r["lod"]), "x"),
-                          color=line.get_color(), markersize=7)
-            if x.low is not None:  # one round: no interval, no bar (a zero-length one still draws its caps)
-                below, above = x.error()
-                axes.errorbar([x.value], [y], xerr=[[below], [above]], fmt="none", **ERROR_STYLE)
-            axes.annotate(r["lod"], (x.value, y), textcoords="offset points", xytext=(4, 4), fontsize=8)
-            rows.append([label, r["lod"], f"{r['psnr_db']:.2f}", f"{r['ssim']:.4f}", str(r["primitives"]),
-                         f"{x.value:.1f}", x.ci_text(1), f"{r['frame_ms']['p50']:.1f}", f"{r['frame_ms']['p95']:.1f}",
-                         r["timing"]])
-    from matplotlib.ticker import FuncFormatter
+# The log axis reaches this share of its data's span (in decades) beyond each end, at least
+# MIN_MARGIN_DECADES, so no point (nor its error bar) sits on the frame.
+MARGIN_SHARE = 0.05
+MIN_MARGIN_DECADES = 0.02
 
-    axes.set_xscale("log")
-    axes.xaxis.set_major_formatter(FuncFormatter(_plain_tick))
-    axes.xaxis.set_minor_formatter(FuncFormatter(_plain_tick))
-    axes.set_xlabel("mean frame time, ms (log scale)")
-    axes.set_ylabel("PSNR against the ground truth, dB")
-    axes.grid(True, which="both", alpha=0.3)
-    axes.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), fontsize=8)  # below: never over a point
+
+def quality_chart(series: list[Series]) -> Chart:
+    figure, rows = quality_figure(series)
     caption = ("Each point is one LOD setting: image quality (higher is better) against frame time (left is cheaper). "
                "The line joins the screen policy's pixel targets; squares: the thesis' rule (seed), triangles: fixed "
                "levels, diamonds: parallax. Ground truth: every tessellated edge at most one pixel, on pre-subdivided meshes. "
@@ -102,12 +80,52 @@ def quality_chart(documents: list[tuple[str, dict]]) -> Chart:
     return Chart("quality-vs-time", "Quality against cost per LOD setting", caption, _png(figure), headers, rows)
 
 
-def _plain_tick(value: float, _position) -> str:
-    """Log-axis labels as plain numbers ("20", not "2×10¹"), at 1, 2 and 5 per decade only."""
-    if value <= 0:
-        return ""
-    leading = round(value / 10 ** math.floor(math.log10(value) + 1e-9), 6)
-    return f"{value:g}" if leading in (1.0, 2.0, 5.0) else ""
+def quality_figure(series: list[Series]):
+    """The figure (one curve per quality file) and the rows of its table."""
+    figure = _figure()
+    axes = figure.add_subplot()
+    rows, extent = [], []
+    for s in series:
+        settings = s.settings
+        points = sorted(s.document["results"], key=lambda r: frame_time(r).value)
+        name = f"{s.label} ({settings['size'][0]}x{settings['size'][1]}, normals {settings.get('normals', '?')}, shadow LOD {settings.get('shadow_lod') or 'as camera'}, {settings['timing']})"
+        screen = [r for r in points if lod_kind(r["lod"]) == "screen"]
+        line = axes.plot([frame_time(r).value for r in screen], [_finite(r["psnr_db"]) for r in screen],
+                         marker=KIND_MARKERS["screen"], label=name)[0]
+        for r in points:
+            x, y = frame_time(r), _finite(r["psnr_db"])
+            if lod_kind(r["lod"]) != "screen":
+                axes.plot([x.value], [y], linestyle="none", marker=KIND_MARKERS.get(lod_kind(r["lod"]), "x"),
+                          color=line.get_color(), markersize=7)
+            below, above = x.error()
+            if x.low is not None:  # one round: no interval (a zero-length bar would still draw its caps)
+                axes.errorbar([x.value], [y], xerr=[[below], [above]], fmt="none", **ERROR_STYLE)
+            axes.annotate(r["lod"], (x.value, y), textcoords="offset points", xytext=(4, 4), fontsize=8)
+            extent += [x.value - below, x.value + above]
+            rows.append([s.label, r["lod"], f"{r['psnr_db']:.2f}", f"{r['ssim']:.4f}", f"{r['primitives']:,}",
+                         f"{x.value:.1f}", x.ci_text(1), f"{r['frame_ms']['p50']:.1f}", f"{r['frame_ms']['p95']:.1f}",
+                         r["timing"]])
+    positive = [v for v in extent if math.isfinite(v) and v > 0]
+    _plain_log_axis(axes, min(positive, default=1.0), max(positive, default=10.0))
+    axes.set_xlabel("mean frame time, ms (log scale)")
+    axes.set_ylabel("PSNR against the ground truth, dB")
+    axes.grid(True, which="both", alpha=0.3)
+    # Below the plot, not on it: a legend inside covered points of the 640x360 and 1280x720 curves.
+    figure.legend(loc="outside lower center", fontsize=8)
+    return figure, rows
+
+
+def _plain_log_axis(axes, low: float, high: float) -> None:
+    """A log x axis labelled with plain numbers (matplotlib writes 1.6×10¹ within a decade)."""
+    from matplotlib.ticker import NullFormatter
+
+    margin = max(MIN_MARGIN_DECADES, MARGIN_SHARE * (math.log10(high) - math.log10(low)))
+    low, high = low / 10 ** margin, high * 10 ** margin
+    axes.set_xscale("log")
+    axes.set_xlim(low, high)
+    ticks = log_ticks(low, high)
+    axes.set_xticks(ticks.values, ticks.labels)
+    axes.xaxis.set_minor_formatter(NullFormatter())
 
 
 def _finite(value: float) -> float:
