@@ -195,7 +195,8 @@ def test_render_bench_and_report_load_it_from_the_folder(techniques, tmp_path, b
     html = tmp_path / "r.html"
     report = tessera("report", "--technique-path", str(techniques), str(out), "-o", str(html), "--png", str(tmp_path / "png"))
     assert report.returncode == 0, report.stderr
-    assert "lighting+fog" in html.read_text() and (tmp_path / "png" / "fps.png").is_file()
+    # (the report's table cells may break after a '+': <wbr>)
+    assert "lighting+fog" in html.read_text().replace("<wbr>", "") and (tmp_path / "png" / "fps.png").is_file()
 
 
 def test_its_flags_help_and_the_environment_variable(techniques, tmp_path):
