@@ -167,6 +167,7 @@ class Renderer:
         self.gpu = GpuContext(glcontext, self.programs, scene, self.gpu_scene, initial)
         self.gl_info = dict(self.ctx.info, GL_MAX_TESS_GEN_LEVEL=glcontext.caps.max_tess_gen_level)
         self.techniques = {}  # name -> the technique's instance, in registry order
+        self.overlay_extent = None  # what the last frame's overlays (the HUD) covered: (x, y, w, h)
         self.unavailable = {}  # name -> why it cannot run here (GL limits)
         self.technique_errors = {}  # name -> why its edited version did not load (the last good one draws)
         self._on_probation = {}  # name -> (class, source, instance) it replaced, until a frame draws
@@ -286,7 +287,9 @@ class Renderer:
         with section("main"), pass_group(self.ctx, "main"):
             self._main_pass(fbo, frame)
         with section("overlay"):
-            self._each(frame, "overlay", fbo, frame, hud or {})
+            covered = self._each(frame, "overlay", fbo, frame, hud or {})
+        # A user's overlay that answers something else than a rectangle covers nothing we know of.
+        self.overlay_extent = _union([r for r in covered if isinstance(r, tuple) and len(r) == 4])
         if timer is not None:
             timer.end_frame()
         return frame
@@ -418,3 +421,12 @@ class Renderer:
 def srgb_to_linear(color: tuple) -> tuple:
     """The sRGB transfer function's inverse (IEC 61966-2-1), per channel."""
     return tuple(c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in color)
+
+
+def _union(rects: list[tuple[int, int, int, int]]) -> tuple[int, int, int, int] | None:
+    """The smallest (x, y, w, h) holding every rectangle, or None for none."""
+    if not rects:
+        return None
+    x0, y0 = min(r[0] for r in rects), min(r[1] for r in rects)
+    x1, y1 = max(r[0] + r[2] for r in rects), max(r[1] + r[3] for r in rects)
+    return x0, y0, x1 - x0, y1 - y0

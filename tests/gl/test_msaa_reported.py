@@ -64,4 +64,4 @@ def test_the_hud_says_the_msaa_it_used(gl, monkeypatch):
     probe = OffscreenTarget(gl.ctx, (64, 36), 2)
     expected = msaa_text(2, probe.samples_used)
     probe.release()
-    assert shown and shown[-1][-1].endswith(expected), shown
+    assert shown and shown[-1][-1].text.endswith(expected), shown

@@ -43,7 +43,8 @@ shown may take part while off, e.g. the shadow-map view draws the sun's map):
     bind_object(obj, part) -> dict   the same per object part (its material's maps and values)
     finish_lit(fbo, frame)  after the lit pass, into the frame's target (the post-process' composite)
     draw_view(fbo, frame, view)   its debug view's own drawing (replacing or over the lit pass)
-    overlay(fbo, frame, hud)      after everything (the text HUD)
+    overlay(fbo, frame, hud)      after everything (the text HUD); returns the rectangle it drew
+                            into, (x, y, w, h) from the top left, so the viewer's panel avoids it
     release()               free every GL object it made (glmark2's `teardown`)
 
 `__init__(gpu)` creates what does not depend on the settings (glmark2's `load`). Techniques
@@ -345,8 +346,9 @@ class Technique:
     def draw_view(self, fbo, frame, view: View) -> None:
         raise AssertionError(f"{self.name} declares view {view.name} but does not draw it")
 
-    def overlay(self, fbo, frame, hud: dict) -> None:
-        pass
+    def overlay(self, fbo, frame, hud: dict) -> tuple[int, int, int, int] | None:
+        """Draw over the finished frame; return the pixels covered (x, y, w, h, y down), or None."""
+        return None
 
     def release(self) -> None:
         pass

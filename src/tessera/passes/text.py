@@ -4,6 +4,11 @@ quads.
 The overlay says what is on screen and how fast it was drawn: the renderer, the active
 techniques, view and LOD policy, and — when the caller measured them — FPS and frame time with
 the way they were timed (a figure without its method is not reported).
+
+The HUD fits the frame (or the width the viewer's panel leaves it): a line too wide wraps at a
+space or between techniques, and a HUD taller than MAX_HEIGHT_SHARE of the frame switches lines
+to their short forms ("D+L+S+N" for the techniques) until it fits. It says what it covered, so
+the viewer can lay its panel out around it.
 """
 
 from __future__ import annotations
@@ -81,7 +86,13 @@ def layout(text_lines: list[str], font: FontMetrics, origin=(MARGIN, MARGIN), sc
     return np.array(quads, dtype=np.float32).reshape(-1, 4)
 
 
-def hud_lines(frame, hud: dict, renderer_name: str, samples_used: int | None = None) -> list[str]:
+@dataclass(frozen=True)
+class HudLine:
+    text: str
+    short: str = ""  # the same, abbreviated, for a HUD that must save lines (empty: none)
+
+
+def hud_lines(frame, hud: dict, renderer_name: str, samples_used: int | None = None) -> list[HudLine]:
     """The HUD's text. `samples_used`: the target's real MSAA (a driver may round the request)."""
     from tessera.gl.targets import msaa_text
 
@@ -89,16 +100,100 @@ def hud_lines(frame, hud: dict, renderer_name: str, samples_used: int | None = N
     from tessera.passes import registry
 
     overlays = registry.overlays()
-    techniques = "+".join(t for t in registry.names() if t not in overlays and t in settings.techniques) or "none"
-    lines = [f"tessera on {renderer_name}"]
+    on = [t for t in registry.names() if t not in overlays and t in settings.techniques]
+    lines = [HudLine(f"tessera on {renderer_name}", renderer_name)]
     if "fps" in hud and "timing" in hud:
-        lines.append(f"{hud['fps']:.1f} FPS  {hud.get('frame_ms', 1000.0 / max(hud['fps'], 1e-9)):.2f} ms/frame ({hud['timing']})")
-    lines.append(techniques)
+        frame_ms = hud.get("frame_ms", 1000.0 / max(hud["fps"], 1e-9))
+        lines.append(HudLine(f"{hud['fps']:.1f} FPS  {frame_ms:.2f} ms/frame ({hud['timing']})",
+                             f"{hud['fps']:.1f} FPS {frame_ms:.1f} ms ({hud['timing']})"))
+    lines.append(HudLine("+".join(on) or "none", "+".join(registry.short_name(t) for t in on) or "none"))
     used = settings.msaa if samples_used is None else samples_used
-    lines.append(f"view {settings.view}  lod {frame.lod}  normals {settings.normals}  {msaa_text(settings.msaa, used)}")
+    msaa = msaa_text(settings.msaa, used)
+    lines.append(HudLine(f"view {settings.view}  lod {frame.lod}  normals {settings.normals}  {msaa}",
+                         f"{settings.view} {frame.lod} {settings.normals} {msaa}"))
     for extra in hud.get("lines", ()):
-        lines.append(str(extra))
+        lines.append(HudLine(str(extra)))
     return lines
+
+
+# --- fitting the HUD into the frame (or the column the viewer leaves it) ----------------------
+
+BREAK_AFTER = " +,/"  # a HUD line wraps after a space, a '+' between techniques, a ',' or a '/'
+MAX_HEIGHT_SHARE = 0.35  # of the frame: a taller HUD abbreviates its lines until it fits
+
+
+def text_width(text: str, font: FontMetrics, scale: float) -> float:
+    """Pixels across, as `layout` advances: the sum of the glyphs' advances."""
+    return sum(_advance(char, font) for char in text) * scale
+
+
+def _advance(char: str, font: FontMetrics) -> float:
+    glyph = font.glyphs.get(char) or font.glyphs.get("?")
+    return glyph.advance if glyph is not None else 0.0
+
+
+def wrap(text: str, font: FontMetrics, scale: float, max_width: float) -> list[str]:
+    """Greedy wrap after BREAK_AFTER characters; a word wider than a line is cut between glyphs."""
+    pieces = [piece for piece in _pieces(text) if piece]
+    lines, current = [], ""
+    for piece in pieces:
+        candidate = current + piece
+        if current and text_width(candidate.rstrip(), font, scale) > max_width:
+            lines.append(current.rstrip())
+            candidate = piece.lstrip()
+        while len(candidate) > 1 and text_width(candidate.rstrip(), font, scale) > max_width:
+            cut = _fitting_prefix(candidate, font, scale, max_width)
+            lines.append(candidate[:cut])
+            candidate = candidate[cut:]
+        current = candidate
+    if current.strip():
+        lines.append(current.rstrip())
+    return lines
+
+
+def _pieces(text: str) -> list[str]:
+    pieces, start = [], 0
+    for index, char in enumerate(text):
+        if char in BREAK_AFTER:
+            pieces.append(text[start:index + 1])
+            start = index + 1
+    return pieces + [text[start:]]
+
+
+def _fitting_prefix(text: str, font: FontMetrics, scale: float, max_width: float) -> int:
+    """How many leading characters fit in max_width (at least one: the line must move on)."""
+    width = 0.0
+    for index, char in enumerate(text):
+        width += _advance(char, font) * scale
+        if width > max_width:
+            return max(1, index)
+    return len(text)
+
+
+def fit_hud(entries: list[HudLine], font: FontMetrics, scale: float, max_width: float, max_height: float) -> list[str]:
+    """The HUD's lines within max_width: each entry wrapped where it is too wide; while the HUD
+    is taller than max_height, the entry whose short form saves the most lines switches to it."""
+    full = [wrap(entry.text, font, scale, max_width) for entry in entries]
+    short = [wrap(entry.short, font, scale, max_width) if entry.short else lines for entry, lines in zip(entries, full)]
+    chosen = list(full)
+    line_height = font.line_height * scale
+    while sum(map(len, chosen)) * line_height > max_height:
+        savings = [len(now) - len(abbreviated) if now is not abbreviated else -1
+                   for now, abbreviated in zip(chosen, short)]
+        best = max(range(len(entries)), key=lambda i: savings[i], default=None)
+        if best is None or savings[best] <= 0:
+            break
+        chosen[best] = short[best]
+    return [line for lines in chosen for line in lines]
+
+
+def extent(vertices: np.ndarray) -> tuple[int, int, int, int] | None:
+    """(x, y, width, height) in pixels from the top left that the glyphs and their shadow cover."""
+    if len(vertices) == 0:
+        return None
+    x0, y0 = np.floor(vertices[:, :2].min(axis=0))
+    x1, y1 = np.ceil(vertices[:, :2].max(axis=0) + np.array(SHADOW_OFFSET))
+    return int(x0), int(y0), int(x1 - x0), int(y1 - y0)
 
 
 class TextPass:
@@ -118,13 +213,18 @@ class TextPass:
         self.vao = None
         self.shader = programs.technique("text")
 
-    def render(self, fbo, frame, hud: dict, renderer_name: str) -> None:
+    def render(self, fbo, frame, hud: dict, renderer_name: str) -> tuple[int, int, int, int] | None:
+        """Draw the HUD; return the rectangle it covers (see `extent`). `hud["max_width"]`: the
+        width the caller leaves it (the viewer's panel takes the rest), else the frame less margins."""
         from tessera.gl.targets import samples_of
 
-        lines = hud_lines(frame, hud, renderer_name, samples_of(self.ctx, fbo))
-        vertices = layout(lines, self.font, scale=text_scale(frame.size[1]))
+        width, height = frame.size
+        scale = text_scale(height)
+        max_width = min(hud.get("max_width", width), width - 2 * MARGIN) - SHADOW_OFFSET[0]
+        entries = hud_lines(frame, hud, renderer_name, samples_of(self.ctx, fbo))
+        vertices = layout(fit_hud(entries, self.font, scale, max_width, height * MAX_HEIGHT_SHARE), self.font, scale=scale)
         if len(vertices) == 0:
-            return
+            return None
         data = vertices.tobytes()
         if len(data) > self.buffer.size:
             self.buffer.orphan(len(data))
@@ -146,6 +246,7 @@ class TextPass:
                 set_uniforms(program, common | {"u_offset": offset, "u_color": color})
                 self.vao.render(moderngl.TRIANGLES, vertices=len(vertices))
             ctx.disable(moderngl.BLEND)
+        return extent(vertices)
 
     def release(self) -> None:
         if self.vao is not None:
@@ -172,8 +273,8 @@ class Text(Technique):
     def scene_needs(cls, scene) -> str | None:
         return None if scene.font is not None else "the scene has no font"
 
-    def overlay(self, fbo, frame, hud: dict) -> None:
-        self.text.render(fbo, frame, hud, self.gpu.glcontext.caps.renderer)
+    def overlay(self, fbo, frame, hud: dict):
+        return self.text.render(fbo, frame, hud, self.gpu.glcontext.caps.renderer)
 
     def release(self) -> None:
         if self.text is not None:
