@@ -10,6 +10,7 @@ Images are 320x180 at a fixed LOD with a small shadow map: llvmpipe is slow with
 
 from __future__ import annotations
 
+import contextlib
 import os
 import subprocess
 import sys
@@ -30,8 +31,15 @@ SCENE_ARGS: list[str] = []  # the default scene
 @pytest.fixture(scope="module")
 def xvfb_env():
     """Environment for subprocesses with DISPLAY pointing at a private Xvfb."""
+    with private_xvfb("1280x720x24") as env:
+        yield env
+
+
+@contextlib.contextmanager
+def private_xvfb(screen: str):
+    """A private Xvfb with one screen of `screen` (WxHxDepth); yields the subprocess environment."""
     read_fd, write_fd = os.pipe()
-    server = subprocess.Popen(["Xvfb", "-displayfd", str(write_fd), "-screen", "0", "1280x720x24", "-nolisten", "tcp"],
+    server = subprocess.Popen(["Xvfb", "-displayfd", str(write_fd), "-screen", "0", screen, "-nolisten", "tcp"],
                               pass_fds=(write_fd,), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     os.close(write_fd)
     try:

@@ -15,6 +15,7 @@ changes every `HOT_RELOAD_PERIOD_S` of wall-clock time in both cases.
 
 from __future__ import annotations
 
+import json
 import logging
 import signal
 import sys
@@ -25,7 +26,8 @@ from pathlib import Path
 from tessera.errors import TesseraError
 from tessera.gl.window import NO_DISPLAY_MESSAGE, Window, display_available
 from tessera.io import check_writable
-from tessera.viewer import keys, screenshot
+from tessera.passes.text import text_scale
+from tessera.viewer import keys, layout, screenshot
 from tessera.viewer.camera import CameraController
 from tessera.viewer.script import ScriptPlayer, load_script
 from tessera.viewer.state import ViewerState, apply_action
@@ -104,6 +106,7 @@ class Viewer:
         self.shader_errors: list[str] = []
         self.stop_signal = False
         self._scene_crc = 0
+        self._layout: dict = {}  # the last frame's overlay rectangles (--log-frames)
         self._tapped: list[str] = []
         self._drag_from: tuple[float, float] | None = None
         self._cursor: tuple[float, float] | None = None
@@ -308,7 +311,10 @@ class Viewer:
     def _draw_frame(self, size: tuple[int, int]) -> None:
         self._ensure_target(size)
         camera = self.state.camera
-        hud = self._hud()
+        ui_scale = self._ui_scale(size)
+        wanted = self.panel.wanted_width() * ui_scale if self.state.panel_visible else None
+        plan = layout.plan_overlays(size, wanted, text_scale(size[1]))
+        hud = self._hud() | {"max_width": plan.hud_max_width}
         self.renderer.render(self.target.fbo, self.target.size, camera.orbit.t, timer=self.timer, hud=hud,
                              camera=self._camera_view(size))
         self.target.resolve()
@@ -316,7 +322,26 @@ class Viewer:
             self._scene_crc = zlib.crc32(self._window_image().tobytes())
         self.target.resolve_fbo.use()
         self.ctx.viewport = (0, 0, *size)
-        self.panel.draw(self.state, self.stats, self._panel_info())
+        extent = self.renderer.overlay_extent
+        hud_rect = layout.Rect(*extent) if extent else None
+        panel, banner = layout.place_panel(plan, hud_rect), layout.place_banner(size, hud_rect)
+        self.panel.draw(self.state, self.stats, self._panel_info(), panel.scaled(1 / ui_scale),
+                        banner.scaled(1 / ui_scale))
+        self._layout = self._layout_report(size, hud_rect, ui_scale)
+
+    def _ui_scale(self, size: tuple[int, int]) -> float:
+        """Framebuffer pixels per imgui unit (window coordinates): 2 on a HiDPI screen, else 1."""
+        window_width = self.glfw.get_window_size(self.window.handle)[0]
+        return size[0] / window_width if window_width > 0 else 1.0
+
+    def _layout_report(self, size, hud_rect, ui_scale: float) -> dict:
+        """Where this frame's overlays went (framebuffer pixels) and what was clipped: the
+        `tessera: layout` line of --log-frames, which the layout tests read."""
+        report = self.panel.report
+        rect = lambda r: r.scaled(ui_scale).as_list() if r is not None else None
+        return {"window": list(size), "hud": hud_rect.as_list() if hud_rect else None, "panel": rect(report["panel"]),
+                "help": rect(report["help"]), "help_scroll": report["help_scroll"],
+                "help_pairs": report.get("help_pairs"), "clipped": report["clipped"]}
 
     def _camera_view(self, size: tuple[int, int]):
         """None in orbit mode (the renderer follows the scene's orbit), else the free camera."""
@@ -362,6 +387,7 @@ class Viewer:
               f"camera={self.state.camera.mode} shader_errors={len(self.shader_errors)} "
               f"scene={self._scene_crc:08x} window={window:08x}",
               file=sys.stderr, flush=True)
+        print(f"tessera: layout {json.dumps({'frame': frame, **self._layout})}", file=sys.stderr, flush=True)
 
     # --- screenshots -------------------------------------------------------------------------
 
