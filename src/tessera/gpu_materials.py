@@ -11,11 +11,10 @@ directly, or a scene that asks) the colour maps (`SRGB_MAPS`: base colour and em
 uploaded as sRGB textures, so sampling decodes them to linear; the other maps hold data and are
 always read raw. The image is then encoded for display by an sRGB framebuffer (renderer.py).
 
-What tessera's current lit pass reads of a material: the base colour (texture x factor), the
-normal map, the specular colour/shininess/map (Blinn-Phong), k_a/k_d, the height map and the
-UV transform of the base colour texture. Everything else is uploaded and bound too (occlusion,
-emissive, metallic-roughness maps and factors, alpha mode and cutoff, double-sidedness, which UV
-set each map reads) for the `pbr` technique to shade; see `UNSHADED`.
+What the lit pass itself reads of a material: the base colour (texture x factor, its alpha x
+opacity for the alpha modes), the normal map with its scale, k_a/k_d, the height map, each map's
+UV set and transform. Techniques bind the rest per part (Technique.bind_object): specular its
+map and k_s/n, pbr the metallic-roughness, occlusion and emissive maps and factors.
 """
 
 from __future__ import annotations
@@ -38,9 +37,10 @@ MAP_UNITS = {"albedo": 0, "height": 1, "normal": 2, "specular_map": 8, "occlusio
              "metallic_roughness": 13}
 CORE_MAPS = ("albedo", "height", "normal")  # what the lit pass itself samples; techniques bind the rest
 MAP_UNIFORMS = {"albedo": "u_albedo_map", "height": "u_height_map", "normal": "u_normal_map"}
-# Material terms uploaded for a technique that does not exist yet: the current lit pass does
-# not read them (listed, per model, by render/view as carried but not shaded).
-UNSHADED = ("occlusion", "emissive", "metallic_roughness", "alpha_mode", "double_sided", "vertex colours")
+# Material terms only a shading model's technique draws: on a material of another model (an OBJ
+# or FBX material with Lambert/Phong values has an occlusion or emissive map), listed per model
+# by render/view as carried but not shaded.
+SHADING_MODEL_TERMS = ("occlusion", "emissive")
 
 _WRAP = {"repeat": 0x2901, "clamp": 0x812F, "mirror": 0x8370}  # GL_REPEAT, CLAMP_TO_EDGE, MIRRORED_REPEAT
 _FILTER = {"nearest": moderngl.NEAREST, "linear": moderngl.LINEAR,
@@ -213,14 +213,32 @@ class GpuMaterial:
         return self.has_map["height"] and self.surface.displacement != 0.0  # negative: pushed in
 
     def map_uv(self, key: str) -> tuple[int, glm.mat3]:
-        """(UV set, UV transform with the scene's tiling) of one map, for a technique that
-        samples each map with its own (glTF allows a KHR_texture_transform per map)."""
+        """(UV set, UV transform with the scene's tiling) of one map: glTF allows a UV set and a
+        KHR_texture_transform per map."""
+        set_number, rows = self._map_rows(key)
+        return set_number, uv_matrix(rows)
+
+    def _map_rows(self, key: str):
         from tessera.scene.material import IDENTITY_UV, compose_uv
 
         ref = getattr(self.surface, key)
         tiling = ((self.surface.tiling[0], 0.0, 0.0), (0.0, self.surface.tiling[1], 0.0))
         inner = ref.transform.matrix() if ref is not None else IDENTITY_UV
-        return (ref.texcoord if ref is not None else 0), uv_matrix(compose_uv(tiling, inner))
+        return (ref.texcoord if ref is not None else 0), compose_uv(tiling, inner)
+
+    def map_uniforms(self, key: str, prefix: str) -> dict:
+        """`{prefix}_uv` and `{prefix}_uv_other` for common/map_uv.glsl: how map `key` reaches its
+        coordinates from the surface's (the base colour map's, which may have moved: parallax)."""
+        ref = getattr(self.surface, key)
+        base = self.surface.albedo
+        base_set = base.texcoord if base is not None else 0
+        if ref is None:
+            return {f"{prefix}_uv": glm.mat3(1.0), f"{prefix}_uv_other": False}
+        set_number, rows = self._map_rows(key)
+        if set_number != base_set:
+            return {f"{prefix}_uv": uv_matrix(rows), f"{prefix}_uv_other": True}
+        return {f"{prefix}_uv": relative_uv(uv_matrix(rows), uv_matrix(self.surface.uv_transform())),
+                f"{prefix}_uv_other": False}
 
     def bind(self, with_maps: bool) -> None:
         """Bind the maps the core lit pass reads: the height map always (displacement needs it
@@ -284,12 +302,27 @@ def material_uniforms(material: GpuMaterial) -> dict:
         "u_uv_transform": uv_matrix(s.uv_transform()),
         "u_uv_set": texcoord,
         "u_albedo_color": glm.vec3(*s.albedo_color),
+        "u_opacity": s.opacity,
+        "u_alpha_cutoff": s.alpha_cutoff,
         "u_ambient_k": s.ambient_k,
         "u_diffuse_k": s.diffuse_k,
+        "u_normal_scale": s.normal_scale,
     }
+    uniforms.update(material.map_uniforms("normal", "u_normal"))
     for key, name in MAP_UNIFORMS.items():
         uniforms[name] = MAP_UNITS[key]
     return uniforms
+
+
+def relative_uv(target: glm.mat3, base: glm.mat3) -> glm.mat3:
+    """target o base^-1: from the base map's coordinates to the target map's (same UV set). The
+    identity for equal transforms; a singular base (scale 0: one texel everywhere) keeps the
+    base's coordinates."""
+    if target == base:
+        return glm.mat3(1.0)
+    if abs(glm.determinant(base)) < 1e-12:
+        return glm.mat3(1.0)
+    return target * glm.inverse(base)
 
 
 def uv_matrix(rows) -> glm.mat3:

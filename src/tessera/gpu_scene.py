@@ -1,19 +1,28 @@
-"""The scene on the GPU: one vertex/index buffer pair per object, its materials (one per
-sub-mesh, tessera.gpu_materials), its matrices, and `draw_scene`, the one draw loop every pass
-shares.
+"""The scene on the GPU: each mesh's vertices once (however many objects draw it), its
+materials (one per sub-mesh, tessera.gpu_materials), every object's matrices, and `draw_scene`,
+the one draw loop every pass shares.
 
-An object is drawn part by part: each `GpuPart` is a run of the index buffer with one material
-(a model's sub-mesh; a primitive has one part). A model's own materials are drawn, each with
-the keys the scene file set for the object laid over it (`resolve_material`).
+An object is drawn part by part: each `GpuPart` is a run of its mesh's index buffer with one
+material (a model's sub-mesh; a primitive has one part). A model's own materials are drawn,
+each with the keys the scene file set for the object laid over it (`resolve_material`).
 
-Vertex arrays tie a buffer layout to one GL program, so each object caches them by program and
-by the program's hot-reload generation.
+At scale (benchmarks/README.md): parts that draw the same triangles of the same mesh with the
+same material -- a model placed several times, glTF meshes used by several nodes -- form one
+`DrawBatch`, drawn instanced: each instance's model and normal matrices are per-instance vertex
+attributes (common/vertex_inputs.glsl). Every pass culls instances against its own frustum (the
+camera's, a light's), writes the visible ones' matrices once into a ring buffer, and draws each
+batch with one indirect command whose base instance points at its rows. Batches are drawn
+sorted by program and material, so state changes only where it must; blended materials come
+after the opaque ones, back to front, without depth writes.
+
+Vertex arrays tie a buffer layout to one GL program, so each mesh caches them by program and by
+the program's hot-reload generation.
 """
 
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from pyglm import glm
 import moderngl
@@ -21,8 +30,8 @@ import numpy as np
 
 from tessera.gl.debug import label
 from tessera.gl.uniforms import set_uniforms
-from tessera.gpu_materials import (MAP_UNITS, UNSHADED, DefaultTextures, GpuMaterial, SamplerCache, TextureCache,
-                                   upload_material)
+from tessera.gpu_materials import (MAP_UNITS, SHADING_MODEL_TERMS, DefaultTextures, GpuMaterial, SamplerCache,
+                                   TextureCache, upload_material)
 from tessera.passes.parallax import SlopeMaps
 from tessera.scene.material import SurfaceMaterial, resolve_material
 from tessera.scene.mesh import (EXTRA_VERTEX_ATTRIBUTES, EXTRA_VERTEX_FORMAT, VERTEX_ATTRIBUTES, VERTEX_FORMAT,
@@ -33,15 +42,95 @@ ALBEDO_UNIT, HEIGHT_UNIT, NORMAL_UNIT = MAP_UNITS["albedo"], MAP_UNITS["height"]
 # 3-7 hold the sun's, spots' and point lights' shadow maps, 8 and 11-13 techniques' material maps
 PARALLAX_HEIGHT_UNIT = 9  # the height map once more, through GpuScene.parallax_sampler
 PARALLAX_SLOPE_UNIT = 10  # its slope map (tessera.passes.parallax)
+CLASSIC = "classic"  # the shading model of every material no technique's shading model claims
+INSTANCE_FORMAT = "16f 9f/i"  # per instance: model matrix, normal matrix (column-major)
+INSTANCE_ATTRIBUTES = ("in_model", "in_normal_matrix")
+INSTANCE_FLOATS = 25
+COMMAND_BYTES = 20  # DrawElementsIndirectCommand: count, instances, first index, base vertex, base instance
+RING_PASSES = 32  # passes' worth of instance rows and commands before the rings are orphaned
+
+
+@dataclass(frozen=True)
+class MaterialVariant:
+    """What a part's material asks of the programs that draw it: its shading model (the one of
+    a technique on, else classic), its alpha mode, and whether its mesh has the second vertex
+    buffer (vertex colours, a second UV set)."""
+
+    shading: str = CLASSIC
+    alpha: str = "opaque"
+    extras: bool = False
+
+    def defines(self) -> dict:
+        defines = {}
+        if self.shading != CLASSIC:
+            defines["SHADING_MODEL"] = True
+        if self.alpha == "mask":
+            defines["ALPHA_MASK"] = True
+        elif self.alpha == "blend":
+            defines["ALPHA_BLEND"] = True
+        if self.extras:
+            defines["VERTEX_EXTRAS"] = True
+        return defines
+
+
+@dataclass
+class GpuGeometry:
+    """One mesh's vertices and indices on the GPU, shared by every object that draws it."""
+
+    mesh: Mesh
+    vbo: moderngl.Buffer
+    ibo: moderngl.Buffer
+    extra_vbo: moderngl.Buffer | None = None  # uv1 + vertex colour, for meshes that have them
+    vaos: dict = field(default_factory=dict)
+
+    @property
+    def has_extras(self) -> bool:
+        return self.extra_vbo is not None
+
+    def vertex_array(self, shader, instances: moderngl.Buffer) -> moderngl.VertexArray:
+        key = (id(shader), shader.generation)
+        vao = self.vaos.get(key)
+        if vao is None:
+            for stale in [k for k in self.vaos if k[0] == id(shader)]:
+                self.vaos.pop(stale).release()
+            content = [(self.vbo, VERTEX_FORMAT, *VERTEX_ATTRIBUTES), (instances, INSTANCE_FORMAT, *INSTANCE_ATTRIBUTES)]
+            if self.extra_vbo is not None:
+                content.append((self.extra_vbo, EXTRA_VERTEX_FORMAT, *EXTRA_VERTEX_ATTRIBUTES))
+            vao = shader.program.ctx.vertex_array(shader.program, content, self.ibo, index_element_size=4,
+                                                  skip_errors=True)
+            self.vaos[key] = vao
+        return vao
+
+    def release(self) -> None:
+        for vao in self.vaos.values():
+            vao.release()
+        self.vaos.clear()
+        for buffer in (self.vbo, self.ibo, self.extra_vbo):
+            if buffer is not None:
+                buffer.release()
+
 
 @dataclass
 class GpuPart:
-    """Triangles `first .. first + count` of an object's index buffer, with one material."""
+    """Triangles `first .. first + count` of an object's geometry, with one material, placed by
+    `model` (the object's matrix, times the node's for a shared part). `instance` is its row in
+    the scene's instance arrays."""
 
     first: int
     count: int
     material: GpuMaterial
+    model: glm.mat4
     height_texels_per_unit: float = 1.0
+    instance: int = -1
+
+    @property
+    def normal_matrix(self) -> glm.mat3:
+        return glm.transpose(glm.inverse(glm.mat3(self.model)))
+
+    @property
+    def mirrored(self) -> bool:
+        """Its matrix turns space inside out (a negative scale): front faces wind the other way."""
+        return glm.determinant(glm.mat3(self.model)) < 0.0
 
     @property
     def displaced(self) -> bool:
@@ -50,17 +139,17 @@ class GpuPart:
 
 @dataclass
 class GpuObject:
+    """A scene object: its mesh as placed (bounds, counts) and the geometry its parts draw
+    (the same mesh, or its SharedGeometry)."""
+
     name: str
     mesh: Mesh
-    vbo: moderngl.Buffer
-    ibo: moderngl.Buffer
+    geometry: GpuGeometry
     model: glm.mat4
     normal_matrix: glm.mat3
     parts: list[GpuPart]
     casts_shadows: bool
     bounds: tuple[glm.vec3, glm.vec3]
-    extra_vbo: moderngl.Buffer | None = None  # uv1 + vertex colour, for meshes that have them
-    vaos: dict = field(default_factory=dict)
 
     @property
     def index_count(self) -> int:
@@ -74,28 +163,29 @@ class GpuObject:
     def has_vertex_colors(self) -> bool:
         return self.mesh.colors is not None
 
-    def vertex_array(self, shader) -> moderngl.VertexArray:
-        key = (id(shader), shader.generation)
-        vao = self.vaos.get(key)
-        if vao is None:
-            for stale in [k for k in self.vaos if k[0] == id(shader)]:
-                self.vaos.pop(stale).release()
-            content = [(self.vbo, VERTEX_FORMAT, *VERTEX_ATTRIBUTES)]
-            if self.extra_vbo is not None:
-                content.append((self.extra_vbo, EXTRA_VERTEX_FORMAT, *EXTRA_VERTEX_ATTRIBUTES))
-            vao = shader.program.ctx.vertex_array(shader.program, content, self.ibo, index_element_size=4,
-                                                  skip_errors=True)
-            self.vaos[key] = vao
-        return vao
 
-    def release(self) -> None:
-        for vao in self.vaos.values():
-            vao.release()
-        self.vaos.clear()
-        self.vbo.release()
-        self.ibo.release()
-        if self.extra_vbo is not None:
-            self.extra_vbo.release()
+@dataclass
+class DrawBatch:
+    """Parts that draw the same triangles of one geometry with one material: one instanced
+    draw. Its instances are rows `start .. stop` of the scene's instance arrays, one per member."""
+
+    geometry: GpuGeometry
+    first: int
+    count: int
+    material: GpuMaterial
+    members: list[tuple[GpuObject, GpuPart]]
+    mirrored: bool = False  # its instances' matrices mirror: front faces wind clockwise
+    start: int = 0
+    stop: int = 0
+
+    @property
+    def displaced(self) -> bool:
+        return self.material.displaced
+
+    def variant(self, shadings: frozenset) -> MaterialVariant:
+        surface = self.material.surface
+        return MaterialVariant(surface.shading if surface.shading in shadings else CLASSIC, surface.alpha_mode,
+                               self.geometry.has_extras)
 
 
 def texels_per_unit(mesh: Mesh, model: glm.mat4, tiling: tuple[float, float], texture_width: int,
@@ -151,7 +241,7 @@ class GpuScene:
     finer than a pixel.
 
     `notes` lists, once each, what the scene's models ask for that tessera does not draw (an
-    extension, a primitive mode, a material term no current technique shades)."""
+    extension, a primitive mode, a material term no technique shades on that material)."""
 
     _revisions = itertools.count(1)
 
@@ -160,16 +250,23 @@ class GpuScene:
         self.revision = next(GpuScene._revisions)  # names these uploads in cache keys (shadow maps)
         self.mesh_subdivision = mesh_subdivision
         ctx = glcontext.ctx
+        self.ctx = ctx
         self.defaults = DefaultTextures(ctx)
         self.textures = TextureCache(glcontext)
         self.samplers = SamplerCache(ctx, self.textures.software)
         self._models: dict = {}
+        self._geometries: dict[int, GpuGeometry] = {}  # id(mesh) -> its upload
+        self._materials_by_content: dict = {}  # equal materials of equal sources: one GpuMaterial
+        self._part_bounds: dict = {}  # (id(mesh), first, count) -> model-space corners
         self.notes: list[str] = list(scene.notes)
         try:
             self.objects = [self._upload(ctx, obj) for obj in scene.objects]
         except Exception:
             self.release_textures()
+            self._release_geometries()
             raise
+        self._build_instances(ctx)
+        self._note_stored_pipeline()
         # Parallax marches read the height map at each pixel's own level: nearest-mip filtering
         # (one level per lookup) is cheaper on llvmpipe and costs a search nothing
         # (benchmarks/README.md, levers).
@@ -177,34 +274,56 @@ class GpuScene:
         label(self.parallax_sampler, "parallax height sampler")
         self.slope_maps = SlopeMaps(ctx)
 
+    # --- uploads ---------------------------------------------------------------------------
+
     def _upload(self, ctx, obj: SceneObject) -> GpuObject:
         mesh = object_mesh(obj, self._models)
+        if obj.model is not None and obj.mesh is None:
+            obj.mesh = mesh  # kept, as a scene built from a model keeps it: one load per file (pbr.scene_needs)
         if self.mesh_subdivision and obj.material.height is not None and obj.material.displacement != 0.0:
             from tessera.scene.mesh_ops import subdivide
 
             mesh = subdivide(mesh, self.mesh_subdivision)
+        shared = mesh.shared
+        geometry = self._geometry(ctx, obj.name, shared.mesh if shared is not None else mesh)
+        model = obj.transform.matrix()
+        materials = self._materials(obj, mesh)
+        parts = []
+        for number, sub in enumerate(mesh.submeshes):
+            material = materials[sub.material] if sub.material < len(materials) else materials[0]
+            density = texels_per_unit(mesh, model, material.surface.tiling, material.height.size[0], sub.first, sub.count) \
+                if material.displaced else 1.0
+            if shared is None:
+                parts.append(GpuPart(sub.first, sub.count, material, model, density))
+                continue
+            drawn = shared.mesh.submeshes[shared.submesh_of[number]]
+            placement = glm.mat4(*np.asarray(shared.matrices[number], np.float64).T.ravel())  # glm takes columns
+            parts.append(GpuPart(drawn.first, drawn.count, material, model * placement, density))
+        margin = max((abs(p.material.surface.displacement) for p in parts if p.material.has_map["height"]), default=0.0)
+        self._note_unshaded(obj, mesh, [m.surface for m in materials])
+        return GpuObject(name=obj.name, mesh=mesh, geometry=geometry, model=model,
+                         normal_matrix=glm.transpose(glm.inverse(glm.mat3(model))), parts=parts,
+                         casts_shadows=obj.casts_shadows, bounds=world_bounds(mesh, model, margin))
+
+    def _geometry(self, ctx, name: str, mesh: Mesh) -> GpuGeometry:
+        """The mesh's buffers, uploaded the first time an object draws it (four columns of one
+        FBX, sixty-four placements of one model: one upload)."""
+        geometry = self._geometries.get(id(mesh))
+        if geometry is not None:
+            return geometry
         vbo = ctx.buffer(mesh.interleaved().tobytes())
         ibo = ctx.buffer(np.ascontiguousarray(mesh.indices, dtype=np.uint32).tobytes())
         extra = mesh.extra_attributes()
         extra_vbo = ctx.buffer(extra.tobytes()) if extra is not None else None
-        label(vbo, f"{obj.name} vertices")
-        label(ibo, f"{obj.name} indices")
-        model = obj.transform.matrix()
-        materials = self._materials(obj, mesh)
-        parts = []
-        for sub in mesh.submeshes:
-            material = materials[sub.material] if sub.material < len(materials) else materials[0]
-            density = texels_per_unit(mesh, model, material.surface.tiling, material.height.size[0], sub.first, sub.count)
-            parts.append(GpuPart(sub.first, sub.count, material, density))
-        margin = max((abs(p.material.surface.displacement) for p in parts if p.material.has_map["height"]), default=0.0)
-        self._note_unshaded(obj, mesh, [m.surface for m in materials])
-        return GpuObject(name=obj.name, mesh=mesh, vbo=vbo, ibo=ibo, model=model,
-                         normal_matrix=glm.transpose(glm.inverse(glm.mat3(model))), parts=parts,
-                         casts_shadows=obj.casts_shadows, bounds=world_bounds(mesh, model, margin), extra_vbo=extra_vbo)
+        label(vbo, f"{name} vertices")
+        label(ibo, f"{name} indices")
+        geometry = self._geometries[id(mesh)] = GpuGeometry(mesh, vbo, ibo, extra_vbo)
+        return geometry
 
     def _materials(self, obj: SceneObject, mesh: Mesh) -> list[GpuMaterial]:
         """The object's materials as drawn: a primitive's from the scene file alone; a model's
-        own, each with the keys the scene file set laid over it."""
+        own, each with the keys the scene file set laid over it. Objects whose materials come
+        out equal (the same model placed again) share the GpuMaterial, so they share draws."""
         if obj.model is None:
             surfaces = [resolve_material(None, obj.material.overrides(every_key=True))]
             surfaces[0].name = obj.name
@@ -214,8 +333,16 @@ class GpuScene:
         source = str(obj.model) if obj.model is not None else (str(self.scene.path) if self.scene.path else obj.name)
         linear = self.scene.color_pipeline == "linear"
         left_out = self.notes if self.scene.ignore_missing_textures and obj.model is not None else None
-        return [upload_material(s, mesh.images, self.textures, self.samplers, self.defaults, linear, source, left_out)
-                for s in surfaces]
+        materials = []
+        for surface in surfaces:
+            key = (repr(replace(surface, name="")), _embedded_content(surface, mesh))
+            material = self._materials_by_content.get(key)
+            if material is None:
+                material = upload_material(surface, mesh.images, self.textures, self.samplers, self.defaults, linear,
+                                           source, left_out)
+                self._materials_by_content[key] = material
+            materials.append(material)
+        return materials
 
     def _note_unshaded(self, obj: SceneObject, mesh: Mesh, surfaces: list[SurfaceMaterial]) -> None:
         """List what the object's file asks for and tessera does not draw, once per scene."""
@@ -226,14 +353,90 @@ class GpuScene:
             for what in surface.unsupported:
                 by_feature.setdefault(what, []).append(surface.name)
         for what, names in by_feature.items():
-            shown = ", ".join(names[:3]) + (f" and {len(names) - 3} more" if len(names) > 3 else "")
-            lines.append(f"{where}: {what} (not drawn; material{'s' if len(names) > 1 else ''} {shown})")
-        carried = _unshaded_terms(surfaces, mesh)
-        if carried:
-            lines.append(f"{where}: {', '.join(carried)}: uploaded, not shaded by the current techniques")
+            lines.append(f"{where}: {what} (not drawn; {_materials_named(names)})")
+        classic = _unshaded_terms(surfaces)
+        if classic:
+            terms, names = classic
+            lines.append(f"{where}: {', '.join(terms)} of Lambert/Phong {_materials_named(names)}: not shaded "
+                         f"(pbr shades metallic-roughness materials only)")
         for line in lines:
             if line not in self.notes:
                 self.notes.append(line)
+
+    def _note_stored_pipeline(self) -> None:
+        """A scene file that places glTF-like materials with colour textures in the thesis'
+        pipeline lights those textures as stored (README.md, "Colours"): say so once."""
+        if self.scene.color_pipeline != "stored":
+            return
+        if any(b.material.surface.shading != CLASSIC and (b.material.has_map["albedo"] or b.material.has_map["emissive"])
+               for b in self.batches):
+            where = self.scene.path.name if self.scene.path is not None else "scene"
+            self.notes.append(f'{where}: color_pipeline is "stored": the sRGB colour textures of its metallic-roughness '
+                              f'materials are lit as stored (color_pipeline = "linear" decodes them)')
+
+    # --- instances -------------------------------------------------------------------------
+
+    def _build_instances(self, ctx) -> None:
+        """Group parts into batches and lay out every part's instance row: model and normal
+        matrices, and world bounds for culling, batch by batch."""
+        groups: dict[tuple, DrawBatch] = {}
+        for obj in self.objects:
+            for part in obj.parts:
+                key = (id(obj.geometry), part.first, part.count, id(part.material), part.mirrored)
+                batch = groups.get(key)
+                if batch is None:
+                    batch = groups[key] = DrawBatch(obj.geometry, part.first, part.count, part.material, [],
+                                                    part.mirrored)
+                batch.members.append((obj, part))
+        self.batches = list(groups.values())
+        rows, lows, highs, casts = [], [], [], []
+        for batch in self.batches:
+            batch.start = len(rows)
+            for obj, part in batch.members:
+                part.instance = len(rows)
+                rows.append(np.concatenate([np.frombuffer(part.model.to_bytes(), np.float32),
+                                            np.frombuffer(part.normal_matrix.to_bytes(), np.float32)]))
+                low, high = self._part_world_bounds(obj, part)
+                lows.append(low)
+                highs.append(high)
+                casts.append(obj.casts_shadows)
+            batch.stop = len(rows)
+        count = max(len(rows), 1)
+        self.instance_rows = np.array(rows, np.float32).reshape(-1, INSTANCE_FLOATS)
+        self.instance_centres = (np.array(lows).reshape(-1, 3) + np.array(highs).reshape(-1, 3)) * 0.5
+        self.instance_extents = (np.array(highs).reshape(-1, 3) - np.array(lows).reshape(-1, 3)) * 0.5
+        self.instance_casts = np.array(casts, bool)
+        commands = sum(len(b.members) if b.displaced else 1 for b in self.batches) + 64
+        self.instances = _Ring(ctx, count * INSTANCE_FLOATS * 4, "instance matrices")
+        self.commands = _Ring(ctx, commands * COMMAND_BYTES, "draw commands")
+
+    def _part_world_bounds(self, obj: GpuObject, part: GpuPart) -> tuple[np.ndarray, np.ndarray]:
+        """The part's own triangles' box in world space (grown by its displacement), so the
+        pieces of a large model are culled one by one."""
+        mesh = obj.geometry.mesh
+        key = (id(mesh), part.first, part.count)
+        corners = self._part_bounds.get(key)
+        if corners is None:
+            used = mesh.positions[mesh.indices[part.first:part.first + part.count]] if part.count else np.zeros((1, 3))
+            low, high = used.min(axis=0), used.max(axis=0)
+            corners = np.array([[x, y, z, 1.0] for x in (low[0], high[0]) for y in (low[1], high[1])
+                                for z in (low[2], high[2])], np.float64)
+            self._part_bounds[key] = corners
+        model = np.array(part.model.to_list(), np.float64).T  # glm is column-major
+        world = corners @ model.T
+        margin = abs(part.material.surface.displacement) if part.material.has_map["height"] else 0.0
+        return world[:, :3].min(axis=0) - margin, world[:, :3].max(axis=0) + margin
+
+    def material_variants(self, shadings: frozenset = frozenset()) -> tuple[MaterialVariant, ...]:
+        """The material variants the scene's parts need with these shading models on."""
+        return tuple(sorted({batch.variant(shadings) for batch in self.batches}, key=repr))
+
+    def visible(self, view_proj: glm.mat4 | None, casters_only: bool) -> np.ndarray:
+        """Per instance row: inside the frustum of `view_proj` (every row without one), and a
+        shadow caster where only casters are drawn."""
+        visible = np.ones(len(self.instance_rows), bool) if view_proj is None else \
+            in_frustum(view_proj, self.instance_centres, self.instance_extents)
+        return visible & self.instance_casts if casters_only else visible
 
     def bounds(self, casters_only: bool = False) -> tuple[glm.vec3, glm.vec3]:
         """The box around every object (`casters_only`: around those casting shadows; all of
@@ -252,26 +455,89 @@ class GpuScene:
         self.textures.release()
         self.defaults.release()
 
+    def _release_geometries(self) -> None:
+        for geometry in self._geometries.values():
+            geometry.release()
+        self._geometries.clear()
+
     def release(self) -> None:
-        for obj in self.objects:
-            obj.release()
+        self._release_geometries()
+        self.instances.release()
+        self.commands.release()
         self.parallax_sampler.release()
         self.slope_maps.release()
         self.release_textures()
 
 
-def _unshaded_terms(surfaces: list[SurfaceMaterial], mesh: Mesh) -> list[str]:
-    """The material terms in use that no current technique shades (gpu_materials.UNSHADED)."""
-    used = {
-        "occlusion": any(s.occlusion is not None for s in surfaces),
-        "emissive": any(s.emissive is not None or max(s.emissive_color) > 0.0 for s in surfaces),
-        "metallic_roughness": any(s.metallic_roughness is not None or s.metallic > 0.0 for s in surfaces),
-        "alpha_mode": any(s.alpha_mode != "opaque" for s in surfaces),
-        "double_sided": False,  # drawn: culling is off for those parts, and lit.frag lights either side
-        "vertex colours": mesh.colors is not None,
-    }
-    names = {"metallic_roughness": "metallic-roughness", "alpha_mode": "alpha mask/blend"}
-    return [names.get(term, term) for term in UNSHADED if used[term]]
+def _embedded_content(surface: SurfaceMaterial, mesh: Mesh) -> tuple:
+    """What a material's embedded maps hold: images are named per model file (two files'
+    `image0` are two images, one file's and another's equal bytes one), so materials are
+    equal only with equal bytes behind their names."""
+    import hashlib
+
+    return tuple((key, hashlib.sha1(mesh.images[ref.embedded].data).hexdigest() if ref.embedded in mesh.images else None)
+                 for key, ref in surface.maps().items() if ref.embedded is not None)
+
+
+def _materials_named(names: list[str]) -> str:
+    shown = ", ".join(names[:3]) + (f" and {len(names) - 3} more" if len(names) > 3 else "")
+    return f"material{'s' if len(names) > 1 else ''} {shown}"
+
+
+def _unshaded_terms(surfaces: list[SurfaceMaterial]):
+    """(terms, material names): maps only a shading model draws, on materials of the classic
+    model (an OBJ's map_Ke, an FBX's occlusion map), which no technique shades; None if none."""
+    terms, names = [], []
+    for surface in surfaces:
+        if surface.shading != CLASSIC:
+            continue
+        found = [t for t in SHADING_MODEL_TERMS if getattr(surface, t) is not None or
+                 (t == "emissive" and max(surface.emissive_color) > 0.0)]
+        if found:
+            names.append(surface.name)
+            terms.extend(t for t in found if t not in terms)
+    return (terms, names) if terms else None
+
+
+def in_frustum(view_proj: glm.mat4, centres: np.ndarray, extents: np.ndarray) -> np.ndarray:
+    """Which boxes (centre, half extent) are not wholly outside one of the six clip planes of
+    `view_proj`: conservative, as culling must be."""
+    from tessera.passes.displacement import frustum_planes
+
+    if len(centres) == 0:
+        return np.zeros(0, bool)
+    planes = np.array([tuple(p) for p in frustum_planes(view_proj)], np.float64)
+    distance = centres @ planes[:, :3].T + planes[:, 3]  # (N, 6)
+    reach = extents @ np.abs(planes[:, :3]).T
+    return np.all(distance + reach >= 0.0, axis=1)
+
+
+class _Ring:
+    """A stream buffer written once per pass at a moving offset, orphaned when it is full, so
+    a pass never waits for the GPU to finish reading what an earlier pass wrote."""
+
+    def __init__(self, ctx, bytes_per_pass: int, name: str):
+        self.size = max(bytes_per_pass, 256) * RING_PASSES
+        self.buffer = ctx.buffer(reserve=self.size, dynamic=True)
+        self.offset = 0
+        label(self.buffer, name)
+
+    def write(self, data: bytes, align: int) -> int:
+        """Write `data`; returns its offset in units of `align` bytes."""
+        if len(data) > self.size:
+            self.buffer.orphan(len(data) * 2)
+            self.size = len(data) * 2
+            self.offset = 0
+        start = -(-self.offset // align) * align
+        if start + len(data) > self.size:
+            self.buffer.orphan(self.size)
+            start = 0
+        self.buffer.write(data, offset=start)
+        self.offset = start + len(data)
+        return start // align
+
+    def release(self) -> None:
+        self.buffer.release()
 
 
 @dataclass
@@ -285,79 +551,235 @@ class DrawPass:
     patches: bool = True  # displaced objects drawn as patches (tessellated), or as triangles (parallax)
     patches_per_draw: int | None = None
     shadow_casters_only: bool = False
+    # Displaced parts culled by their bounds like the rest; not under the thesis' LOD rule
+    # (`seed`), which tessellated every patch, wherever it was.
+    cull_displaced: bool = True
     bind_materials: bool = True
     displacement_scale: float = 1.0
     # Per object part, after its own uniforms: what techniques bind for it
     # (Technique.bind_object(obj, part): their material maps and values); each returns uniforms.
     object_binders: tuple = ()
+    # (plain, tessellated) programs for a part's MaterialVariant (None: `plain` and `tessellated`
+    # for every part), and the shading models on (MaterialVariant.shading).
+    programs_for: object = None
+    shadings: frozenset = frozenset()
+    # What the pass does with blended materials: "blend" them (the lit image: after the rest,
+    # back to front from `eye`, without depth writes), "skip" them (AO's depth pre-pass: they
+    # occlude nothing), or draw them "solid" like the rest (a depth pass: cut out at their alpha
+    # cutoff by its masked programs).
+    blended: str = "solid"
+    eye: glm.vec3 | None = None
+    _programs: dict = field(default_factory=dict, repr=False)
+
+    def programs(self, variant: MaterialVariant) -> tuple:
+        if self.programs_for is None:
+            return self.plain, self.tessellated
+        if variant not in self._programs:
+            self._programs[variant] = self.programs_for(variant)
+        return self._programs[variant]
+
+
+@dataclass
+class _Draw:
+    """One command of a pass: a batch (all its visible instances) or one displaced member."""
+
+    batch: DrawBatch
+    shader: object
+    instances: int
+    base: int  # the first instance row, in the pass' rows
+    member: tuple | None = None  # (obj, part) for a displaced part, drawn on its own
+    distance: float = 0.0
 
 
 def draw_scene(gpu_scene: GpuScene, draw: DrawPass) -> None:
-    """Draw every object, part by part, with the pass' programs. State (depth, culling,
-    targets) is the pass', except that a double-sided material's part is drawn unculled."""
-    prepared: set[int] = set()
+    """Draw the scene's visible parts with the pass' programs: batches instanced, sorted by
+    program and material, blended ones last. State (depth, culling, targets) is the pass',
+    except that a double-sided material's part is drawn unculled and blending is set here."""
+    visible = gpu_scene.visible(draw.uniforms.get("u_view_proj"), draw.shadow_casters_only)
+    unculled = gpu_scene.visible(None, draw.shadow_casters_only) if not draw.cull_displaced else visible
+    draws, rows = _plan(gpu_scene, draw, visible, unculled)
+    if not draws:
+        return
+    base = gpu_scene.instances.write(np.ascontiguousarray(rows, np.float32).tobytes(), INSTANCE_FLOATS * 4)
+    blending = draw.blended == "blend"
+    opaque = [d for d in draws if not (blending and d.batch.material.surface.alpha_mode == "blend")]
+    blended = [d for d in draws if blending and d.batch.material.surface.alpha_mode == "blend"]
+    opaque.sort(key=lambda d: (id(d.shader.program), id(d.batch.material)))
+    blended.sort(key=lambda d: -d.distance)
     parallax = draw.tessellated is not None and not draw.patches
     if parallax:
         gpu_scene.parallax_sampler.use(PARALLAX_HEIGHT_UNIT)
-    culling = _DoubleSided(gpu_scene)
-    for obj in gpu_scene.objects:
-        if draw.shadow_casters_only and not obj.casts_shadows:
+    state = _PassState(gpu_scene, draw, base)
+    for item in opaque:
+        state.draw(item)
+    if blended:
+        with _Blending(gpu_scene.ctx):
+            for item in blended:
+                state.draw(item)
+    state.finish()
+
+
+def _plan(gpu_scene: GpuScene, draw: DrawPass, visible: np.ndarray, unculled: np.ndarray):
+    """The pass' draws and the instance rows they read (visible instances, batch by batch;
+    displaced ones from `unculled`)."""
+    draws, chosen = [], []
+    eye = np.asarray(draw.eye if draw.eye is not None else (0.0, 0.0, 0.0), np.float64)
+    blending = draw.blended == "blend"
+    for batch in gpu_scene.batches:
+        if draw.blended == "skip" and batch.material.surface.alpha_mode == "blend":
             continue
-        for part in obj.parts:
-            displaced = draw.tessellated is not None and part.displaced
-            shader = draw.tessellated if displaced else draw.plain
-            program = shader.program
-            if id(program) not in prepared:
-                set_uniforms(program, draw.uniforms)
-                prepared.add(id(program))
-            material = part.material
-            displacement = material.surface.displacement * draw.displacement_scale if displaced else 0.0
-            set_uniforms(program, object_uniforms(obj, part, displacement))
+        displaced = draw.tessellated is not None and batch.displaced
+        rows = np.nonzero((unculled if displaced else visible)[batch.start:batch.stop])[0] + batch.start
+        if len(rows) == 0:
+            continue
+        plain, tessellated = draw.programs(batch.variant(draw.shadings))
+        shader = tessellated if displaced else plain
+        if displaced or (blending and batch.material.surface.alpha_mode == "blend"):
+            # Displaced parts take uniforms of their own (density, shell); blended ones are
+            # sorted one by one.
+            for row in rows:
+                member = batch.members[row - batch.start]
+                distance = float(np.linalg.norm(gpu_scene.instance_centres[row] - eye))
+                draws.append(_Draw(batch, shader, 1, len(chosen), member, distance))
+                chosen.append(row)
+            continue
+        draws.append(_Draw(batch, shader, len(rows), len(chosen)))
+        chosen.extend(rows)
+    return draws, gpu_scene.instance_rows[np.asarray(chosen, np.int64)]
+
+
+class _PassState:
+    """Uniforms, textures and culling set only when they change between consecutive draws."""
+
+    def __init__(self, gpu_scene: GpuScene, draw: DrawPass, base: int):
+        self.gpu_scene, self.pass_, self.base = gpu_scene, draw, base
+        self.prepared: set[int] = set()
+        self.material_of: dict[int, int] = {}  # program -> the material whose uniforms it holds
+        self.bound_material = None
+        self.culling = _DoubleSided(gpu_scene)
+
+    def draw(self, item: _Draw) -> None:
+        draw, batch = self.pass_, item.batch
+        program = item.shader.program
+        if id(program) not in self.prepared:
+            set_uniforms(program, draw.uniforms)
+            self.prepared.add(id(program))
+        material = batch.material
+        displaced = item.member is not None and draw.tessellated is not None and batch.displaced
+        obj, part = item.member or batch.members[0]
+        uniforms_stale = self.material_of.get(id(program)) is not material or displaced
+        textures_stale = self.bound_material is not material or displaced
+        if uniforms_stale:
+            set_uniforms(program, part_uniforms(part, 0.0))
+        if textures_stale:
             material.bind(draw.bind_materials or displaced)
-            if draw.bind_materials:
-                for bind in draw.object_binders:
-                    set_uniforms(program, bind(obj, part))
-            if displaced and parallax:
-                slope_map, mean_height = gpu_scene.slope_maps.get(material.height)
+            if material.surface.alpha_mode != "opaque" and not draw.bind_materials:
+                material.bind_map("albedo", ALBEDO_UNIT)  # a depth pass cuts masked parts out
+            self.bound_material = material
+        if draw.bind_materials and (uniforms_stale or textures_stale):
+            for bind in draw.object_binders:  # their maps (texture units) and uniforms (this program)
+                set_uniforms(program, bind(obj, part))
+        self.material_of[id(program)] = material
+        if displaced:
+            displacement = material.surface.displacement * draw.displacement_scale
+            set_uniforms(program, part_uniforms(part, displacement))
+            if not draw.patches:
+                slope_map, mean_height = self.gpu_scene.slope_maps.get(material.height)
                 material.height.use(PARALLAX_HEIGHT_UNIT)
                 slope_map.use(PARALLAX_SLOPE_UNIT)
                 set_uniforms(program, parallax_shell_uniforms(mean_height, displacement))
-            vao = obj.vertex_array(shader)
-            culling.set_for(material)
-            if displaced and draw.patches:
-                draw_patches(vao, part.count, draw.patches_per_draw, part.first)
-            else:
-                vao.render(moderngl.TRIANGLES, vertices=part.count, first=part.first)
-    culling.restore()
-    if gpu_scene.samplers.used:
-        # A sampler object left on a unit overrides whatever the next pass binds there (a
-        # glTF's mipmapped one on AO's mip-less targets reads black).
-        gpu_scene.defaults.albedo.ctx.clear_samplers()
+            self.material_of[id(program)] = None  # it holds this part's displacement now
+            self.bound_material = None
+        vao = batch.geometry.vertex_array(item.shader, self.gpu_scene.instances.buffer)
+        self.culling.set_for(material, batch.mirrored)
+        first_row = self.base + item.base
+        if displaced and draw.patches:
+            _draw_commands(self.gpu_scene, vao, moderngl.PATCHES,
+                           _patch_commands(batch.first, batch.count, draw.patches_per_draw, first_row))
+        else:
+            _draw_commands(self.gpu_scene, vao, moderngl.TRIANGLES,
+                           [(batch.count, item.instances, batch.first, 0, first_row)])
+
+    def finish(self) -> None:
+        self.culling.restore()
+        if self.gpu_scene.samplers.used:
+            # A sampler object left on a unit overrides whatever the next pass binds there (a
+            # glTF's mipmapped one on AO's mip-less targets reads black).
+            self.gpu_scene.ctx.clear_samplers()
+
+
+def _patch_commands(first: int, count: int, patches_per_draw: int | None, row: int) -> list[tuple]:
+    """Triangle patches (indices first .. first + count), split into chunks of whole patches
+    where the renderer needs it (llvmpipe: passes/displacement.py); one command each."""
+    if patches_per_draw is None:
+        return [(count, 1, first, 0, row)]
+    step = patches_per_draw * 3
+    return [(min(step, count - start), 1, first + start, 0, row) for start in range(0, count, step)]
+
+
+def _draw_commands(gpu_scene: GpuScene, vao, mode, commands: list[tuple]) -> None:
+    """Indirect draws, one command at a time: llvmpipe's tessellation limit is per draw."""
+    data = np.array(commands, np.uint32).tobytes()
+    first = gpu_scene.commands.write(data, COMMAND_BYTES)
+    for number in range(len(commands)):
+        vao.render_indirect(gpu_scene.commands.buffer, mode, count=1, first=first + number)
+
+
+class _Blending:
+    """Alpha blending ("over") without depth writes, for the blended parts of the lit image."""
+
+    def __init__(self, ctx):
+        self.ctx = ctx
+
+    def __enter__(self):
+        from OpenGL import GL
+
+        self.ctx.enable(moderngl.BLEND)
+        self.ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+        GL.glDepthMask(GL.GL_FALSE)
+        return self
+
+    def __exit__(self, *exc):
+        from OpenGL import GL
+
+        GL.glDepthMask(GL.GL_TRUE)
+        self.ctx.disable(moderngl.BLEND)
+        return False
 
 
 class _DoubleSided:
-    """Back-face culling off for double-sided materials' parts, back to the pass' state after."""
+    """Back-face culling off for double-sided materials' parts, and clockwise front faces for
+    mirrored instances; back to the pass' state after."""
 
     def __init__(self, gpu_scene: GpuScene):
         self.ctx = None
         self.pass_culls = False
         self.culling = False
-        if any(p.material.surface.double_sided for o in gpu_scene.objects for p in o.parts):
+        self.mirrored = False
+        if any(b.material.surface.double_sided or b.mirrored for b in gpu_scene.batches):
             from OpenGL import GL
 
-            self.ctx = gpu_scene.objects[0].vbo.ctx
+            self.ctx = gpu_scene.ctx
             self.pass_culls = self.culling = bool(GL.glIsEnabled(GL.GL_CULL_FACE))
 
-    def set_for(self, material: GpuMaterial) -> None:
+    def set_for(self, material: GpuMaterial, mirrored: bool = False) -> None:
+        if self.ctx is None:
+            return
         wanted = self.pass_culls and not material.surface.double_sided
-        if self.ctx is not None and wanted != self.culling:
+        if wanted != self.culling:
             (self.ctx.enable if wanted else self.ctx.disable)(moderngl.CULL_FACE)
             self.culling = wanted
+        if mirrored != self.mirrored:
+            self.ctx.front_face = "cw" if mirrored else "ccw"
+            self.mirrored = mirrored
 
     def restore(self) -> None:
         if self.ctx is not None and self.culling != self.pass_culls:
             self.ctx.enable(moderngl.CULL_FACE)
             self.culling = self.pass_culls
+        if self.ctx is not None and self.mirrored:
+            self.ctx.front_face = "ccw"
+            self.mirrored = False
 
 
 def parallax_shell_uniforms(mean_height: float, displacement: float) -> dict:
@@ -368,11 +790,11 @@ def parallax_shell_uniforms(mean_height: float, displacement: float) -> dict:
             "u_parallax_shell": mean_height if displacement >= 0.0 else 1.0 - mean_height}
 
 
-def object_uniforms(obj: GpuObject, part: GpuPart, displacement: float) -> dict:
+def part_uniforms(part: GpuPart, displacement: float) -> dict:
+    """A part's uniforms: its material's, and its displacement (0 for plain draws). The model
+    and normal matrices are per-instance attributes."""
     uniforms = dict(part.material.uniforms)
     uniforms.update({
-        "u_model": obj.model,
-        "u_normal_matrix": obj.normal_matrix,
         "u_displacement": displacement,
         "u_cull_margin": abs(displacement),
         "u_max_displacement": abs(displacement),
@@ -381,14 +803,3 @@ def object_uniforms(obj: GpuObject, part: GpuPart, displacement: float) -> dict:
         "u_parallax_slope": PARALLAX_SLOPE_UNIT,
     })
     return uniforms
-
-
-def draw_patches(vao: moderngl.VertexArray, index_count: int, patches_per_draw: int | None, start: int = 0) -> None:
-    """Triangle patches (indices start .. start + index_count), split into chunks of whole
-    patches where the renderer needs it."""
-    if patches_per_draw is None:
-        vao.render(moderngl.PATCHES, vertices=index_count, first=start)
-        return
-    step = patches_per_draw * 3
-    for first in range(0, index_count, step):
-        vao.render(moderngl.PATCHES, vertices=min(step, index_count - first), first=start + first)

@@ -209,7 +209,11 @@ class Renderer:
     def prepare(self, settings: RenderSettings) -> None:
         """Compile every program these settings draw with (cached after the first time)."""
         frame = self._frame(settings, (16, 16), 0.0, None)
-        lighting.programs_for(self.programs, frame, frame.view.lit_variant)
+        variant = frame.view.lit_variant
+        lighting.programs_for(self.programs, frame, variant)
+        if variant == "lit":  # a program pair per material variant the scene's parts need
+            for material in self.gpu_scene.material_variants(lighting.shading_models(frame)):
+                lighting.programs_for(self.programs, frame, variant, material)
         self._each(frame, "prepare", frame)
 
     def off_reason(self, name: str, settings: RenderSettings | None = None) -> str | None:

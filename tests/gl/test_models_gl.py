@@ -67,13 +67,16 @@ def textured_quad(tmp_path, image: np.ndarray, factor=(1.0, 1.0, 1.0, 1.0)) -> P
 
 
 @pytest.mark.parametrize("pipeline", ["stored", "linear"])
-def test_unlit_base_colour_texture_shows_its_texels(gl, no_gl_errors, tmp_path, pipeline):
+@pytest.mark.parametrize("techniques", [(), ("pbr",)])
+def test_unlit_base_colour_texture_shows_its_texels(gl, no_gl_errors, tmp_path, pipeline, techniques):
     """With no light at all the lit pass writes the base colour: each quadrant's texel as the
     file holds it, in both pipelines (linear: decoded by the sRGB texture, encoded again by
-    the sRGB target: the same byte to within one)."""
+    the sRGB target: the same byte to within one), with or without pbr (which then adds only
+    the material's emission: none)."""
     image = quadrants(16)
     size = (160, 90)
-    shown = render(gl, model_scene(textured_quad(tmp_path, image), pipeline=pipeline), UNLIT, size).astype(int)
+    settings = UNLIT.with_changes(techniques=frozenset(techniques))
+    shown = render(gl, model_scene(textured_quad(tmp_path, image), pipeline=pipeline), settings, size).astype(int)
     for (u, v), texel in (((0.25, 0.75), image[0, 0]), ((0.75, 0.75), image[0, 15]), ((0.25, 0.25), image[15, 0]),
                           ((0.75, 0.25), image[15, 15])):
         y, x = pixel_of((u, v, 0.0), size)  # glTF v runs down the image: its top row is at the quad's top
@@ -386,14 +389,17 @@ def test_embedded_image_named_in_a_scene_file(testdata, tmp_path):
 
 
 def test_every_map_model_renders_and_says_what_is_not_shaded(tmp_path):
+    """Every map of a glTF material is shaded (pbr): only the extension tessera does not read is
+    listed. An OBJ material (Lambert/Phong values) with an emissive map says that is not shaded."""
     path = every_map_gltf(tmp_path)
     result = tessera("render", str(path), *SMALL, "--out", str(tmp_path / "x.png"))
     assert result.returncode == 0, result.stderr
-    assert "KHR_materials_sheen" in result.stderr
+    notes = [line for line in result.stderr.splitlines() if line.startswith("tessera: note:")]
+    assert len(notes) == 1 and "KHR_materials_sheen" in notes[0], notes
+    result = tessera("render", str(obj_with_mtl(tmp_path)), *SMALL, "--out", str(tmp_path / "y.png"))
     unshaded = [line for line in result.stderr.splitlines() if "not shaded" in line]
-    assert len(unshaded) == 1
-    for term in ("occlusion", "emissive", "metallic-roughness", "alpha mask/blend", "vertex colours"):
-        assert term in unshaded[0]
+    assert result.returncode == 0 and len(unshaded) == 1, result.stderr
+    assert "emissive" in unshaded[0] and "lamp" in unshaded[0] and "wood" not in unshaded[0]
 
 
 # ---------------------------------------------------------------- the viewer

@@ -235,3 +235,56 @@ def fbx_with_embedded_texture(folder, image: np.ndarray | None = None) -> "Path"
     mesh = primitives.box((1.0, 1.0, 0.01), name="panel")
     image = quadrants() if image is None else image
     return write_fbx(folder / "embedded.fbx", [mesh], {0: ("C:\\art\\panel colour.png", png_bytes(image))})
+
+
+# ---------------------------------------------------------------- glTF with the five PBR maps
+
+
+FIVE_MAPS = ("baseColorTexture", "normalTexture", "occlusionTexture", "emissiveTexture", "metallicRoughnessTexture")
+
+
+def five_maps_gltf(folder, leave_out: str | None = None, size: int = 64) -> "Path":
+    """A 2 x 2 m quad facing +Z (x, y in -1..1, glTF u along +x, v down) whose material uses
+    every map of the metallic-roughness model, each with a pattern of its own, so a test can see
+    each applied where it should be: base colour in four quadrants; a normal map of vertical
+    ridges over the whole quad; an occlusion map darkening a disc in the middle; an emissive
+    square in the top-right corner; metalness on the left half (B) and roughness 0.3 at the top,
+    0.8 at the bottom (G). `leave_out` (one of FIVE_MAPS) writes the same file without that map."""
+    writer = GltfWriter()
+    positions = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], np.float32)
+    attributes = {"POSITION": writer.accessor(positions, "VEC3", min=[-1, -1, 0], max=[1, 1, 0]),
+                  "NORMAL": writer.accessor(np.tile(np.float32([0, 0, 1]), (4, 1)), "VEC3"),
+                  "TEXCOORD_0": writer.accessor(QUAD_UVS, "VEC2")}
+    writer.node(mesh=writer.mesh(attributes, QUAD_INDICES, material=0), name="panel")
+    v, u = (np.mgrid[0:size, 0:size] + 0.5) / size  # image rows run down, as glTF's v does
+    ridge = np.sin(2 * np.pi * 4 * u) * 0.55
+    normal = np.stack([ridge, np.zeros_like(u), np.sqrt(1 - ridge ** 2)], axis=2)
+    occlusion = np.where((u - 0.5) ** 2 + (v - 0.5) ** 2 < 0.2 ** 2, 0.15, 1.0)
+    emissive = np.where((u > 0.75) & (v < 0.25), 1.0, 0.0)
+    metal_rough = np.stack([np.zeros_like(u), np.where(v < 0.5, 0.3, 0.8), np.where(u < 0.5, 1.0, 0.0)], axis=2)
+    images = {"baseColorTexture": quadrants(size), "normalTexture": (normal * 0.5 + 0.5) * 255,
+              "occlusionTexture": np.repeat(occlusion[..., None], 3, axis=2) * 255,
+              "emissiveTexture": np.repeat(emissive[..., None], 3, axis=2) * 255,
+              "metallicRoughnessTexture": metal_rough * 255}
+    material = {"name": "five maps", "pbrMetallicRoughness": {"baseColorFactor": [1, 1, 1, 1],
+                                                              "metallicFactor": 1.0, "roughnessFactor": 1.0},
+                "emissiveFactor": [1.0, 0.8, 0.3]}
+    writer.doc["images"], writer.doc["textures"] = [], []
+    for slot in FIVE_MAPS:
+        if slot == leave_out:
+            continue
+        name = f"{slot}.png"
+        (folder / name).write_bytes(png_bytes(np.round(images[slot]).astype(np.uint8)))
+        writer.doc["images"].append({"uri": name})
+        writer.doc["textures"].append({"source": len(writer.doc["images"]) - 1})
+        info = {"index": len(writer.doc["textures"]) - 1}
+        if slot in ("baseColorTexture", "metallicRoughnessTexture"):
+            material["pbrMetallicRoughness"][slot] = info
+        else:
+            material[slot] = info
+    if leave_out == "metallicRoughnessTexture":  # the factors alone: a rough dielectric
+        material["pbrMetallicRoughness"]["metallicFactor"] = 0.0
+    if leave_out == "emissiveTexture":  # the factor alone would make all of it glow
+        del material["emissiveFactor"]
+    writer.doc["materials"] = [material]
+    return writer.write_gltf(folder / f"five_maps{'_without_' + leave_out if leave_out else ''}.gltf")

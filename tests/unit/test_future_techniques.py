@@ -14,7 +14,7 @@ from tessera.renderer import parse_techniques
 
 
 def test_registry_has_the_four_and_the_bench_keeps_the_thesis_sixteen():
-    assert set(FUTURE_TECHNIQUES) == {"specular", "pointlights", "spotlights", "ao"} <= set(TECHNIQUES)
+    assert set(FUTURE_TECHNIQUES) == {"specular", "pointlights", "spotlights", "ao", "pbr"} <= set(TECHNIQUES)
     assert "ao" in VIEWS
     assert BENCH_TECHNIQUES == ("displacement", "lighting", "shadows", "normalmap")
     assert len(all_configs()) == 16

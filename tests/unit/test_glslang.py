@@ -10,9 +10,11 @@ import pytest
 from tessera.gl.programs import SHADER_ROOT, STAGES, expand
 
 VARIANTS = {
-    "displacement/displacement.tese": [{}, {"SHADOW_PASS": True}, {"GS_NORMALS": True}],
-    "lighting/mesh.vert": [{}, {"PARALLAX": True}],
-    "shadow/depth.vert": [{}, {"PARALLAX": True}],
+    "displacement/displacement.tese": [{}, {"SHADOW_PASS": True}, {"GS_NORMALS": True}, {"VERTEX_EXTRAS": True}],
+    "displacement/displacement.geom": [{}, {"VERTEX_EXTRAS": True}],
+    "lighting/mesh.vert": [{}, {"PARALLAX": True}, {"VERTEX_EXTRAS": True}],
+    "shadow/depth.vert": [{}, {"PARALLAX": True}, {"ALPHA_MASK": True}, {"ALPHA_MASK": True, "VERTEX_EXTRAS": True}],
+    "shadow/depth.frag": [{}, {"ALPHA_MASK": True}],
 }
 GEOMETRY = ({}, {"PARALLAX": True}, {"HEIGHT_NORMALS": True})  # what displacement adds for displaced objects
 
@@ -51,12 +53,26 @@ def lit_variants():
             cases.append((StubFrame(registry.names(), view), "view"))
     cases.append((StubFrame(registry.names()), lighting.FLAT))
     for frame, variant in cases:
-        techniques = [type(t) for t in lighting.lit_techniques(frame, variant)]
-        view = frame.view if variant == "view" else None
-        owner = registry.get(registry.find_view(view.name)[1]) if view is not None and registry.find_view(view.name)[1] else None
-        generated = {"techniques": lighting.composition(programs, techniques, view, owner)}
-        for geometry in GEOMETRY if frame.technique("displacement") else GEOMETRY[:1]:  # its defines come with it
-            yield lighting.variant_defines(frame, variant) | geometry, generated
+        for material in material_variants(frame, variant):
+            techniques = [type(t) for t in lighting.lit_techniques(frame, variant, material.shading)]
+            view = frame.view if variant == "view" else None
+            owner = registry.get(registry.find_view(view.name)[1]) if view is not None and registry.find_view(view.name)[1] else None
+            generated = {"techniques": lighting.composition(programs, techniques, view, owner)}
+            for geometry in GEOMETRY if frame.technique("displacement") else GEOMETRY[:1]:  # its defines come with it
+                yield lighting.variant_defines(frame, variant, material) | geometry, generated
+
+
+def material_variants(frame, variant):
+    """Every material variant (shading model, alpha mode, vertex extras) where a shading model's
+    technique is on; the classic opaque one elsewhere (the thesis' subsets stay as they were)."""
+    from tessera.gpu_scene import CLASSIC, MaterialVariant
+    from tessera.passes import lighting
+
+    shadings = lighting.shading_models(frame)
+    if variant != "lit" or not shadings:
+        return [MaterialVariant()]
+    return [MaterialVariant(shading, alpha, extras) for shading in (CLASSIC, *sorted(shadings))
+            for alpha in ("opaque", "mask", "blend") for extras in (False, True)]
 
 
 def _future_variants():

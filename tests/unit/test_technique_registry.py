@@ -17,7 +17,8 @@ from tessera.passes.technique import ADDED, NEVER, THESIS, Setting, Technique, V
 from tessera.renderer import RenderSettings, parse_techniques
 
 SRC = Path(__file__).resolve().parents[2] / "src" / "tessera"
-BUILTINS = ("displacement", "lighting", "shadows", "normalmap", "text", "specular", "pointlights", "spotlights", "ao")
+BUILTINS = ("displacement", "lighting", "shadows", "normalmap", "text", "specular", "pointlights", "spotlights", "ao",
+            "pbr")
 
 
 class Haze(Technique):
@@ -40,7 +41,7 @@ def test_builtins_are_registered_in_the_thesis_order():
     assert registry.names() == BUILTINS
     assert registry.thesis_techniques() == ("displacement", "lighting", "shadows", "normalmap")
     assert registry.overlays() == ("text",)
-    assert registry.added_techniques() == ("specular", "pointlights", "spotlights", "ao")
+    assert registry.added_techniques() == ("specular", "pointlights", "spotlights", "ao", "pbr")
     shorts = [registry.short_name(n) for n in BUILTINS]
     assert len(set(shorts)) == len(shorts) and all(shorts)
     for technique in registry.techniques():

@@ -170,23 +170,33 @@ def _use_file_lights(scene: Scene, lights: list[FileLight], place, low, high) ->
     first MAX_FILE_LIGHTS point and spot lights are kept (the rest are listed)."""
     scene.sun = None
     reach = 4.0 * PLACED_RADIUS  # for lights without a range: well past the model
+    units = gltf_light_units(scene.path)
     for light in lights:
         position = place(light.position)
         light_range = light.range * place.scale if light.range is not None else \
             reach + math.dist(position, tuple((np.asarray(low) + np.asarray(high)) * 0.5))
-        color = light.color
+        color, intensity = light.color, light.intensity * units
         if light.kind == "directional" and scene.sun is None:
-            scene.sun = DirectionalLight(direction=light.direction, color=color, intensity=light.intensity,
+            scene.sun = DirectionalLight(direction=light.direction, color=color, intensity=intensity,
                                          casts_shadows=light.casts_shadows)
         elif light.kind == "point" and len(scene.point_lights) < MAX_FILE_LIGHTS:
-            scene.point_lights.append(PointLight(position=position, color=color, intensity=light.intensity,
+            scene.point_lights.append(PointLight(position=position, color=color, intensity=intensity,
                                                  range=light_range, casts_shadows=light.casts_shadows))
         elif light.kind == "spot" and len(scene.spot_lights) < MAX_FILE_LIGHTS:
             outer = min(max(light.outer_deg, 0.5), 90.0)
             scene.spot_lights.append(SpotLight(position=position, direction=light.direction, color=color,
-                                               intensity=light.intensity, range=light_range,
+                                               intensity=intensity, range=light_range,
                                                inner_deg=min(light.inner_deg, outer), outer_deg=outer,
                                                casts_shadows=light.casts_shadows))
         else:
             scene.notes.append(f"{scene.path.name}: {light.kind} light '{light.name}' (not drawn: one sun and "
                                f"{MAX_FILE_LIGHTS} point and spot lights at most)")
+
+
+def gltf_light_units(path) -> float:
+    """tessera's light intensity for one unit of a model file's. KHR_lights_punctual gives lux
+    (directional) and candela (point, spot): an irradiance E, which a white Lambertian shows as
+    E / pi, while tessera's intensity I is what it shows (the thesis' k_d I N.L; passes/pbr.py
+    keeps the same units). So a glTF light of E is I = E / pi: lit as the glTF reference lights
+    it, by both the thesis' Lambert and pbr. FBX light intensities have no such unit: as stated."""
+    return 1.0 / math.pi if path is not None and Path(path).suffix.lower() in (".gltf", ".glb") else 1.0

@@ -273,7 +273,7 @@ def _materials_table(materials: list[dict]):
     from rich.table import Table
 
     table = Table(title=f"{len(materials)} materials", title_justify="left")
-    for column in ("material", "base colour", "metallic / roughness", "alpha", "maps"):
+    for column in ("material", "shading", "base colour", "metallic / roughness", "alpha", "maps"):
         table.add_column(column)
     for m in materials:
         maps = []
@@ -282,7 +282,8 @@ def _materials_table(materials: list[dict]):
             uv = f" TEXCOORD_{entry['texcoord']}" + (" transformed" if "transform" in entry else "")
             maps.append(f"{key}={entry['path']}{uv}: {status}")
         alpha = m["alpha_mode"] + (f" {m['opacity']:g}" if m["opacity"] < 1 else "") + (" double-sided" if m["double_sided"] else "")
-        table.add_row(m["name"], _text(m["albedo_color"]), f"{m['metallic']:g} / {m['roughness']:g}", alpha,
+        shading = "pbr" if m.get("shading") == "metallic_roughness" else "Lambert/Phong"
+        table.add_row(m["name"], shading, _text(m["albedo_color"]), f"{m['metallic']:g} / {m['roughness']:g}", alpha,
                       "\n".join(maps) or "-")
     return table
 

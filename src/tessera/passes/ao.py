@@ -122,7 +122,7 @@ class AoPass:
 
         small = replace(frame, size=ao_size(frame.size, self.downscale))
         draw = lighting.draw_pass(self.programs, small, "lit", fragment=DEPTH_FRAGMENT)
-        return replace(draw, name="ao depth", object_binders=())
+        return replace(draw, name="ao depth", object_binders=(), blended="skip")  # a blended surface occludes nothing
 
     def render(self, frame) -> None:
         """The three passes (the renderer binds the frame's target after them)."""

@@ -76,7 +76,8 @@ class DebugViews:
             ctx.depth_func = "<="
             draw_scene(gpu_scene, DrawPass("tbn", lines, tessellated, uniforms,
                                            patches_per_draw=displacement.patches_per_draw(frame.lod, frame.gl_max_level, frame.software),
-                                           displacement_scale=frame.settings.displacement_scale))
+                                           displacement_scale=frame.settings.displacement_scale,
+                                           cull_displaced=frame.lod.kind != "seed"))
             ctx.depth_func = "<"
 
     def release(self) -> None:

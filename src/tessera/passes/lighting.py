@@ -7,7 +7,13 @@ them either: each adds its GLSL files and hook functions (`Technique.lit_files`,
 generated `#include <techniques>`, see `composition`) and its `#define`s (`.lit_defines`),
 binds its blocks and textures and returns its uniforms (`.bind`, collected by the renderer;
 `.bind_object` per object), and the technique that draws displaced objects says how
-(`.displaced_path`). The same pass draws the lit debug views (a view's hook gives the colour)
+(`.displaced_path`).
+
+Each part of the scene is drawn with the variant its material asks for (gpu_scene.MaterialVariant):
+its alpha mode (mask: a discard; blend: coverage written as alpha), whether its mesh has vertex
+colours or a second UV set, and its shading model -- a technique with a `shading_model` (pbr)
+takes part only in the variant of the materials it shades, where its `brdf` hook replaces
+Lambert and the response hooks (SHADING_MODEL); every other technique is in every variant. The same pass draws the lit debug views (a view's hook gives the colour)
 and the flat-colour wireframe lines, so every view sees exactly the geometry the lit image is
 made of.
 
@@ -22,7 +28,7 @@ from pyglm import glm
 
 from tessera.errors import TesseraError
 from tessera.gl.programs import GeneratedLine, function_definitions
-from tessera.gpu_scene import DrawPass
+from tessera.gpu_scene import CLASSIC, DrawPass, MaterialVariant
 from tessera.passes.technique import HOOK_STAGES, THESIS, Technique
 
 FLAT = "flat"  # the wireframe lines' variant: a flat colour, no technique
@@ -38,19 +44,28 @@ DISPATCHERS = {
     "light": ("void techniques_light(Surface s, inout vec3 direct) {", "    direct += {f}(s);"),
     "response": ("void techniques_response(inout vec3 sum, Surface s, vec3 to_light, vec3 radiance, float visibility) {",
                  "    sum += {f}(s, to_light, radiance) * visibility;"),
+    "brdf": ("void techniques_brdf(inout vec3 sum, Surface s, vec3 to_light, vec3 radiance, float shadow, "
+             "float visibility) {", "    sum += {f}(s, to_light, radiance, shadow, visibility);"),
     "ambient": ("void techniques_ambient(Surface s, inout vec3 ambient) {", "    ambient += {f}(s);"),
     "output": ("void techniques_output(Surface s, inout vec3 direct, inout vec3 ambient) {", "    {f}(s, direct, ambient);"),
 }
 assert tuple(DISPATCHERS) == HOOK_STAGES
 
 
-def lit_techniques(frame, variant: str) -> list:
-    """The techniques whose files and hooks the lit pass composes: those on (wireframe lines
-    take none)."""
-    return [] if variant == FLAT else [t for t in frame.parts if frame.technique(t.name)]
+def lit_techniques(frame, variant: str, shading: str = CLASSIC) -> list:
+    """The techniques whose files and hooks the lit pass composes: those on, less the shading
+    models other than `shading` (wireframe lines take none)."""
+    if variant == FLAT:
+        return []
+    return [t for t in frame.parts if frame.technique(t.name) and t.shading_model in (None, shading)]
 
 
-def variant_defines(frame, variant: str) -> dict:
+def shading_models(frame) -> frozenset:
+    """The shading models of the techniques on in this frame (pbr's "metallic_roughness")."""
+    return frozenset(t.shading_model for t in frame.parts if t.shading_model and frame.technique(t.name))
+
+
+def variant_defines(frame, variant: str, material: MaterialVariant = MaterialVariant()) -> dict:
     if variant == FLAT:
         return {"VIEW_FLAT": True}
     defines: dict[str, object] = {}
@@ -60,6 +75,8 @@ def variant_defines(frame, variant: str) -> dict:
         defines["LIGHT_SOURCES"] = True
     if variant == VIEW:
         defines["LIT_VIEW"] = True
+        return defines
+    defines.update(material.defines())
     return defines
 
 
@@ -99,9 +116,9 @@ def _defining_file(technique, stage: str, name: str, files: list) -> str:
                        f"{stage!r} hook in {shown}")
 
 
-def _composition_for(programs, frame, variant: str) -> tuple[GeneratedLine, ...]:
+def _composition_for(programs, frame, variant: str, shading: str = CLASSIC) -> tuple[GeneratedLine, ...]:
     """The composition for this frame, made once per set of techniques and view."""
-    techniques = lit_techniques(frame, variant)
+    techniques = lit_techniques(frame, variant, shading)
     view = frame.view if variant == VIEW else None
     owner = None
     if view is not None:
@@ -116,12 +133,16 @@ def _composition_for(programs, frame, variant: str) -> tuple[GeneratedLine, ...]
 LIT_FRAGMENT = ("lighting", "lit")  # shaders/lighting/lit.frag
 
 
-def programs_for(programs, frame, variant: str, fragment: tuple[str, str] = LIT_FRAGMENT):
-    """(plain, displaced, displaced path) programs of the lit pass for this frame and variant.
-    `fragment` (technique folder, role) replaces lit.frag by another fragment stage over the
-    same geometry and composition (AO's depth pre-pass: ao/depth.frag)."""
-    defines = variant_defines(frame, variant)
-    generated = {"techniques": _composition_for(programs, frame, variant)}
+def programs_for(programs, frame, variant: str, material: MaterialVariant = MaterialVariant(),
+                 fragment: tuple[str, str] = LIT_FRAGMENT):
+    """(plain, displaced, displaced path) programs of the lit pass for this frame, variant and
+    material variant (debug views and wireframe lines draw every material alike). `fragment`
+    (technique folder, role) replaces lit.frag by another fragment stage over the same geometry
+    and composition (AO's depth pre-pass: ao/depth.frag)."""
+    if variant != "lit":
+        material = MaterialVariant()
+    defines = variant_defines(frame, variant, material)
+    generated = {"techniques": _composition_for(programs, frame, variant, material.shading)}
     frag = programs.stage_files(*fragment, stages=("frag",))
     plain_files = programs.stage_files("lighting", "mesh", stages=("vert",)) | frag
     prefix = "lighting" if fragment == LIT_FRAGMENT else "/".join(fragment)
@@ -137,8 +158,9 @@ def programs_for(programs, frame, variant: str, fragment: tuple[str, str] = LIT_
 def draw_pass(programs, frame, variant: str = "lit", uniforms: dict | None = None,
               fragment: tuple[str, str] = LIT_FRAGMENT) -> DrawPass:
     """The lit pass (or one of its variants) with the camera's uniforms, the displaced path's,
-    the shown view's and `uniforms` (what the techniques' `bind` returned)."""
-    plain, displaced, path = programs_for(programs, frame, variant, fragment)
+    the shown view's and `uniforms` (what the techniques' `bind` returned). The lit variant
+    draws each part with the programs of its material variant."""
+    plain, displaced, path = programs_for(programs, frame, variant, fragment=fragment)
     camera = frame.camera
     values = {"u_view_proj": camera.view_proj, "u_eye": camera.eye, "u_view": camera.view}
     if path is not None:
@@ -149,9 +171,15 @@ def draw_pass(programs, frame, variant: str = "lit", uniforms: dict | None = Non
     values.update(uniforms or {})
     binders = () if variant == FLAT else tuple(t.bind_object for t in frame.parts
                                                if type(t).bind_object is not Technique.bind_object)
+    lit = variant == "lit"
     return DrawPass("main", plain, displaced, values, patches=path.patches if path else True,
                     patches_per_draw=path.patches_per_draw if path else None,
-                    displacement_scale=frame.settings.displacement_scale, object_binders=binders)
+                    displacement_scale=frame.settings.displacement_scale, object_binders=binders,
+                    cull_displaced=frame.lod.kind != "seed",
+                    programs_for=(lambda material: programs_for(programs, frame, variant, material, fragment)[:2])
+                    if lit else None,
+                    shadings=shading_models(frame) if lit else frozenset(), blended="blend" if lit else "solid",
+                    eye=camera.eye)
 
 
 def sun_uniforms(scene) -> dict:

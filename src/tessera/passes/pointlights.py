@@ -26,7 +26,7 @@ from tessera.gl.debug import label
 from tessera.gl.targets import unbind_framebuffers
 from tessera.gl.uniforms import UniformBlock
 from tessera.passes.displacement import LodView
-from tessera.passes.shadow import LightView, depth_draw_pass, render_depth, set_depth_filter, shadow_slots
+from tessera.passes.shadow import LightView, compile_depth, render_depth, set_depth_filter, shadow_slots
 from tessera.passes.local_lights import LocalLights
 from tessera.passes.technique import Setting
 from tessera.scene.scene import MAX_POINT_LIGHTS, MAX_SHADOWED_POINT_LIGHTS as MAX_SHADOWED_POINTS  # the scene format's limits
@@ -147,7 +147,7 @@ class PointLights:
     def compile(self, frame, gpu_scene) -> None:
         """Build the depth programs the shadow faces use (the renderer's prepare step)."""
         if any(s >= 0 for s in self.slots):
-            depth_draw_pass(self.programs, frame, face_views((0, 0, 0), 1.0, 16)[0])
+            compile_depth(self.programs, frame, gpu_scene, face_views((0, 0, 0), 1.0, 16)[0])
 
     def bind(self, frame, with_shadows: bool) -> dict:
         """Upload the block, bind it and the cube maps; returns the lit pass' uniforms."""

@@ -20,7 +20,7 @@ from tessera.passes.technique import ADDED, NEVER, THESIS, Technique, View
 
 # Modules of the built-in techniques, in the registry's order (passes/<module>.py).
 BUILTIN_MODULES = ("displacement", "lighting", "shadow", "normalmap", "text",
-                   "specular", "pointlights", "spotlights", "ao")
+                   "specular", "pointlights", "spotlights", "ao", "pbr")
 
 # The thesis' four measured regimes (`bench --configs seed`): the original scene; lighting +
 # shadows + normal maps without displacement; displacement with lighting and normal maps but

@@ -65,8 +65,27 @@ def depth_draw_pass(programs, frame, light: LightView) -> DrawPass:
     uniforms.update(displacement.cull_uniforms(light.view_proj, light.eye, False, 0.0))
     return DrawPass(light.name, plain, tessellated, uniforms, patches=policy.tessellates,
                     patches_per_draw=displacement.patches_per_draw(policy, frame.gl_max_level, frame.software),
-                    shadow_casters_only=True, bind_materials=False,
-                    displacement_scale=settings.displacement_scale)
+                    shadow_casters_only=True, bind_materials=False, cull_displaced=policy.kind != "seed",
+                    displacement_scale=settings.displacement_scale,
+                    programs_for=lambda material: depth_programs(programs, material, plain, tessellated))
+
+
+def depth_programs(programs, material, plain, tessellated) -> tuple:
+    """A depth pass' programs for a part's material variant: masked and blended materials cast
+    where they are drawn (cut out at their alpha cutoff: a blended surface casts where it is
+    at least that opaque); displaced ones through the displaced path as they are."""
+    if material.alpha == "opaque":
+        return plain, tessellated
+    defines = {"ALPHA_MASK": True, **({"VERTEX_EXTRAS": True} if material.extras else {})}
+    return programs.technique("shadow", "depth", defines), tessellated
+
+
+def compile_depth(programs, frame, gpu_scene: GpuScene, light: LightView) -> None:
+    """Build every program a depth render from `light` draws this scene with (the renderer's
+    prepare step: the first timed frame compiles nothing)."""
+    draw = depth_draw_pass(programs, frame, light)
+    for material in gpu_scene.material_variants():
+        draw.programs(material)
 
 
 def render_depth(ctx, programs, frame, gpu_scene: GpuScene, fbo, map_size: int, light: LightView) -> None:
@@ -215,8 +234,8 @@ class ShadowPass:
         return LightView("shadow", self.light_view_proj, self.light_eye,
                          LodView.orthographic_view(self.light_eye, self.light_projection, self.map_size))
 
-    def draw_pass(self, frame, gpu_scene: GpuScene) -> DrawPass:
-        return depth_draw_pass(self.programs, frame, self.light_view())
+    def compile(self, frame, gpu_scene: GpuScene) -> None:
+        compile_depth(self.programs, frame, gpu_scene, self.light_view())
 
     def render(self, frame, gpu_scene: GpuScene, sun_direction: glm.vec3) -> None:
         self.resize(frame.settings.shadow_map_size)
@@ -331,7 +350,7 @@ class Shadows(Technique):
 
     def prepare(self, frame) -> None:
         self.sun.fit(self.gpu.gpu_scene, self._sun_direction())
-        self.sun.draw_pass(frame, self.gpu.gpu_scene)
+        self.sun.compile(frame, self.gpu.gpu_scene)
 
     def render_maps(self, frame) -> None:
         if (frame.technique(self.name) and self.gpu.scene.sun is not None) or self._view_shown(frame):

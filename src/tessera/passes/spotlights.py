@@ -20,7 +20,7 @@ from tessera.gl.targets import unbind_framebuffers
 from tessera.gl.uniforms import UniformBlock
 from tessera.passes.displacement import LodView
 from tessera.passes.local_lights import LocalLights
-from tessera.passes.shadow import LightView, depth_draw_pass, render_depth, set_depth_filter, shadow_slots
+from tessera.passes.shadow import LightView, compile_depth, render_depth, set_depth_filter, shadow_slots
 from tessera.passes.technique import Setting
 from tessera.scene.scene import MAX_SPOT_LIGHTS, MAX_SHADOWED_SPOT_LIGHTS as MAX_SHADOWED_SPOTS  # the scene format's limits
 
@@ -117,7 +117,7 @@ class SpotLights:
 
     def compile(self, frame, gpu_scene) -> None:
         if any(s >= 0 for s in self.slots):
-            depth_draw_pass(self.programs, frame, light_view(self.lights[self.slots.index(0)], 16))
+            compile_depth(self.programs, frame, gpu_scene, light_view(self.lights[self.slots.index(0)], 16))
 
     def bind(self, frame, with_shadows: bool) -> dict:
         slots = self.slots if with_shadows else [-1] * len(self.lights)

@@ -22,6 +22,11 @@ and the benchmark matrix use them before any window exists):
   response, ambient, output; common/lit_hooks.glsl gives each its signature) and its
   `#define`s (`lit_defines`). Files and hooks count while the technique is on; defines while it
   takes part (the AO view asks for AO's split outputs with AO off).
+- a shading model (`shading_model`, e.g. pbr's "metallic_roughness"): the technique shades only
+  the materials whose `SurfaceMaterial.shading` names it. The lit pass is then composed once more
+  for those parts, with the technique's hooks, and its `brdf` hook replaces Lambert and every
+  response hook there; every other material is drawn without them. Its alpha mode, vertex
+  colours and maps are the material's in every variant.
 - `settings`: its values, each a `Setting` with its CLI flag and panel control; `panel()` may
   draw its own controls instead.
 - `views`: its debug views (`View`), with a key each.
@@ -40,7 +45,7 @@ shown may take part while off, e.g. the shadow-map view draws the sun's map):
                             is bound and cleared; leave any framebuffer bound
     begin_lit(frame, bg)    take over the lit pass' targets (a post-process); True if it did
     bind(frame) -> dict     bind its uniform blocks and textures; return the lit pass' uniforms
-    bind_object(obj, part) -> dict   the same per object part (its material's maps and values)
+    bind_object(obj, part) -> dict   the same per material drawn (its maps and values)
     finish_lit(fbo, frame)  after the lit pass, into the frame's target (the post-process' composite)
     draw_view(fbo, frame, view)   its debug view's own drawing (replacing or over the lit pass)
     overlay(fbo, frame, hud)      after everything (the text HUD); returns the rectangle it drew
@@ -60,7 +65,7 @@ from typing import Any, Callable, ClassVar, Mapping
 
 from tessera.errors import TesseraError
 
-HOOK_STAGES = ("surface", "normal", "material", "light", "response", "ambient", "output")  # common/lit_hooks.glsl
+HOOK_STAGES = ("surface", "normal", "material", "light", "response", "brdf", "ambient", "output")  # common/lit_hooks.glsl
 THESIS = "thesis"  # one of the thesis' four benchmarked techniques: the 16-subset matrix
 ADDED = "added"  # benchmarked on top of the thesis' four (`--configs future`)
 NEVER = "never"  # an overlay: always off while timing
@@ -222,6 +227,7 @@ class Technique:
     # them), and its hook functions by stage (common/lit_hooks.glsl: one name, or a tuple).
     shader_dir: ClassVar[Path | None] = None
     lit_files: ClassVar[tuple[str, ...]] = ()
+    shading_model: ClassVar[str | None] = None  # the SurfaceMaterial.shading it shades, alone (see above)
     hooks: ClassVar[Mapping[str, str | tuple[str, ...]]] = {}
     settings: ClassVar[tuple[Setting, ...]] = ()
     views: ClassVar[tuple[View, ...]] = ()
@@ -334,10 +340,12 @@ class Technique:
         return {}
 
     def bind_object(self, obj, part) -> dict:
-        """Per object part drawn by the lit pass (a gpu_scene.GpuObject and one of its
-        GpuParts, whose `material` is a gpu_materials.GpuMaterial: the SurfaceMaterial as
-        `surface`, every map uploaded in `textures`, `bind_map(key, unit)`): bind the maps this
-        technique reads and return its uniforms. Only techniques that override it are asked."""
+        """Per material the lit pass draws (a gpu_scene.GpuObject and one of its GpuParts, whose
+        `material` is a gpu_materials.GpuMaterial: the SurfaceMaterial as `surface`, every map
+        uploaded in `textures`, `bind_map(key, unit)`): bind the maps this technique reads and
+        return its uniforms. Parts sharing a mesh and a material are one instanced draw, asked
+        once with one of their objects: depend on `part.material` only. Only techniques that
+        override it are asked."""
         return {}
 
     def finish_lit(self, fbo, frame) -> None:

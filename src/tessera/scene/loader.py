@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from tessera.errors import TesseraError
-from tessera.scene.material import ALPHA_MODES, MAP_KEYS, TextureRef
+from tessera.scene.material import ALPHA_MODES, MAP_KEYS, SHADING_MODELS, TextureRef
 from tessera.scene.primitives import PRIMITIVES
 from tessera.scene.scene import (MAX_POINT_LIGHTS, MAX_SPOT_LIGHTS, Ambient, Camera, DirectionalLight, Material,
                                  PointLight, Scene, SceneObject, ShadowSettings, SpotLight, Transform)
@@ -51,7 +51,7 @@ TRANSFORM_KEYS = ("translation", "rotation_deg", "scale")
 MATERIAL_KEYS = ("albedo", "height", "normal", "albedo_color", "ambient_k", "diffuse_k", "displacement", "tiling",
                  "specular_color", "shininess", "specular_map", "opacity", "normal_scale", "occlusion",
                  "occlusion_strength", "emissive", "emissive_color", "metallic", "roughness", "metallic_roughness",
-                 "alpha_mode", "alpha_cutoff", "double_sided")
+                 "alpha_mode", "alpha_cutoff", "double_sided", "shading")
 EMBEDDED_PREFIX = "embedded:"  # a map naming an image the object's model file holds
 COLOR_PIPELINES = ("stored", "linear")
 
@@ -472,6 +472,7 @@ def _read_material(t: _Table, has_model: bool) -> Material:
                     alpha_mode=t.string("alpha_mode", d.alpha_mode, choices=ALPHA_MODES),
                     alpha_cutoff=t.number("alpha_cutoff", d.alpha_cutoff, low=0.0, high=1.0),
                     double_sided=t.boolean("double_sided", d.double_sided),
+                    shading=t.string("shading", d.shading, choices=SHADING_MODELS),
                     explicit=frozenset(t.data))
 
 

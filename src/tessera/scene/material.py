@@ -15,6 +15,7 @@ for displacement). FBX and OBJ materials are translated into it by their loaders
 | metallic, roughness, metallic_roughness | the factors and metallicRoughnessTexture (B, G) | PBR metalness / roughness | Pm, Pr |
 | specular_color, shininess, specular_map | - (KHR_materials_specular is listed unsupported) | specular colour x factor, shininess, specular map | Ks, Ns, map_Ks |
 | alpha_mode, alpha_cutoff, double_sided | alphaMode, alphaCutoff, doubleSided | - | - |
+| shading              | metallic_roughness (always)           | metallic_roughness with a PBR shading model, else classic | metallic_roughness with Pr or Pm, else classic |
 | height               | -                                     | displacement map               | disp            |
 
 Every texture is a `TextureRef`: where the image is (a file, or an image the model file
@@ -31,6 +32,11 @@ from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 ALPHA_MODES = ("opaque", "mask", "blend")
+# The reflection model a material describes: "classic" (the thesis' Lambert diffuse, with
+# Blinn-Phong specular from specular_color/shininess: scene primitives, OBJ and FBX materials
+# without PBR values) or "metallic_roughness" (glTF 2.0's material; FBX PBR shading models, OBJ
+# with Pr/Pm), which the `pbr` technique shades while it is on (passes/pbr.py).
+SHADING_MODELS = ("classic", "metallic_roughness")
 WRAP_MODES = ("repeat", "clamp", "mirror")
 MIN_FILTERS = ("nearest", "linear", "nearest_mipmap_nearest", "linear_mipmap_nearest",
                "nearest_mipmap_linear", "linear_mipmap_linear")
@@ -149,6 +155,7 @@ class SurfaceMaterial:
     alpha_mode: str = "opaque"
     alpha_cutoff: float = 0.5
     double_sided: bool = False
+    shading: str = "classic"  # SHADING_MODELS: which reflection model the values describe
     ambient_k: float = 1.0
     diffuse_k: float = 1.0
     tiling: tuple[float, float] = (1.0, 1.0)

@@ -55,6 +55,19 @@ class SubMesh:
 
 
 @dataclass
+class SharedGeometry:
+    """The vertices of a model whose meshes several nodes place (glTF meshes used by several
+    nodes, an FBX mesh instanced): each mesh part once, in its own space (`mesh`, one SubMesh
+    per part), and for each SubMesh of the placed mesh the part it draws and the node matrix it
+    is drawn with (4x4, column vectors). The GPU uploads these once and draws them instanced;
+    everything else reads the placed mesh, which holds the same triangles transformed."""
+
+    mesh: "Mesh"
+    submesh_of: list[int]  # per SubMesh of the placed mesh: its part, a SubMesh of `mesh`
+    matrices: np.ndarray  # (placed SubMeshes, 4, 4) float64
+
+
+@dataclass
 class Mesh:
     name: str
     positions: np.ndarray  # (N, 3) float32
@@ -73,6 +86,7 @@ class Mesh:
     unsupported: tuple[str, ...] = ()
     cameras: list[FileCamera] = field(default_factory=list)
     lights: list[FileLight] = field(default_factory=list)
+    shared: SharedGeometry | None = field(default=None, repr=False)  # when nodes place parts more than once
 
     def __post_init__(self) -> None:
         if not self.submeshes:

@@ -74,6 +74,9 @@ class Material:
     alpha_mode: str = "opaque"
     alpha_cutoff: float = 0.5
     double_sided: bool = False
+    # "classic" (Lambert + Blinn-Phong) or "metallic_roughness" (shaded by the `pbr` technique
+    # while it is on); a model's own materials say which they are (scene/material.py).
+    shading: str = "classic"
     explicit: frozenset | None = field(default=None, compare=False)
 
     def overrides(self, every_key: bool = False) -> dict:

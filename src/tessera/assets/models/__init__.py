@@ -86,7 +86,7 @@ def _material_summary(material, mesh: Mesh, path: Path) -> dict:
             "metallic": material.metallic, "roughness": material.roughness,
             "emissive_color": list(material.emissive_color), "specular_color": list(material.specular_color),
             "shininess": material.shininess, "alpha_mode": material.alpha_mode,
-            "double_sided": material.double_sided, "maps": maps}
+            "double_sided": material.double_sided, "shading": material.shading, "maps": maps}
 
 
 def read_model(path: Path, budget: MeshBudget) -> LoadedModel:

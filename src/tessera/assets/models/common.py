@@ -1,8 +1,10 @@
 """What every model format shares: parts in our convention, transforms, welding, merging.
 
 A loader turns its file into `Part`s (one per mesh part and material) already triangulated,
-places each with its node's 4x4 world matrix (`transform_part`), and hands them to
+places each with its node's 4x4 world matrix (`LoadedModel.place`), and hands them to
 `assemble`, which fills in missing attributes and merges them into one validated `Mesh`.
+Parts that several nodes place are completed once and kept once more, unplaced, as the mesh's
+`SharedGeometry`, which the GPU uploads once and draws instanced.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import numpy as np
 from tessera.assets.validate import MeshBudget, validate_mesh
 from tessera.errors import TesseraError
 from tessera.scene.material import EmbeddedImage, SurfaceMaterial
-from tessera.scene.mesh import FileCamera, FileLight, Mesh, SubMesh
+from tessera.scene.mesh import FileCamera, FileLight, Mesh, SharedGeometry, SubMesh
 from tessera.scene.mesh_ops import generate_normals, mikktspace_tangents
 
 
@@ -92,6 +94,20 @@ class LoadedModel:
     unsupported: list[str] = field(default_factory=list)  # file-level, by name, each once
     cameras: list[FileCamera] = field(default_factory=list)
     lights: list[FileLight] = field(default_factory=list)
+    # Where each of `parts` came from: its unplaced part in `unplaced` and the matrix placing it
+    # (LoadedModel.place). Loaders that do not place (OBJ) leave them empty.
+    unplaced: list[Part] = field(default_factory=list)
+    placements: list[tuple[int, np.ndarray]] = field(default_factory=list)
+
+    def place(self, part: Part, matrix: np.ndarray, unplaced_index: int | None = None) -> int:
+        """Add `part` placed by `matrix`; `unplaced_index` names the same part placed before
+        (returned by the first call). Returns the unplaced part's index."""
+        if unplaced_index is None:
+            unplaced_index = len(self.unplaced)
+            self.unplaced.append(part)
+        self.placements.append((unplaced_index, np.asarray(matrix, np.float64)))
+        self.parts.append(transform_part(part, matrix))
+        return unplaced_index
 
     @property
     def textures(self) -> list[str]:
@@ -172,11 +188,12 @@ def assemble(model: LoadedModel, source: str, budget: MeshBudget) -> Mesh:
     total_triangles = sum(len(p.indices) // 3 for p in model.parts)
     budget.check_counts(source, total_vertices, total_triangles)
     materials = model.materials or [SurfaceMaterial(name="default")]
-    completed = []
-    for part in model.parts:
-        _check_part(part, source)
-        material = materials[part.material] if 0 <= part.material < len(materials) else None
-        completed.append(_complete(part, _tangent_uv_set(material)))
+    shared = _shares_parts(model)
+    if shared:
+        unplaced = [_complete_checked(part, materials, source) for part in model.unplaced]
+        completed = [transform_part(unplaced[index], matrix) for index, matrix in model.placements]
+    else:
+        completed = [_complete_checked(part, materials, source) for part in model.parts]
     submeshes, first, base, index_runs = [], 0, 0, []
     for part in completed:
         index_runs.append((part.indices + base).astype(np.uint32))
@@ -192,7 +209,37 @@ def assemble(model: LoadedModel, source: str, budget: MeshBudget) -> Mesh:
                 uvs1=merged["uvs1"] if with_uv1 else None, colors=merged["colors"] if with_colors else None,
                 images=dict(model.images), unsupported=tuple(model.unsupported), cameras=list(model.cameras),
                 lights=list(model.lights))
+    if shared:
+        mesh.shared = _shared_geometry(model, unplaced, mesh, source, budget)
     return validate_mesh(mesh, source, budget)
+
+
+def _complete_checked(part: Part, materials: list[SurfaceMaterial], source: str) -> Part:
+    _check_part(part, source)
+    material = materials[part.material] if 0 <= part.material < len(materials) else None
+    return _complete(part, _tangent_uv_set(material))
+
+
+def _shares_parts(model: LoadedModel) -> bool:
+    """Whether nodes place some part more than once, every placement known and invertible (a
+    zero scale collapses a part, whose normals must then come from the placed triangles)."""
+    if not model.placements or len(model.placements) != len(model.parts):
+        return False
+    if len({index for index, _ in model.placements}) == len(model.placements):
+        return False
+    determinants = [abs(float(np.linalg.det(matrix[:3, :3]))) for _, matrix in model.placements]
+    return all(np.isfinite(d) and d > 1e-300 for d in determinants)
+
+
+def _shared_geometry(model: LoadedModel, unplaced: list[Part], placed: Mesh, source: str,
+                     budget: MeshBudget) -> SharedGeometry:
+    """The unplaced parts merged into a Mesh of their own (one SubMesh each, with the placed
+    mesh's materials and images), and per placed SubMesh its part and matrix."""
+    geometry_model = LoadedModel(model.name, unplaced, model.materials, model.source_meshes, images=model.images)
+    geometry = assemble(geometry_model, source, budget)
+    matrices = np.stack([matrix for _, matrix in model.placements]) if model.placements else np.zeros((0, 4, 4))
+    assert len(geometry.submeshes) == len(unplaced) and len(placed.submeshes) == len(model.placements)
+    return SharedGeometry(geometry, [index for index, _ in model.placements], matrices)
 
 
 # Merged attributes: (name, width, value for parts without it).

@@ -17,7 +17,7 @@ import numpy as np
 import ufbx
 
 from tessera.assets.models.common import (Attributes, LoadedModel, Part, fan_polygon_of_triangle,
-                                          resolve_texture_path, transform_part, trs_matrix, weld)
+                                          resolve_texture_path, trs_matrix, weld)
 from tessera.assets.models.triangulate import triangulate_polygons
 from tessera.assets.models.fbx_document import FbxDocument, FbxNode
 from tessera.assets.validate import MeshBudget
@@ -175,6 +175,7 @@ def _build(scene, geometries: list[Geometry], path: Path, budget: MeshBudget) ->
     model = LoadedModel(path.stem, [], [], source_meshes=len(meshes))
     material_index: dict = {}
     totals, instances = [0, 0], 0
+    unplaced: dict[tuple, list[int | None]] = {}  # (mesh, its material slots) -> indices in model.unplaced
     for node in scene.nodes:
         _place_camera_and_light(node, conversion, model, source)
         mesh = node.mesh
@@ -186,11 +187,13 @@ def _build(scene, geometries: list[Geometry], path: Path, budget: MeshBudget) ->
         world = conversion @ _node_matrix(node, source)
         slots = [_material_slot(model, material_index, m, path.parent) for m in mesh.materials] or \
             [_material_slot(model, material_index, None, path.parent)]
-        for part in _geometry_parts(geometry, mesh, slots, model.attributes):
+        parts = _geometry_parts(geometry, mesh, slots, model.attributes)
+        placed = unplaced.setdefault((_identity(mesh), tuple(slots)), [None] * len(parts))
+        for number, part in enumerate(parts):
             totals[0] += len(part.positions)
             totals[1] += len(part.indices) // 3
             budget.check_counts(source, *totals)
-            model.parts.append(transform_part(part, world))
+            placed[number] = model.place(part, world, placed[number])  # an instanced mesh is shared
     model.details = {"fbx_version": scene.metadata.version, "ascii": bool(scene.metadata.ascii)}
     return model
 
@@ -373,6 +376,9 @@ def _surface_material(material, folder: Path, model: LoadedModel) -> SurfaceMate
         "shininess": _clamped(material.fbx_specular_exponent, 0.0, 10000.0, 32.0),
         "metallic": _clamped(material.pbr_metalness, 0.0, 1.0, 0.0),
         "double_sided": bool(material.features.double_sided),
+        # A PBR shading model (3ds Max Physical, Stingray PBS, Arnold, ...): its metalness and
+        # roughness describe the material, for the `pbr` technique; otherwise Lambert/Phong values.
+        "shading": "metallic_roughness" if material.features.pbr else "classic",
     }
     if material.pbr_roughness.has_value and material.features.pbr:
         values["roughness"] = _clamped(material.pbr_roughness, 0.0, 1.0, 1.0)

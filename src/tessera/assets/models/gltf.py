@@ -20,8 +20,7 @@ from pathlib import Path
 import numpy as np
 import pygltflib
 
-from tessera.assets.models.common import (LoadedModel, Part, read_regular_file, resolve_texture_path,
-                                          transform_part, trs_matrix)
+from tessera.assets.models.common import LoadedModel, Part, read_regular_file, resolve_texture_path, trs_matrix
 from tessera.assets.validate import MeshBudget
 from tessera.errors import TesseraError
 from tessera.scene.material import EmbeddedImage, Sampler, SurfaceMaterial, TextureRef, UvTransform
@@ -311,6 +310,7 @@ def load_gltf(path: Path, data: bytes, budget: MeshBudget) -> LoadedModel:
     default_material = None
     totals = [0, 0]
     cache: dict[int, list[Part]] = {}
+    unplaced: dict[int, list[int | None]] = {}  # mesh -> its parts' indices in model.unplaced
     instance = 0
     for node_number, world in _scene_nodes(document):
         node = document.items("nodes")[node_number]
@@ -322,16 +322,17 @@ def load_gltf(path: Path, data: bytes, budget: MeshBudget) -> LoadedModel:
         mesh_number = document.index(_get(node, "mesh"), "meshes", f"node {node_number}")
         if mesh_number not in cache:
             cache[mesh_number] = _mesh_parts(document, mesh_number, model)
-        for part in cache[mesh_number]:
+        placed = unplaced.setdefault(mesh_number, [None] * len(cache[mesh_number]))
+        for number, part in enumerate(cache[mesh_number]):
             totals[0] += len(part.positions)
             totals[1] += len(part.indices) // 3
             budget.check_counts(document.source, *totals)
             if part.material < 0:
                 if default_material is None:
                     default_material = len(model.materials)
-                    model.materials.append(SurfaceMaterial(name="default"))
-                part = dataclasses.replace(part, material=default_material)
-            model.parts.append(transform_part(part, world))
+                    model.materials.append(SurfaceMaterial(name="default", shading="metallic_roughness"))
+                part = cache[mesh_number][number] = dataclasses.replace(part, material=default_material)
+            placed[number] = model.place(part, world, placed[number])  # a mesh used again is shared
     return model
 
 
@@ -611,6 +612,7 @@ def _material(document: _Document, model: LoadedModel, number: int, material) ->
         alpha_mode=mode.lower(),
         alpha_cutoff=_float(document, _get(material, "alphaCutoff", 0.5), f"{label} alphaCutoff", 0.0, 1e6),
         double_sided=_get(material, "doubleSided", False) is True,
+        shading="metallic_roughness",
         unsupported=tuple(unsupported),
     )
 

@@ -236,11 +236,14 @@ class _MtlMaterial:
         self.values: dict = {"metallic": 0.0}  # MTL describes dielectrics unless Pm says otherwise
         self.unsupported: list[str] = []
         self.dissolve_seen = False
+        self.stated: set[str] = set()  # keys the block wrote (metallic has a default of its own)
 
     def finish(self) -> SurfaceMaterial:
         values = dict(self.values)
         if values.get("opacity", 1.0) < 1.0:
             values["alpha_mode"] = "blend"
+        if "roughness" in values or "metallic" in self.stated:
+            values["shading"] = "metallic_roughness"  # the PBR extension's Pr / Pm describe it
         if "roughness" not in values and "shininess" in values:
             # Blinn-Phong exponent -> roughness, the usual n = 2 / alpha^2 - 2 with alpha = r^2.
             values["roughness"] = float((2.0 / (values["shininess"] + 2.0)) ** 0.25)
@@ -282,6 +285,7 @@ def _mtl_statement(current: _MtlMaterial, keyword: str, fields: list[str], folde
         number = _numbers(fields[1:2])
         if number:
             values[key] = min(max(number[0], low), high)
+            current.stated.add(key)
     elif keyword in ("d", "tr"):
         number = _numbers(fields[-1:])  # `d -halo 0.5`: the value is last
         if number and (keyword == "d" or not current.dissolve_seen):  # d wins over Tr

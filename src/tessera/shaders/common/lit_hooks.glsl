@@ -17,6 +17,10 @@
 //   response  vec3 f(Surface s, vec3 to_light, vec3 radiance)
 //                                       light reflected besides Lambert's, per light, unshadowed
 //                                       (specular); add_light scales it by the light's visibility
+//   brdf      vec3 f(Surface s, vec3 to_light, vec3 radiance, float shadow, float visibility)
+//                                       a shading model's whole reflection of one light (pbr):
+//                                       in the lit-pass variant of the materials it shades
+//                                       (SHADING_MODEL), it replaces Lambert and the response hooks
 //   ambient   vec3 f(Surface s)         ambient light (AO darkens this part only)
 //   output    void f(Surface s, inout vec3 direct, inout vec3 ambient)
 //                                       the final colours, in registry order (AO scales the
@@ -32,13 +36,19 @@ void techniques_normal(inout Surface s);
 void techniques_material(inout Surface s);
 void techniques_light(Surface s, inout vec3 direct);
 void techniques_response(inout vec3 sum, Surface s, vec3 to_light, vec3 radiance, float visibility);
+void techniques_brdf(inout vec3 sum, Surface s, vec3 to_light, vec3 radiance, float shadow, float visibility);
 void techniques_ambient(Surface s, inout vec3 ambient);
 void techniques_output(Surface s, inout vec3 direct, inout vec3 ambient);
 
 // One light's contribution to `sum`: Lambert diffuse times `shadow` (the seed's darkening where
 // the light is blocked), then every response hook times `visibility` (the share of the light
-// that arrives: a highlight is not darkened to 0.25, it goes).
+// that arrives: a highlight is not darkened to 0.25, it goes). In a shading model's variant,
+// its brdf hook instead (it applies `shadow` and `visibility` itself).
 void add_light(inout vec3 sum, Surface s, vec3 to_light, vec3 radiance, float shadow, float visibility) {
+#ifdef SHADING_MODEL
+    techniques_brdf(sum, s, to_light, radiance, shadow, visibility);
+#else
     sum += u_diffuse_k * radiance * lambert(s.normal, to_light) * s.albedo * shadow;
     techniques_response(sum, s, to_light, radiance, visibility);
+#endif
 }

@@ -9,7 +9,8 @@ struct Surface {
     vec3 normal;          // world space, unit: the shading normal (towards the viewer on two-sided surfaces)
     vec3 tangent;         // world space: dP/du
     vec3 bitangent;       // world space: dP/dv
-    vec2 uv;              // tiled texture coordinates
+    vec2 uv;              // tiled texture coordinates (the base colour map's: its UV set and transform)
+    vec2 uv_other;        // the other UV set, untransformed (model materials whose maps read two; else 0)
     vec2 uv_dx;           // the rasterized surface's d(uv)/d(screen x) and /d(screen y): the footprint a
     vec2 uv_dy;           // material map is filtered over (sample_map), kept when a hook moves uv
     vec3 base_normal;     // world space, unit: the rasterized surface's own normal, before any hook
@@ -18,6 +19,9 @@ struct Surface {
     float tess_level;     // inner tessellation level of the patch (1 for plain meshes)
     float height;         // the displaced surface's height at this point, 0..1 in its slab (parallax; else 0)
     vec3 albedo;          // the material's colour here (from the material stage on)
+    float alpha;          // its coverage: base colour alpha x opacity (x vertex colour alpha)
+    vec3 ambient_reflectance;  // what ambient light reflects (from the material stage on): the albedo,
+                          // unless a shading model says otherwise (pbr: its BRDF's, times occlusion)
     vec3 to_eye;          // unit, towards the camera (from the material stage on)
     float sun_visibility; // share of the sun reaching the point: 1 without shadows
     float sun_shadow;     // the factor on the sun's diffuse light: the seed's darkening in shadow, 1 without

@@ -12,9 +12,9 @@ out EvalData {
 } e_out;
 
 void main() {
-    vec4 world = u_model * vec4(in_position, 1.0);
+    vec4 world = in_model * vec4(in_position, 1.0);
     e_out.position = world.xyz;
-    e_out.normal = normalize(u_normal_matrix * in_normal);
+    e_out.normal = normalize(in_normal_matrix * in_normal);
     e_out.uv = material_uv();
     e_out.tess_level = 1.0;
     gl_Position = u_view_proj * world;

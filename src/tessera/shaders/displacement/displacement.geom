@@ -31,6 +31,10 @@ void main() {
         frag.tess_level = e_in[i].tess_level;
         frag.dpdu = tangent;
         frag.dpdv = bitangent;
+#ifdef VERTEX_EXTRAS
+        frag.uv_other = vec2(0.0);  // displaced model parts read their base colour's UV set only
+        frag.color = vec4(1.0);     // and no vertex colours (the patch stages do not carry them)
+#endif
         gl_Position = gl_in[i].gl_Position;
         EmitVertex();
     }

@@ -67,5 +67,9 @@ void main() {
     frag.tess_level = gl_TessLevelInner[0];
     frag.dpdu = p_dpdu;
     frag.dpdv = p_dpdv;
+#ifdef VERTEX_EXTRAS
+    frag.uv_other = vec2(0.0);  // displaced model parts read their base colour's UV set only
+    frag.color = vec4(1.0);     // and no vertex colours (the patch stages do not carry them)
+#endif
 #endif
 }

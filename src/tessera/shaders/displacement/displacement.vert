@@ -10,8 +10,8 @@ out VertexData {
 } v_out;
 
 void main() {
-    v_out.position = (u_model * vec4(in_position, 1.0)).xyz;
-    v_out.normal = normalize(u_normal_matrix * in_normal);
+    v_out.position = (in_model * vec4(in_position, 1.0)).xyz;
+    v_out.normal = normalize(in_normal_matrix * in_normal);
     v_out.uv = material_uv();
-    v_out.tangent = vec4(normalize(mat3(u_model) * in_tangent.xyz), in_tangent.w);
+    v_out.tangent = vec4(normalize(mat3(in_model) * in_tangent.xyz), tangent_sign());
 }

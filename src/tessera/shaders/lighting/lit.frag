@@ -4,6 +4,10 @@
 // `Technique.lit_files` and `Technique.hooks`); the stages run in the order of
 // common/lit_hooks.glsl: surface -> normal -> (a lit debug view) -> material -> light ->
 // ambient -> output. VIEW_FLAT draws the wireframe lines' flat colour and takes no technique.
+//
+// Alpha (per material, whatever shades it): ALPHA_MASK discards fragments whose coverage is below
+// the cutoff; ALPHA_BLEND writes the coverage as alpha for the renderer's blending (blended parts
+// are drawn after the opaque ones, back to front, without depth writes).
 #include "lighting.glsl"
 #include "debug_colors.glsl"
 #include "image_uv.glsl"
@@ -15,6 +19,8 @@ in Fragment {
 
 uniform sampler2D u_albedo_map;
 uniform vec3 u_albedo_color;
+uniform float u_opacity;         // the base colour factor's alpha
+uniform float u_alpha_cutoff;    // ALPHA_MASK: coverage below it is not drawn
 uniform vec3 u_flat_color;       // wireframe lines
 uniform vec3 u_eye;              // camera position
 uniform mat4 u_view;             // camera view matrix
@@ -33,12 +39,19 @@ Surface rasterized_surface() {
     s.uv = frag.uv;
     s.uv_dx = dFdx(frag.uv);
     s.uv_dy = dFdy(frag.uv);
+#ifdef VERTEX_EXTRAS
+    s.uv_other = frag.uv_other;
+#else
+    s.uv_other = vec2(0.0);
+#endif
     s.base_normal = s.normal;
     s.dpdu = frag.dpdu;
     s.dpdv = frag.dpdv;
     s.tess_level = frag.tess_level;
     s.height = 0.0;
     s.albedo = vec3(0.0);
+    s.alpha = 1.0;
+    s.ambient_reflectance = vec3(0.0);
     s.to_eye = vec3(0.0);
     s.sun_visibility = 1.0;
     s.sun_shadow = 1.0;
@@ -53,13 +66,29 @@ void main() {
     Surface s = rasterized_surface();
     techniques_surface(s);
     if (!gl_FrontFacing) {
-        s.normal = -s.normal;  // two-sided surfaces (walls seen from behind) light their visible side
+        // The far side of a double-sided surface lights its visible side: the normal reversed,
+        // and the tangent frame with it (glTF), so a normal map's bumps face that side as well.
+        s.normal = -s.normal;
+        s.tangent = -s.tangent;
+        s.bitangent = -s.bitangent;
     }
     techniques_normal(s);
 #ifdef LIT_VIEW
     out_color = vec4(techniques_view(s), 1.0);
 #else
-    s.albedo = sample_map(u_albedo_map, s).rgb * u_albedo_color;
+    vec4 base = sample_map(u_albedo_map, s);
+    s.albedo = base.rgb * u_albedo_color;
+    s.alpha = base.a * u_opacity;
+#ifdef VERTEX_EXTRAS
+    s.albedo *= frag.color.rgb;
+    s.alpha *= frag.color.a;
+#endif
+#ifdef ALPHA_MASK
+    if (s.alpha < u_alpha_cutoff) {
+        discard;
+    }
+#endif
+    s.ambient_reflectance = s.albedo;
     s.to_eye = normalize(u_eye - s.position);
     techniques_material(s);
     vec3 direct = vec3(0.0);
@@ -71,6 +100,10 @@ void main() {
     direct = s.albedo * s.sun_shadow;  // no light at all: the texture as authored, shadows still shown
 #endif
     techniques_output(s, direct, ambient);
+#ifdef ALPHA_BLEND
+    out_color = vec4(direct + ambient, s.alpha);
+#else
     out_color = vec4(direct + ambient, 1.0);
+#endif
 #endif
 }

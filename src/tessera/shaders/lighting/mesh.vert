@@ -12,17 +12,21 @@ out Fragment {
 } frag;
 
 void main() {
-    vec4 world = u_model * vec4(in_position, 1.0);
-    frag.normal = normalize(u_normal_matrix * in_normal);
+    vec4 world = in_model * vec4(in_position, 1.0);
+    frag.normal = normalize(in_normal_matrix * in_normal);
 #ifdef PARALLAX
     world.xyz += frag.normal * u_parallax_shell_offset;
 #endif
     frag.position = world.xyz;
-    frag.tangent = normalize(mat3(u_model) * in_tangent.xyz);
-    frag.bitangent = cross(frag.normal, frag.tangent) * (in_tangent.w < 0.0 ? -1.0 : 1.0);
+    frag.tangent = normalize(mat3(in_model) * in_tangent.xyz);
+    frag.bitangent = cross(frag.normal, frag.tangent) * tangent_sign();
     frag.uv = material_uv();
     frag.tess_level = 1.0;
     frag.dpdu = frag.tangent;
     frag.dpdv = frag.bitangent;
+#ifdef VERTEX_EXTRAS
+    frag.uv_other = other_uv();
+    frag.color = in_color;
+#endif
     gl_Position = u_view_proj * world;
 }

@@ -9,5 +9,5 @@ vec3 lighting_sun(Surface s) {
 }
 
 vec3 lighting_ambient(Surface s) {
-    return ambient_term(s.albedo);
+    return ambient_term(s.ambient_reflectance);  // the albedo, unless a shading model sets its own
 }
