@@ -57,7 +57,11 @@ def test_gpu_work_is_not_billed_to_host(gl, no_gl_errors, tmp_path):
             target.release()
         timer.release()
         renderer.release()
-    assert large_wait > 10 * max(small_host, 1.0)  # the large frames hold real GPU work to leak
+    # The large frames must hold enough GPU work that leaking it would pass the tolerance below
+    # several times over. (Not measured against small_host: on a loaded CI machine Python's own
+    # share grows to ~4 ms, which says nothing about the GPU work there is to leak.)
+    tolerance = 0.1 * large_wait + 3.0
+    assert large_wait > 3 * tolerance, f"GPU wait {large_wait:.1f} ms at {LARGE}: too little work to test with"
     leaked = large_host - small_host
-    assert leaked < 0.1 * large_wait + 3.0, (f"host {small_host:.1f} ms at {SMALL}, {large_host:.1f} ms at {LARGE} "
+    assert leaked < tolerance, (f"host {small_host:.1f} ms at {SMALL}, {large_host:.1f} ms at {LARGE} "
                                             f"(GPU wait {large_wait:.1f} ms): GPU work is being billed to host")

@@ -14,8 +14,10 @@ PLAIN = re.compile(r"-?\d{1,3}(,\d{3})*(\.\d+)?")
 
 
 def is_nice(step: float) -> bool:
-    mantissa = step / 10.0 ** math.floor(math.log10(step) + 1e-9)
-    return any(math.isclose(mantissa, m) for m in (1.0, 2.0, 5.0))
+    # rel_tol as for "evenly spaced": a step read back as the difference of two ticks near 6e5
+    # carries ~1e-10 of rounding (0.04999999993 for 0.05), which is not a different step.
+    mantissa = step / 10.0 ** math.floor(math.log10(step) + 1e-6)
+    return any(math.isclose(mantissa, m, rel_tol=1e-6) for m in (1.0, 2.0, 5.0))
 
 
 def test_one_value_repeated_gets_distinct_rounded_ticks_around_it():
