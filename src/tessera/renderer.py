@@ -17,6 +17,7 @@ from __future__ import annotations
 import logging
 import os
 import time
+from collections.abc import Callable
 from contextlib import nullcontext
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -149,6 +150,17 @@ def shader_search_path() -> list[Path]:
     return [path for folder in folders for path in (folder, folder / "common")]
 
 
+@dataclass(frozen=True)
+class Present:
+    """What follows the 3D passes in a window: `run` resolves (and scales) the image into `fbo`,
+    `size` pixels, where the overlays then draw. Inside the timed frame, so a resolve or an
+    upscale blit is counted as the GPU work it is, not as `host`."""
+
+    run: Callable[[], None]
+    fbo: object
+    size: tuple[int, int]
+
+
 class Renderer:
     def __init__(self, glcontext, scene: Scene, settings: RenderSettings | None = None, *, mesh_subdivision: int = 0):
         self.glcontext = glcontext
@@ -168,6 +180,7 @@ class Renderer:
         self.gl_info = dict(self.ctx.info, GL_MAX_TESS_GEN_LEVEL=glcontext.caps.max_tess_gen_level)
         self.techniques = {}  # name -> the technique's instance, in registry order
         self.overlay_extent = None  # what the last frame's overlays (the HUD) covered: (x, y, w, h)
+        self.reloaded = False  # whether the last reload_shaders() changed anything
         self.unavailable = {}  # name -> why it cannot run here (GL limits)
         self.technique_errors = {}  # name -> why its edited version did not load (the last good one draws)
         self._on_probation = {}  # name -> (class, source, instance) it replaced, until a frame draws
@@ -265,11 +278,13 @@ class Renderer:
         return self.debug_views if owner is None else self.techniques[owner]
 
     def render(self, fbo, size: tuple[int, int], t: float = 0.0, *, camera: CameraView | None = None,
-               timer=None, hud: dict | None = None) -> Frame:
-        """Draw one frame into `fbo` (size in pixels) at time `t` along the camera orbit."""
+               timer=None, hud: dict | None = None, present: Present | None = None) -> Frame:
+        """Draw one frame into `fbo` (size in pixels) at time `t` along the camera orbit.
+        `present` (the viewer): where the image goes after the 3D passes -- resolved and scaled
+        inside the frame's timed "present" section, the overlays drawn there at its size."""
         self.glcontext.debug.note_error_flag(self.ctx.error)  # left by code between frames (a UI)
         try:
-            frame = self._draw(fbo, size, t, camera, timer, hud)
+            frame = self._draw(fbo, size, t, camera, timer, hud, present)
         except TesseraError as exc:
             if self._on_probation:  # a technique swapped in since the last frame broke it: back to the old one
                 self._revert_reloads(exc.one_line())
@@ -281,7 +296,7 @@ class Renderer:
         self.glcontext.debug.note_error_flag(self.ctx.error)
         return frame
 
-    def _draw(self, fbo, size, t, camera, timer, hud) -> Frame:
+    def _draw(self, fbo, size, t, camera, timer, hud, present) -> Frame:
         frame = replace(self._frame(self._settings, size, t, camera), gpu_barrier=self._gpu_barrier(timer))
         section = timer.section if timer is not None else (lambda name: nullcontext())
         if timer is not None:
@@ -290,8 +305,13 @@ class Renderer:
             self._each(frame, "render_maps", frame)
         with section("main"), pass_group(self.ctx, "main"):
             self._main_pass(fbo, frame)
+        overlay_fbo, overlay_frame = fbo, frame
+        if present is not None:
+            with section("present"), pass_group(self.ctx, "present"):
+                present.run()
+            overlay_fbo, overlay_frame = present.fbo, replace(frame, size=present.size)
         with section("overlay"):
-            covered = self._each(frame, "overlay", fbo, frame, hud or {})
+            covered = self._each(overlay_frame, "overlay", overlay_fbo, overlay_frame, hud or {})
         # A user's overlay that answers something else than a rectangle covers nothing we know of.
         self.overlay_extent = _union([r for r in covered if isinstance(r, tuple) and len(r) == 4])
         if timer is not None:
@@ -359,9 +379,11 @@ class Renderer:
 
     def reload_shaders(self, force: bool = False) -> list[str]:
         """Re-import users' techniques whose module changed, rebuild programs whose files
-        changed; returns the current errors, one line each (the last good versions are kept)."""
-        self.reload_techniques()
-        self.programs.reload_changed(force)
+        changed; returns the current errors, one line each (the last good versions are kept).
+        `reloaded` says afterwards whether anything was swapped in or rebuilt (or failed to)."""
+        swapped = self.reload_techniques()
+        touched = self.programs.reload_changed(force)
+        self.reloaded = bool(swapped or touched)
         return self.programs.errors() + list(self.technique_errors.values())
 
     def reload_techniques(self) -> list[str]:

@@ -40,6 +40,24 @@ def finite_seconds(text: str) -> float:
     return value
 
 
+def target_fps(text: str) -> float:
+    """`--target-fps`: frames per second the viewer's render scale holds; 0 turns it off."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number of frames per second (0: off), not {text!r}") from None
+    if not math.isfinite(value) or value < 0 or 0 < value < 1 or value > 1000:
+        raise argparse.ArgumentTypeError(f"must be 0 (off) or from 1 to 1000 frames per second, not {text!r}")
+    return value
+
+
+def add_target_fps_argument(parser) -> None:
+    parser.add_argument("--target-fps", type=target_fps, metavar="FPS",
+                        help="draw the 3D passes at a lower resolution (upscaled) to hold FPS frames per second; "
+                             "0: always the window's size (default 20 on a software renderer, off on hardware "
+                             "and with --frames); render and bench always draw the size asked for")
+
+
 def add_render_arguments(parser, *, default_size: str = "1280x720", positional_file: bool = False) -> None:
     """The flags `render`, `view` and `bench` share, parsed the same way everywhere: the core
     ones here, then each registered technique's own (Technique.add_arguments), in a group each.

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from tessera.commands.args import add_render_arguments, finite_seconds
+from tessera.commands.args import add_render_arguments, add_target_fps_argument, finite_seconds
 
 HELP = "open the viewer with all techniques (headless render to tessera-demo.png without a display)"
 DEMO_PNG = "tessera-demo.png"
@@ -15,6 +15,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--time", type=finite_seconds, default=3.0, metavar="T", help="orbit time of the headless image (default 3)")
     parser.add_argument("--out", default=DEMO_PNG, metavar="FILE.png", help=f"headless image (default {DEMO_PNG})")
     parser.add_argument("--headless", action="store_true", help="render the PNG even when a display exists")
+    add_target_fps_argument(parser)
 
 
 def run(args) -> int:

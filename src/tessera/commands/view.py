@@ -24,7 +24,7 @@ automation:
 
 
 def add_arguments(parser) -> None:
-    from tessera.commands.args import add_render_arguments, finite_seconds
+    from tessera.commands.args import add_render_arguments, add_target_fps_argument, finite_seconds
 
     add_render_arguments(parser, positional_file=True)
     group = parser.add_argument_group("viewer")
@@ -38,6 +38,7 @@ def add_arguments(parser) -> None:
     group.add_argument("--paused", action="store_true", help="start with the orbit paused (Space toggles)")
     group.add_argument("--no-vsync", action="store_true", help="start with vsync off (F7 toggles)")
     group.add_argument("--no-panel", action="store_true", help="start with the panel hidden (F1 toggles)")
+    add_target_fps_argument(group)
     group.add_argument("--log-frames", action="store_true", help="print one line per frame to stderr (for scripted runs)")
 
 

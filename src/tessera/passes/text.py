@@ -93,7 +93,9 @@ class HudLine:
 
 
 def hud_lines(frame, hud: dict, renderer_name: str, samples_used: int | None = None) -> list[HudLine]:
-    """The HUD's text. `samples_used`: the target's real MSAA (a driver may round the request)."""
+    """The HUD's text. `samples_used`: the target's real MSAA (a driver may round the request);
+    `hud["samples_used"]` wins over it where the HUD draws into another target than the 3D passes
+    (the viewer's, after the resolve); `hud["render_scale"]` (and its short form) adds a line."""
     from tessera.gl.targets import msaa_text
 
     settings = frame.settings
@@ -108,9 +110,11 @@ def hud_lines(frame, hud: dict, renderer_name: str, samples_used: int | None = N
                              f"{hud['fps']:.1f} FPS {frame_ms:.1f} ms ({hud['timing']})"))
     lines.append(HudLine("+".join(on) or "none", "+".join(registry.short_name(t) for t in on) or "none"))
     used = settings.msaa if samples_used is None else samples_used
-    msaa = msaa_text(settings.msaa, used)
+    msaa = msaa_text(settings.msaa, hud.get("samples_used", used))
     lines.append(HudLine(f"view {settings.view}  lod {frame.lod}  normals {settings.normals}  {msaa}",
                          f"{settings.view} {frame.lod} {settings.normals} {msaa}"))
+    if "render_scale" in hud:  # the viewer's dynamic render scale: at what size the 3D passes drew
+        lines.append(HudLine(str(hud["render_scale"]), str(hud.get("render_scale_short", ""))))
     for extra in hud.get("lines", ()):
         lines.append(HudLine(str(extra)))
     return lines

@@ -1,12 +1,22 @@
 """`tessera view`: the renderer live in a window, with keys, a panel, hot reload and automation.
 
 The frame, in order: script events; requests (vsync, resize, shader reload, new settings); the
-camera moves on by the time since the last frame; the scene is rendered into an offscreen
-multisampled target and resolved; the panel is drawn into the resolved single-sample
-framebuffer; that is copied to the window; swap. The
-window's own framebuffer is single-sampled: MSAA lives in the offscreen target, so the MSAA
-level can change while the viewer runs (a new target, not a new window) and a screenshot is the
-resolved framebuffer, exactly what the window shows.
+camera moves on by the time since the last frame; the 3D passes render into an offscreen
+multisampled target at the render scale's size; that is resolved (and upscaled) into the
+window-sized display target, where the HUD and then the panel are drawn; that is copied to the
+window; swap. The window's own framebuffer is single-sampled: MSAA lives in the offscreen
+target, so the MSAA level can change while the viewer runs (a new target, not a new window) and
+a screenshot is the display target, exactly what the window shows.
+
+Dynamic render scale (viewer/render_scale.py, `--target-fps`; by default 20 FPS on a software
+renderer, off on hardware and in `--frames` runs): the 3D passes are drawn at a fraction of the
+window's size so that llvmpipe still answers at an interactive rate; the HUD and the panel say
+at what scale. `render` and `bench` always draw the size asked for.
+
+Nothing changes, nothing is drawn: with the orbit paused, no input, no reload and no message,
+the loop waits in glfwWaitEventsTimeout (woken by any input, or for the next shader-file poll)
+instead of redrawing the same image, so an idle viewer costs ~0 % CPU; any event draws the
+next frame at once (and REDRAW_AFTER_INPUT frames, so the panel settles after a click).
 
 With `--frames N` the clock is fixed-step (1/60 s per frame) so a scripted run draws the same
 frames on any machine; interactively it follows the wall clock. Shader files are polled for
@@ -29,6 +39,7 @@ from tessera.io import check_writable
 from tessera.passes.text import text_scale
 from tessera.viewer import keys, layout, screenshot
 from tessera.viewer.camera import CameraController
+from tessera.viewer.render_scale import RenderScale, default_target_fps
 from tessera.viewer.script import ScriptPlayer, load_script
 from tessera.viewer.state import ViewerState, apply_action
 from tessera.viewer.stats import WALL_CLOCK, FrameStats
@@ -41,6 +52,7 @@ FIXED_STEP_S = 1.0 / 60.0  # simulated time per frame in --frames runs
 # software rasterizer a frame can take a second or two and the orbit should still keep time.
 MAX_STEP_S = 1.0
 MINIMISED_WAIT_S = 0.1
+REDRAW_AFTER_INPUT = 2  # imgui answers a press in the frame after it (hover, release, focus)
 DEFAULT_SIZE = (1280, 720)
 
 
@@ -102,7 +114,14 @@ class Viewer:
                                  vsync=window.vsync, panel_visible=not getattr(args, "no_panel", False), scene=scene)
         self.stats = FrameStats()
         self.timer = self._make_timer()
-        self.target = None
+        requested_fps = getattr(args, "target_fps", None)
+        self.render_scale = RenderScale(default_target_fps(requested_fps, window.context.caps.software,
+                                                           scripted=getattr(args, "frames", None) is not None))
+        self.state.target_fps = self.render_scale.target_fps
+        self.target = None  # the window-sized display target: the image, HUD and panel the window shows
+        self.scene_target = None  # the 3D passes' multisampled target, at the render scale's size
+        self._redraw = 1  # frames still to draw whatever else happens (the first one; after input)
+        self._drawn: tuple | None = None  # what the last frame showed (see _wants_frame)
         self.shader_errors: list[str] = []
         self.stop_signal = False
         self._scene_crc = 0
@@ -130,12 +149,24 @@ class Viewer:
     def _install_callbacks(self) -> None:
         glfw, handle = self.glfw, self.window.handle
         glfw.set_key_callback(handle, self._on_key)
-        glfw.set_char_callback(handle, lambda w, c: self.panel.backend.char_callback(w, c))
+        glfw.set_char_callback(handle, self._on_char)
         glfw.set_cursor_pos_callback(handle, self._on_cursor)
         glfw.set_mouse_button_callback(handle, self._on_mouse_button)
         glfw.set_scroll_callback(handle, self._on_scroll)
+        # The window uncovered, resized, focused: its pixels (or the panel's look) need a frame.
+        glfw.set_window_refresh_callback(handle, lambda w: self._input())
+        glfw.set_window_focus_callback(handle, lambda w, focused: self._input())
+
+    def _input(self) -> None:
+        """Something happened: draw the next frames even with the orbit paused."""
+        self._redraw = REDRAW_AFTER_INPUT
+
+    def _on_char(self, window, char) -> None:
+        self._input()
+        self.panel.backend.char_callback(window, char)
 
     def _on_key(self, window, key, scancode, action, mods) -> None:
+        self._input()
         self.panel.backend.keyboard_callback(window, key, scancode, action, mods)
         binding = self.key_table.get(key)
         if binding is None or action == self.glfw.REPEAT:
@@ -147,6 +178,7 @@ class Viewer:
             apply_action(self.state, binding.action, pressed)
 
     def _on_cursor(self, window, x, y) -> None:
+        self._input()
         self.panel.backend.mouse_callback(window, x, y)
         self._cursor = (x, y)
         if self._drag_from is not None:
@@ -155,6 +187,7 @@ class Viewer:
             self._drag_from = (x, y)
 
     def _on_mouse_button(self, window, button, action, mods) -> None:
+        self._input()
         self.panel.backend.mouse_button_callback(window, button, action, mods)
         if action == self.glfw.PRESS and not self.panel.wants_mouse():
             # Where the last motion event put the cursor, not where it is now: one poll may hold
@@ -164,6 +197,7 @@ class Viewer:
             self._drag_from = None
 
     def _on_scroll(self, window, x_offset, y_offset) -> None:
+        self._input()
         self.panel.backend.scroll_callback(window, x_offset, y_offset)
         if not self.panel.wants_mouse():
             self.state.camera.scale_speed(y_offset)
@@ -190,6 +224,9 @@ class Viewer:
         if state.vsync != self.window.vsync:
             self.window.set_vsync(state.vsync)
             self._note(f"vsync {'on' if state.vsync else 'off'}")
+        if state.target_fps != self.render_scale.target_fps:
+            self.render_scale.retarget(state.target_fps)
+            self._note(self.render_scale.describe(self.window.framebuffer_size()))
         if state.resize_to is not None:
             self.glfw.set_window_size(self.window.handle, *state.resize_to)
             state.resize_to = None
@@ -224,6 +261,8 @@ class Viewer:
 
     def _reload_shaders(self, manual: bool) -> None:
         errors = list(self.renderer.reload_shaders() or [])
+        if self.renderer.reloaded:  # an edited file rebuilt (or failed): the image may differ
+            self._input()
         if not errors:
             self.settings_error = None  # a fixed edit: the refused switch may be tried again
         if errors != self.shader_errors:
@@ -238,17 +277,42 @@ class Viewer:
         log.info("%s", text)
         self.state.note(text)
 
-    def _ensure_target(self, size: tuple[int, int]) -> None:
+    def _ensure_targets(self, size: tuple[int, int], scene_size: tuple[int, int]) -> None:
         from tessera.gl.targets import OffscreenTarget, msaa_text
 
-        target, samples = self.target, _target_samples(self.state.msaa, self.ctx)
-        if target is not None and target.size == size and target.samples == samples:
+        srgb = self.renderer.output_srgb
+        if self.target is None or self.target.size != size:
+            if self.target is not None:
+                self.target.release()
+            self.target = OffscreenTarget(self.ctx, size, 0, name="viewer display", srgb=srgb)
+        target, samples = self.scene_target, _target_samples(self.state.msaa, self.ctx)
+        if target is not None and target.size == scene_size and target.samples == samples:
             return
         if target is not None:
             target.release()
-        self.target = OffscreenTarget(self.ctx, size, self.state.msaa, name="viewer", srgb=self.renderer.output_srgb)
+        self.scene_target = OffscreenTarget(self.ctx, scene_size, self.state.msaa, name="viewer", srgb=srgb)
         if target is not None and target.samples != samples:
-            self._note(msaa_text(self.state.msaa, self.target.samples_used))
+            self._note(msaa_text(self.state.msaa, self.scene_target.samples_used))
+
+    def _present(self):
+        """The Present step of the frame (renderer.Present): the 3D image resolved into the display
+        target -- through its own single-sample copy and a bilinear upscale where it is smaller."""
+        from tessera.gl.targets import blit
+        from tessera.renderer import Present
+
+        scene, display = self.scene_target, self.target
+
+        def run() -> None:
+            if scene.size == display.size:
+                blit(self.ctx, scene.fbo, scene.size, display.resolve_fbo, display.size)
+                return
+            source = scene.fbo
+            if scene.samples:  # a multisampled image is resolved at its own size first
+                blit(self.ctx, scene.fbo, scene.size, scene.resolve_fbo, scene.size)
+                source = scene.resolve_fbo
+            blit(self.ctx, source, scene.size, display.resolve_fbo, display.size)
+
+        return Present(run, display.resolve_fbo, display.size)
 
     # --- the loop ----------------------------------------------------------------------------
 
@@ -269,6 +333,13 @@ class Viewer:
                 self.glfw.wait_events_timeout(MINIMISED_WAIT_S)
                 last_time = time.perf_counter()
                 continue
+            if not fixed_step and not self._wants_frame(size):
+                # Nothing to show that is not on screen already: sleep until an event arrives or
+                # the next shader-file poll is due. The idle time is no frame's time.
+                self.glfw.wait_events_timeout(max(0.0, next_poll - time.perf_counter()))
+                last_time = time.perf_counter()
+                continue
+            self._redraw = max(0, self._redraw - 1)
             # Frame 1 is drawn at the start time (like `tessera render --time T`); each later
             # frame first moves time on by the step since the previous one.
             if frame > 0:
@@ -279,6 +350,7 @@ class Viewer:
                 self._refuse_settings(exc)
                 continue
             self.drawn_settings = self.state.settings
+            self._drawn = self._showing(size)
             if self.state.screenshot_requested:
                 self.state.screenshot_requested = False
                 self._save_timestamped()
@@ -287,6 +359,8 @@ class Viewer:
             frame += 1
             end = time.perf_counter()
             self.stats.add_frame((end - last_time) * 1000.0)
+            if self.render_scale.add_frame((end - last_time) * 1000.0):
+                self._input()  # show the new scale even if the orbit is paused meanwhile
             last_time = end
             self._collect_timer()
             if self.log_frames:
@@ -300,6 +374,18 @@ class Viewer:
             print(f"tessera: screenshot {path.resolve()}", flush=True)
         return 0
 
+    def _showing(self, size: tuple[int, int]) -> tuple:
+        """What a frame shows beyond the camera: if none of it changed, neither did the image."""
+        return size, self.state.settings, self.state.msaa, self.state.panel_visible, self.state.help_visible, \
+            tuple(self.state.messages), tuple(self.shader_errors), self.settings_error, self.render_scale.scale
+
+    def _wants_frame(self, size: tuple[int, int]) -> bool:
+        """Whether the next frame would differ from the last one drawn (or was asked for)."""
+        state = self.state
+        moving = not state.camera.orbit.paused or state.held_moves or any(self._look) or self._tapped
+        return bool(self._redraw or moving or not self.script.finished or self._drawn != self._showing(size)
+                    or state.screenshot_requested or state.resize_to is not None)
+
     def _advance_camera(self, dt: float) -> None:
         look, self._look = self._look, [0.0, 0.0]
         self.state.camera.look(*look)
@@ -309,15 +395,17 @@ class Viewer:
         self._tapped = []
 
     def _draw_frame(self, size: tuple[int, int]) -> None:
-        self._ensure_target(size)
+        scene_size = self.render_scale.pixels(size)
+        self._ensure_targets(size, scene_size)
         camera = self.state.camera
         ui_scale = self._ui_scale(size)
         wanted = self.panel.wanted_width() * ui_scale if self.state.panel_visible else None
         plan = layout.plan_overlays(size, wanted, text_scale(size[1]))
-        hud = self._hud() | {"max_width": plan.hud_max_width}
-        self.renderer.render(self.target.fbo, self.target.size, camera.orbit.t, timer=self.timer, hud=hud,
-                             camera=self._camera_view(size))
-        self.target.resolve()
+        hud = self._hud(size) | {"max_width": plan.hud_max_width}
+        # The camera of the window's shape, whatever the 3D passes' rounded size makes of it.
+        view = self._camera_view(size) or self.renderer.camera_at(camera.orbit.t, size)
+        self.renderer.render(self.scene_target.fbo, scene_size, camera.orbit.t, timer=self.timer, hud=hud,
+                             camera=view, present=self._present())
         if self.log_frames:  # the scene alone, before the panel or an error banner covers part of it
             self._scene_crc = zlib.crc32(self._window_image().tobytes())
         self.target.resolve_fbo.use()
@@ -353,9 +441,13 @@ class Viewer:
         lens = self.state.camera.scene_camera
         return CameraView.look_at(pose[0], pose[1], lens.fov_deg, size[0] / max(size[1], 1), lens.near, lens.far)
 
-    def _hud(self) -> dict:
+    def _hud(self, size: tuple[int, int]) -> dict:
         fps, latest = self.stats.fps(), self.stats.latest_ms()
-        hud = {"timing": WALL_CLOCK, "lines": [self.state.camera.describe()]}
+        hud = {"timing": WALL_CLOCK, "lines": [self.state.camera.describe()],
+               "samples_used": self.scene_target.samples_used}
+        if self.render_scale.enabled:  # off, the 3D passes draw at the window's size, as always
+            hud.update(render_scale=self.render_scale.describe(size),
+                       render_scale_short=f"scale {self.render_scale.scale * 100:.0f}%")
         if fps is not None:
             hud.update(fps=fps, frame_ms=latest)
         if self.shader_errors:
@@ -366,7 +458,8 @@ class Viewer:
         caps = self.window.context.caps
         errors = self.shader_errors + ([f"cannot switch: {self.settings_error}"] if self.settings_error else [])
         off = {name: reason for name in self.state.settings.techniques if (reason := self.renderer.off_reason(name, self.state.settings))}
-        return {"renderer": caps.renderer, "software": caps.software, "errors": errors, "off": off}
+        return {"renderer": caps.renderer, "software": caps.software, "errors": errors, "off": off,
+                "render_scale": self.render_scale.describe(self.target.size)}
 
     def _collect_timer(self) -> None:
         if self.timer is None:
@@ -379,13 +472,15 @@ class Viewer:
     def _log_frame(self, frame: int) -> None:
         """One line per frame for scripted runs. `scene=` and `window=` are CRCs of the rendered
         scene and of the window image (scene plus panel/banner), so a test can tell that frames keep
-        coming and what changed, e.g. that a broken shader edit leaves the scene as it was."""
+        coming and what changed, e.g. that a broken shader edit leaves the scene as it was;
+        `render_scale=` and `scene_size=` what the 3D passes drew at."""
         settings = self.state.settings
         window = zlib.crc32(self._window_image().tobytes())
         print(f"tessera: frame {frame} {self.stats.latest_ms():.1f} ms view={settings.view} "
               f"techniques={','.join(sorted(settings.techniques)) or 'none'} lod={settings.lod} "
               f"camera={self.state.camera.mode} shader_errors={len(self.shader_errors)} "
-              f"scene={self._scene_crc:08x} window={window:08x}",
+              f"scene={self._scene_crc:08x} window={window:08x} "
+              f"render_scale={self.render_scale.scale * 100:.0f}% scene_size={'x'.join(map(str, self.scene_target.size))}",
               file=sys.stderr, flush=True)
         print(f"tessera: layout {json.dumps({'frame': frame, **self._layout})}", file=sys.stderr, flush=True)
 
@@ -402,8 +497,9 @@ class Viewer:
     def release(self) -> None:
         signal.signal(signal.SIGTERM, self._previous_sigterm)
         self.panel.release()
-        if self.target is not None:
-            self.target.release()
+        for target in (self.target, self.scene_target):
+            if target is not None:
+                target.release()
         if self.timer is not None:
             self.timer.release()
         self.renderer.release()

@@ -28,6 +28,7 @@ import numpy as np
 from tessera.passes import registry
 from tessera.viewer import keys
 from tessera.viewer.layout import MARGIN, Rect, help_columns
+from tessera.viewer.render_scale import SOFTWARE_TARGET_FPS
 from tessera.viewer.state import MSAA_LEVELS, ViewerState, apply_action, msaa_levels
 from tessera.viewer.stats import WALL_CLOCK, FrameStats
 
@@ -114,7 +115,7 @@ class Panel:
                     technique.panel(ui, state)
                     imgui.pop_id()
             self._camera(ui, state)
-            self._display(ui, state)
+            self._display(ui, state, info)
             for note in state.messages:
                 ui.text(note, NOTE_GREY)
             self._needed = max(ui.needed, self._title_need)
@@ -200,6 +201,8 @@ class Panel:
         if not ui.section("Statistics"):
             return
         ui.text(info.get("renderer", ""))
+        if info.get("render_scale"):
+            ui.text(info["render_scale"])
         fps, percentiles = stats.fps(), stats.percentiles()
         if fps is not None:
             ui.text(f"{fps:.1f} FPS   {stats.latest_ms():.1f} ms/frame")
@@ -281,7 +284,7 @@ class Panel:
         if ui.button(f"Reset ({_key('reset-camera')})"):
             camera.reset()
 
-    def _display(self, ui: PanelUI, state: ViewerState) -> None:
+    def _display(self, ui: PanelUI, state: ViewerState, info: dict) -> None:
         if not ui.section("Display"):
             return
         changed, vsync = ui.checkbox(f"vsync ({_key('toggle-vsync')})", state.vsync)
@@ -292,6 +295,14 @@ class Panel:
         changed, index = ui.combo(f"MSAA ({_key('cycle-msaa')})", current, [f"{v}x" if v else "off" for v in levels])
         if changed:
             state.msaa = levels[index]
+        changed, hold = ui.checkbox("hold a frame rate (render scale)", state.target_fps is not None)
+        if changed:
+            state.target_fps = float(state.target_fps or SOFTWARE_TARGET_FPS) if hold else None
+        if state.target_fps is not None:
+            changed, fps = ui.slider_int("target FPS", int(round(state.target_fps)), 5, 120)
+            if changed:
+                state.target_fps = float(fps)
+        ui.text(info.get("render_scale", ""), NOTE_GREY)
         if ui.button(f"Screenshot ({_key('screenshot')})"):
             state.screenshot_requested = True
 

@@ -46,6 +46,7 @@ class ViewerState:
     reload_poll_due: bool = False  # the periodic check for edited shader files
     resize_to: tuple | None = None  # a scripted window resize (tests the resize path)
     quit_requested: bool = False
+    target_fps: float | None = None  # the dynamic render scale's frame-rate target (None: off)
     messages: deque = field(default_factory=lambda: deque(maxlen=8))
 
     def __post_init__(self):

@@ -1,0 +1,130 @@
+"""The viewer's dynamic render scale: the 3D passes drawn at a fraction of the window's size
+(and upscaled) so that a software renderer still holds a frame rate the user can work at.
+
+Pure logic, no GL: the viewer feeds it each drawn frame's time and asks which scale to draw the
+next one at. The model is that a frame's cost grows with its pixels, i.e. with scale squared; it
+overstates what the scale changes, since part of a frame (the panel, Python, the shadow maps)
+does not scale with it. That error is what keeps the controller from oscillating:
+
+- over budget, the scale drops to where the model says the frame fits; the frame then costs a
+  little more than predicted, so the next decision drops it again -- from above, step by step;
+- well under budget (below the hysteresis band), it rises only as far as the model says stays
+  inside the budget, and the real frame costs less than that: a rise never overshoots.
+
+Scales are multiples of `step`, so noise of a few per cent does not make a new target every
+frame, and each decision takes the median of `window` frames (a stray slow frame -- a shader
+rebuild, a resize -- does not halve the resolution).
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+from dataclasses import dataclass, field
+
+SOFTWARE_TARGET_FPS = 20.0  # `--target-fps` on a software rasterizer when not given (hardware: off)
+MIN_SCALE = 0.25  # a quarter of the window's width and height: below it the image is mush
+SCALE_STEP = 0.05
+HYSTERESIS = 0.25  # rise only when frames take less than (1 - this) of the budget
+# Drop only when frames take more than (1 + this) of the budget: a scale that settled just under
+# the budget must not flip down and up with a few per cent of noise.
+OVERSHOOT = 0.05
+DECISION_FRAMES = 4
+
+
+@dataclass
+class RenderScale:
+    """`scale` (of the window's width and height) for a frame-rate target; `target_fps` None or
+    0 turns it off (scale 1 always)."""
+
+    target_fps: float | None
+    min_scale: float = MIN_SCALE
+    max_scale: float = 1.0
+    step: float = SCALE_STEP
+    hysteresis: float = HYSTERESIS
+    overshoot: float = OVERSHOOT
+    window: int = DECISION_FRAMES
+    scale: float = 1.0
+    _frames: list = field(default_factory=list)
+    _skip: int = 0
+
+    def __post_init__(self):
+        assert 0 < self.min_scale <= self.max_scale <= 1.0
+        self.scale = self._clamp(self.scale)
+
+    @property
+    def enabled(self) -> bool:
+        return bool(self.target_fps)
+
+    @property
+    def budget_ms(self) -> float:
+        return 1000.0 / self.target_fps
+
+    def retarget(self, target_fps: float | None) -> None:
+        """A new target (None or 0: off, back to the full size); the frames so far were for the old one."""
+        self.target_fps = target_fps or None
+        self._frames = []
+        if not self.enabled:
+            self.scale = self.max_scale
+
+    def _clamp(self, scale: float) -> float:
+        return min(self.max_scale, max(self.min_scale, scale))
+
+    def _grid(self) -> list[float]:
+        """The scales it may choose, largest first (the bounds themselves included)."""
+        count = int(math.floor((self.max_scale - self.min_scale) / self.step + 1e-9))
+        values = [round(self.max_scale - i * self.step, 6) for i in range(count + 1)]
+        return values + ([self.min_scale] if values[-1] > self.min_scale + 1e-9 else [])
+
+    def pixels(self, size: tuple[int, int]) -> tuple[int, int]:
+        """The 3D passes' size for a window of `size` at the current scale."""
+        return max(1, round(size[0] * self.scale)), max(1, round(size[1] * self.scale))
+
+    def add_frame(self, frame_ms: float) -> bool:
+        """Take one drawn frame's time; True when the scale changed (the next frame draws at it)."""
+        if not self.enabled:
+            return False
+        if self._skip:  # the first frame at a new scale pays for its new targets
+            self._skip -= 1
+            return False
+        self._frames.append(float(frame_ms))
+        if len(self._frames) < self.window:
+            return False
+        measured, self._frames = statistics.median(self._frames), []
+        chosen = self._decide(measured)
+        if chosen == self.scale:
+            return False
+        self.scale, self._skip = chosen, 1
+        return True
+
+    def _decide(self, measured_ms: float) -> float:
+        budget = self.budget_ms
+        if (1.0 - self.hysteresis) * budget <= measured_ms <= (1.0 + self.overshoot) * budget:
+            return self.scale  # inside the band: keep it
+        # Aim at the band's middle, so the next frames land inside it rather than on its edge.
+        aim = (1.0 - self.hysteresis / 2.0) * budget
+        fitting = [s for s in self._grid() if measured_ms * (s / self.scale) ** 2 <= aim]
+        best = fitting[0] if fitting else self.min_scale
+        if measured_ms > budget:
+            return min(best, self._below(self.scale))  # over budget: at least one step down
+        return max(best, self.scale)  # under the band: up as far as it fits, never down
+
+    def _below(self, scale: float) -> float:
+        lower = [s for s in self._grid() if s < scale - 1e-9]
+        return lower[0] if lower else self.min_scale
+
+    def describe(self, size: tuple[int, int]) -> str:
+        """The HUD's and the panel's words for it: `scale 60% (768x432) for 20 FPS`."""
+        if not self.enabled:
+            return "scale 100% (target FPS off)"
+        width, height = self.pixels(size)
+        return f"scale {self.scale * 100:.0f}% ({width}x{height}) for {self.target_fps:g} FPS"
+
+
+def default_target_fps(requested: float | None, software: bool, scripted: bool) -> float | None:
+    """`--target-fps` as given (0: off); not given: SOFTWARE_TARGET_FPS on a software renderer in
+    an interactive session, off on hardware and in a `--frames` run (which must draw the same
+    pixels on any machine)."""
+    if requested is not None:
+        return requested or None
+    return SOFTWARE_TARGET_FPS if software and not scripted else None
