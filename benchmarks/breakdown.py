@@ -113,6 +113,17 @@ def variant_sets() -> dict[str, list[Variant]]:
             Variant("+ spotlights, no lookups", FOUR + ("spotlights",),
                     edits={"spotlights/spotlights.glsl": [("visibility = spot_visibility(i, slot, world_position, normal, to_light);", "")]}),
         ],
+        # llvmpipe runs both sides of a per-pixel `if` (masked); a loop stops when no pixel of the
+        # SIMD block is left in it. A lookup under an always-false condition, as an if and as a loop.
+        "skip": [
+            Variant("+ spotlights", FOUR + ("spotlights",)),
+            Variant("+ spotlights, lookup under an always-false if", FOUR + ("spotlights",),
+                    edits={"spotlights/spotlights.glsl": [("        if (slot >= 0) {\n            visibility = spot_visibility", "        if (slot >= 0 && gl_FragCoord.x < -1.0) {\n            visibility = spot_visibility")]}),
+            Variant("+ spotlights, lookup in an always-empty loop", FOUR + ("spotlights",),
+                    edits={"spotlights/spotlights.glsl": [("        if (slot >= 0) {\n            visibility = spot_visibility", "        for (int once = (slot >= 0 && gl_FragCoord.x < -1.0) ? 0 : 1; once < 1; ++once) {\n            visibility = spot_visibility")]}),
+            Variant("+ spotlights, no lookups", FOUR + ("spotlights",),
+                    edits={"spotlights/spotlights.glsl": [("visibility = spot_visibility(i, slot, world_position, normal, to_light);", "")]}),
+        ],
         "loop": [
             Variant("the four", FOUR),
             Variant("+ pointlights", FOUR + ("pointlights",)),
