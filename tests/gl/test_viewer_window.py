@@ -407,7 +407,7 @@ def test_a_users_technique_toggles_by_its_key_and_hot_reloads_with_its_last_good
 
 
 def test_switching_to_a_view_whose_shader_is_broken_keeps_the_previous_view(xvfb_env, tmp_path):
-    """The TBN view's geometry shader is broken before the viewer starts; it is only built when
+    """The TBN view's line shader is broken before the viewer starts; it is only built when
     the view is first shown. Pressing B must not close the window: the lit view stays, the
     error is logged with its file:line, and every frame is still drawn."""
     import shutil
@@ -416,7 +416,7 @@ def test_switching_to_a_view_whose_shader_is_broken_keeps_the_previous_view(xvfb
 
     shaders = tmp_path / "shaders"
     shutil.copytree(SHADER_ROOT, shaders)
-    stage = shaders / "debug" / "tbn.geom"
+    stage = shaders / "debug" / "tbn.vert"
     lines = stage.read_text().splitlines()
     stage.write_text("\n".join([lines[0], "not glsl at all;", *lines[1:]]) + "\n")
     script = tmp_path / "press.txt"

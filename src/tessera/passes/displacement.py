@@ -199,19 +199,18 @@ def cull_uniforms(view_proj: glm.mat4, eye: glm.vec3, cull_backfaces: bool, max_
     }
 
 
-def geometry_stage_files(programs, normals: str, *, shadow: bool = False, tbn: bool = False) -> tuple[dict, dict]:
+def geometry_stage_files(programs, normals: str, *, shadow: bool = False) -> tuple[dict, dict]:
     """Stage files and defines for tessellated geometry in a pass.
 
-    The lit pass adds lit.frag; the shadow pass depth.frag; the TBN view its own GS.
+    The lit pass adds lit.frag; the shadow pass depth.frag.
     """
     files = programs.stage_files("displacement", stages=("vert", "tesc", "tese"))
     defines: dict[str, object] = {}
     if shadow:
         defines["SHADOW_PASS"] = True
-    elif tbn or normals == "gs":
+    elif normals == "gs":
         defines["GS_NORMALS"] = True
-        if not tbn:
-            files.update(programs.stage_files("displacement", stages=("geom",)))
+        files.update(programs.stage_files("displacement", stages=("geom",)))
     return files, defines
 
 
@@ -230,13 +229,13 @@ class DisplacedPath:
 
 
 def displaced_path(programs, frame, role: str) -> DisplacedPath:
-    """`role`: "lit" (the lit pass), "flat" (its wireframe lines), "depth" (shadow maps) or
-    "tbn" (the TBN view, which draws the tessellated surface's frames under every policy)."""
-    if role != "tbn" and not frame.lod.tessellates:
+    """`role`: "lit" (the lit pass and its variants), "flat" (its wireframe lines) or "depth"
+    (shadow maps)."""
+    if not frame.lod.tessellates:
         label, stages, defines = "parallax", None, {"PARALLAX": True}
     else:
         label = "displaced"
-        stages, defines = geometry_stage_files(programs, frame.settings.normals, shadow=role == "depth", tbn=role == "tbn")
+        stages, defines = geometry_stage_files(programs, frame.settings.normals, shadow=role == "depth")
         if role == "lit" and frame.settings.normals == "height":
             defines["HEIGHT_NORMALS"] = True
     uniforms = {}
@@ -248,8 +247,23 @@ def displaced_path(programs, frame, role: str) -> DisplacedPath:
                          patches_per_draw(frame.lod, frame.gl_max_level, frame.software), uniforms)
 
 
+# The tesslevel view's one scale for both methods' work: triangles per patch (tessellation) and
+# height lookups per pixel (the parallax march), log2 from 1 (blue) to this (red): level 64's
+# 6,144 triangles and everything above 4,096 read red, the march's 1..33 lookups blue to cyan-green.
+TESSLEVEL_SCALE_MAX = 4096
+TESSLEVEL_LEGEND_COLORS = ("blue", "cyan", "green", "orange", "red")  # at 0, 1/4, 1/2, 3/4, 1 of the scale
+
+
+def tesslevel_legend(frame=None) -> str:
+    """The HUD's line for the tesslevel view: which count each colour of the heat scale stands for."""
+    stops = len(TESSLEVEL_LEGEND_COLORS) - 1
+    counts = [round(TESSLEVEL_SCALE_MAX ** (i / stops)) for i in range(stops + 1)]
+    scale = ", ".join(f"{colour} {count}" for colour, count in zip(TESSLEVEL_LEGEND_COLORS, counts))
+    return f"{scale}+ (triangles per patch, march lookups per pixel)"
+
+
 def _tesslevel_uniforms(frame) -> dict:
-    return {"u_view_max_level": frame.lod.max_level(frame.gl_max_level)}
+    return {"u_view_max_count": float(TESSLEVEL_SCALE_MAX)}
 
 
 class Displacement(Technique):
@@ -265,9 +279,10 @@ class Displacement(Technique):
                         label="displacement"),)
     lit_files = ("displacement/lit.glsl",)
     hooks = {"surface": "displacement_surface"}
-    views = (View("tesslevel", "each patch's inner tessellation level as a heat map (blue 1 .. red the policy's maximum)",
+    views = (View("tesslevel", "displacement's work as a heat map, one scale for both methods: triangles per patch "
+                  f"(tessellation) and height lookups per pixel (parallax), blue 1 .. red {TESSLEVEL_SCALE_MAX}",
                   key="T", lit_hook="displacement_tesslevel_view", lit_file="displacement/tesslevel_view.glsl",
-                  lit_uniforms=_tesslevel_uniforms),)
+                  lit_uniforms=_tesslevel_uniforms, legend=tesslevel_legend),)
 
     def displaced_path(self, frame, role: str) -> DisplacedPath:
         return displaced_path(self.gpu.programs, frame, role)

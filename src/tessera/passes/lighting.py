@@ -33,6 +33,7 @@ from tessera.passes.technique import HOOK_STAGES, THESIS, Technique
 
 FLAT = "flat"  # the wireframe lines' variant: a flat colour, no technique
 VIEW = "view"  # a lit debug view's variant: the view's colour instead of light
+FRAME = "frame"  # the tbn view's capture: the shaded point's frame into four targets (VIEW_FRAME)
 
 # Per stage: the generated dispatcher's first line, and how it calls one hook `{f}` (the
 # signatures of common/lit_hooks.glsl). Light, response and ambient hooks each add their own
@@ -73,8 +74,8 @@ def variant_defines(frame, variant: str, material: MaterialVariant = MaterialVar
         defines.update(technique.lit_defines(frame, variant))
     if any(t.hook_names("light") or t.hook_names("ambient") for t in lit_techniques(frame, variant)):
         defines["LIGHT_SOURCES"] = True
-    if variant == VIEW:
-        defines["LIT_VIEW"] = True
+    if variant in (VIEW, FRAME):
+        defines["LIT_VIEW" if variant == VIEW else "VIEW_FRAME"] = True
         return defines
     defines.update(material.defines())
     return defines

@@ -175,7 +175,7 @@ class View:
     "own" (the owner's `draw_view` replaces the whole main pass). A view that is a colour of the
     lit pass names its GLSL function `vec3 f(Surface s)` (`lit_hook`, after the normal stage)
     and the file defining it (`lit_file`, in the owner's shader folder), plus the uniforms it
-    reads (`lit_uniforms(frame)`)."""
+    reads (`lit_uniforms(frame)`); `legend(frame)` the HUD's line reading its colours."""
 
     name: str
     help: str
@@ -187,6 +187,7 @@ class View:
     background: tuple[float, float, float] | None = None  # None: the sky
     offset_lit: bool = False  # push the lit pass' depth back so overlay lines win (wireframe)
     lit_uniforms: Callable[[Any], dict] | None = None
+    legend: Callable[[Any], str] | None = None  # a HUD line saying what the view's colours mean (frame -> text)
 
     @property
     def lit_variant(self) -> str:
@@ -315,11 +316,12 @@ class Technique:
 
     def lit_defines(self, frame, variant: str) -> dict:
         """The lit pass' `#define`s for this frame; `variant` is "lit" (light), "view" (a lit
-        debug view's colour) or "flat" (wireframe lines, which take no technique)."""
+        debug view's colour), "frame" (the tbn view's capture of the shaded point's frame) or
+        "flat" (wireframe lines, which take no technique)."""
         return {}
 
     def displaced_path(self, frame, role: str):
-        """How displaced objects are drawn in a pass of `role` ("lit", "flat", "depth", "tbn"):
+        """How displaced objects are drawn in a pass of `role` ("lit", "flat", "depth"):
         a passes.displacement.DisplacedPath, or None to leave them to another technique (the
         first one that answers draws them; with none, displaced objects are drawn plain)."""
         return None

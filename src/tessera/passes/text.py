@@ -115,6 +115,9 @@ def hud_lines(frame, hud: dict, renderer_name: str, samples_used: int | None = N
                          f"{settings.view} {frame.lod} {settings.normals} {msaa}"))
     if "render_scale" in hud:  # the viewer's dynamic render scale: at what size the 3D passes drew
         lines.append(HudLine(str(hud["render_scale"]), str(hud.get("render_scale_short", ""))))
+    view = frame.view
+    if view is not None and view.legend is not None:
+        lines.append(HudLine(view.legend(frame)))
     for extra in hud.get("lines", ()):
         lines.append(HudLine(str(extra)))
     return lines

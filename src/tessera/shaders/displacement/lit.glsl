@@ -14,7 +14,7 @@ void displacement_surface(inout Surface s) {
 #if defined(PARALLAX)
     vec3 dpdu, dpdv;
     float mip;
-    parallax_march(u_eye, s.normal, s.position, s.uv, s.height, mip, dpdu, dpdv);
+    parallax_march(u_eye, s.normal, s.position, s.uv, s.height, mip, dpdu, dpdv, s.march_steps);
     parallax_normal_frame(s.uv, mip, dpdu, dpdv, s.normal, s.tangent, s.bitangent);
 #elif defined(HEIGHT_NORMALS)
     height_normal_frame(s.uv, s.dpdu, s.dpdv, s.normal, s.tangent, s.bitangent);

@@ -48,11 +48,13 @@ float parallax_height(vec2 uv, float mip) {
 // March the view ray from `eye` through `position` (on the shell, at height u_parallax_shell)
 // from where it is at height 1 down to height 0: the march begins before the shell when the
 // surface can rise above it. On return `position` and `uv` are the hit, `height` its height
-// (0..1), `mip` the height map's level the march read, `dpdu`/`dpdv` the base surface's UV frame.
+// (0..1), `mip` the height map's level the march read, `dpdu`/`dpdv` the base surface's UV frame,
+// `lookups` how many height samples it took (what the tesslevel view shows).
 void parallax_march(vec3 eye, vec3 normal, inout vec3 position, inout vec2 uv, out float height, out float mip,
-                    out vec3 dpdu, out vec3 dpdv) {
+                    out vec3 dpdu, out vec3 dpdv, out float lookups) {
     screen_uv_frame(position, uv, dpdu, dpdv);
     mip = parallax_mip(position, eye);
+    lookups = 1.0;
     // The view ray in the surface's own coordinates (du, dv, dh): one inverse per pixel.
     mat3 frame = mat3(dpdu, dpdv, normal * abs(u_displacement));
     vec3 ray = normalize(position - eye);
@@ -77,6 +79,7 @@ void parallax_march(vec3 eye, vec3 normal, inout vec3 position, inout vec2 uv, o
         for (int i = 1; i <= steps; ++i) {
             float ti = float(i) * dt;
             float gap = (1.0 - ti) - parallax_height(uv_top + uv_span * ti, mip);
+            lookups += 1.0;
             if (gap <= 0.0) {
                 // the surface lies between the last two samples: intersect the two segments
                 t = ti - dt * gap / (gap - previous_gap);
