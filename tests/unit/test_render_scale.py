@@ -8,8 +8,11 @@ import pytest
 from tessera.viewer.render_scale import MIN_SCALE, RenderScale, default_target_fps
 
 
-def frame_cost(scale: float, full_ms: float, fixed_ms: float) -> float:
-    return fixed_ms + (full_ms - fixed_ms) * scale * scale
+MSAA_SHARE = 0.6  # of a frame's scaling part with 4x MSAA: what it costs without (llvmpipe)
+
+
+def frame_cost(scale: float, full_ms: float, fixed_ms: float, multisample: bool = True) -> float:
+    return fixed_ms + (full_ms - fixed_ms) * scale * scale * (1.0 if multisample else MSAA_SHARE)
 
 
 def run(controller: RenderScale, frames: int, full_ms: float, fixed_ms: float = 8.0, noise: float = 0.0,
@@ -19,7 +22,7 @@ def run(controller: RenderScale, frames: int, full_ms: float, fixed_ms: float = 
     scales = []
     for _ in range(frames):
         scales.append(controller.scale)
-        cost = frame_cost(controller.scale, full_ms, fixed_ms) * (1.0 + rng.uniform(-noise, noise))
+        cost = frame_cost(controller.scale, full_ms, fixed_ms, controller.state[1]) * (1.0 + rng.uniform(-noise, noise))
         controller.add_frame(cost)
     return scales
 
@@ -103,3 +106,24 @@ def test_default_target_fps():
     assert default_target_fps(None, software=True, scripted=True) is None  # --frames: same pixels anywhere
     assert default_target_fps(0.0, software=True, scripted=False) is None  # --target-fps 0: off
     assert default_target_fps(30.0, software=False, scripted=True) == 30.0
+
+
+def test_msaa_goes_off_only_below_the_smallest_scale_and_comes_back_first():
+    controller = RenderScale(target_fps=20.0)
+    run(controller, 100, 900.0)  # 4x the budget even at 25 %: MSAA off as the last rung
+    assert controller.state == (MIN_SCALE, False)
+    assert "MSAA off" in controller.describe((1280, 720))
+    run(controller, 100, 300.0)  # cheaper: MSAA back (the model rises to MSAA before any larger scale)
+    assert controller.state[1] is True
+    states = []
+    controller = RenderScale(target_fps=20.0)
+    for _ in range(200):
+        states.append(controller.state)
+        controller.add_frame(frame_cost(controller.scale, 900.0, 8.0, controller.state[1]))
+    assert all(scale == MIN_SCALE for scale, multisample in states if not multisample)
+
+
+def test_without_msaa_there_is_no_msaa_rung():
+    controller = RenderScale(target_fps=20.0, msaa_rung=False)
+    run(controller, 100, 5000.0)
+    assert controller.state == (MIN_SCALE, True)

@@ -120,6 +120,7 @@ class Viewer:
         self.state.target_fps = self.render_scale.target_fps
         self.target = None  # the window-sized display target: the image, HUD and panel the window shows
         self.scene_target = None  # the 3D passes' multisampled target, at the render scale's size
+        self._asked_msaa = self.state.msaa  # the MSAA the scene target was last made for
         self._redraw = 1  # frames still to draw whatever else happens (the first one; after input)
         self._drawn: tuple | None = None  # what the last frame showed (see _wants_frame)
         self.shader_errors: list[str] = []
@@ -285,13 +286,17 @@ class Viewer:
             if self.target is not None:
                 self.target.release()
             self.target = OffscreenTarget(self.ctx, size, 0, name="viewer display", srgb=srgb)
-        target, samples = self.scene_target, _target_samples(self.state.msaa, self.ctx)
+        # The render scale's last rung turns the asked-for MSAA off (the HUD says so).
+        self.render_scale.msaa_rung = self.state.msaa > 1
+        msaa = self.state.msaa if self.render_scale.state[1] else 0
+        target, samples = self.scene_target, _target_samples(msaa, self.ctx)
         if target is not None and target.size == scene_size and target.samples == samples:
             return
         if target is not None:
             target.release()
-        self.scene_target = OffscreenTarget(self.ctx, scene_size, self.state.msaa, name="viewer", srgb=srgb)
-        if target is not None and target.samples != samples:
+        self.scene_target = OffscreenTarget(self.ctx, scene_size, msaa, name="viewer", srgb=srgb)
+        asked_before, self._asked_msaa = self._asked_msaa, self.state.msaa
+        if target is not None and asked_before != self.state.msaa:  # the user's change, not the scale's
             self._note(msaa_text(self.state.msaa, self.scene_target.samples_used))
 
     def _present(self):
@@ -377,7 +382,7 @@ class Viewer:
     def _showing(self, size: tuple[int, int]) -> tuple:
         """What a frame shows beyond the camera: if none of it changed, neither did the image."""
         return size, self.state.settings, self.state.msaa, self.state.panel_visible, self.state.help_visible, \
-            tuple(self.state.messages), tuple(self.shader_errors), self.settings_error, self.render_scale.scale
+            tuple(self.state.messages), tuple(self.shader_errors), self.settings_error, self.render_scale.state
 
     def _wants_frame(self, size: tuple[int, int]) -> bool:
         """Whether the next frame would differ from the last one drawn (or was asked for)."""

@@ -11,6 +11,11 @@ does not scale with it. That error is what keeps the controller from oscillating
 - well under budget (below the hysteresis band), it rises only as far as the model says stays
   inside the budget, and the real frame costs less than that: a rise never overshoots.
 
+Below the smallest scale, one rung more: multisampling off (llvmpipe, every technique at
+320x180: 71-76 ms without MSAA against 125 ms with 4x). Its model says MSAA doubles a frame --
+more than it does, for the same reason: a rise back to MSAA never overshoots. The HUD then says
+`MSAA off (asked 4x)`.
+
 Scales are multiples of `step`, so noise of a few per cent does not make a new target every
 frame, and each decision takes the median of `window` frames (a stray slow frame -- a shader
 rebuild, a resize -- does not halve the resolution).
@@ -30,6 +35,7 @@ HYSTERESIS = 0.25  # rise only when frames take less than (1 - this) of the budg
 # the budget must not flip down and up with a few per cent of noise.
 OVERSHOOT = 0.05
 DECISION_FRAMES = 4
+MSAA_OFF_COST = 0.5  # the model's frame cost without MSAA, of the cost with (measured: ~0.6)
 
 
 @dataclass
@@ -45,6 +51,8 @@ class RenderScale:
     overshoot: float = OVERSHOOT
     window: int = DECISION_FRAMES
     scale: float = 1.0
+    multisample: bool = True  # False: the last rung, the window's MSAA off at the smallest scale
+    msaa_rung: bool = True  # whether that rung exists (the viewer: the window's MSAA is on)
     _frames: list = field(default_factory=list)
     _skip: int = 0
 
@@ -65,7 +73,7 @@ class RenderScale:
         self.target_fps = target_fps or None
         self._frames = []
         if not self.enabled:
-            self.scale = self.max_scale
+            self.scale, self.multisample = self.max_scale, True
 
     def _clamp(self, scale: float) -> float:
         return min(self.max_scale, max(self.min_scale, scale))
@@ -75,6 +83,20 @@ class RenderScale:
         count = int(math.floor((self.max_scale - self.min_scale) / self.step + 1e-9))
         values = [round(self.max_scale - i * self.step, 6) for i in range(count + 1)]
         return values + ([self.min_scale] if values[-1] > self.min_scale + 1e-9 else [])
+
+    def _ladder(self) -> list[tuple[float, bool]]:
+        """Every (scale, multisample) state, dearest first."""
+        states = [(scale, True) for scale in self._grid()]
+        return states + ([(self.min_scale, False)] if self.msaa_rung else [])
+
+    @staticmethod
+    def _cost(state: tuple[float, bool]) -> float:
+        scale, multisample = state
+        return scale * scale * (1.0 if multisample else MSAA_OFF_COST)
+
+    @property
+    def state(self) -> tuple[float, bool]:
+        return self.scale, self.multisample or not self.msaa_rung
 
     def pixels(self, size: tuple[int, int]) -> tuple[int, int]:
         """The 3D passes' size for a window of `size` at the current scale."""
@@ -92,33 +114,32 @@ class RenderScale:
             return False
         measured, self._frames = statistics.median(self._frames), []
         chosen = self._decide(measured)
-        if chosen == self.scale:
+        if chosen == self.state:
             return False
-        self.scale, self._skip = chosen, 1
+        (self.scale, self.multisample), self._skip = chosen, 1
         return True
 
-    def _decide(self, measured_ms: float) -> float:
-        budget = self.budget_ms
+    def _decide(self, measured_ms: float) -> tuple[float, bool]:
+        budget, current = self.budget_ms, self.state
         if (1.0 - self.hysteresis) * budget <= measured_ms <= (1.0 + self.overshoot) * budget:
-            return self.scale  # inside the band: keep it
+            return current  # inside the band: keep it
         # Aim at the band's middle, so the next frames land inside it rather than on its edge.
         aim = (1.0 - self.hysteresis / 2.0) * budget
-        fitting = [s for s in self._grid() if measured_ms * (s / self.scale) ** 2 <= aim]
-        best = fitting[0] if fitting else self.min_scale
+        ladder = self._ladder()
+        at = min(range(len(ladder)), key=lambda i: (abs(ladder[i][0] - current[0]), ladder[i][1] != current[1]))
+        fitting = [i for i, state in enumerate(ladder) if measured_ms * self._cost(state) / self._cost(current) <= aim]
+        best = fitting[0] if fitting else len(ladder) - 1
         if measured_ms > budget:
-            return min(best, self._below(self.scale))  # over budget: at least one step down
-        return max(best, self.scale)  # under the band: up as far as it fits, never down
-
-    def _below(self, scale: float) -> float:
-        lower = [s for s in self._grid() if s < scale - 1e-9]
-        return lower[0] if lower else self.min_scale
+            return ladder[max(best, min(at + 1, len(ladder) - 1))]  # over budget: at least one rung down
+        return ladder[min(best, at)]  # under the band: up as far as it fits, never down
 
     def describe(self, size: tuple[int, int]) -> str:
         """The HUD's and the panel's words for it: `scale 60% (768x432) for 20 FPS`."""
         if not self.enabled:
             return "scale 100% (target FPS off)"
         width, height = self.pixels(size)
-        return f"scale {self.scale * 100:.0f}% ({width}x{height}) for {self.target_fps:g} FPS"
+        msaa = "" if self.state[1] else ", MSAA off"
+        return f"scale {self.scale * 100:.0f}% ({width}x{height}{msaa}) for {self.target_fps:g} FPS"
 
 
 def default_target_fps(requested: float | None, software: bool, scripted: bool) -> float | None:
