@@ -65,3 +65,37 @@ def test_gpu_work_is_not_billed_to_host(gl, no_gl_errors, tmp_path):
     leaked = large_host - small_host
     assert leaked < tolerance, (f"host {small_host:.1f} ms at {SMALL}, {large_host:.1f} ms at {LARGE} "
                                             f"(GPU wait {large_wait:.1f} ms): GPU work is being billed to host")
+
+
+def test_the_viewers_resolve_and_upscale_are_a_timed_pass_and_the_hud_draws_at_the_window_size(gl, no_gl_errors):
+    """Renderer.render(present=): what the viewer does after the 3D passes (MSAA resolve, the
+    render scale's upscale blit) runs inside the timed `present` section -- outside every section
+    it was host time, and on llvmpipe a blit waits there for the pass before -- and the overlays
+    draw into the presented image at its own size, not the 3D passes' smaller one."""
+    from tessera.assets.bake import default_scene_path
+    from tessera.gl.targets import blit
+    from tessera.renderer import Present
+    from tessera.scene.loader import load_scene
+
+    small, window = (80, 45), (320, 180)
+    renderer = Renderer(gl, load_scene(default_scene_path()), RenderSettings(techniques=frozenset({"lighting", "text"})))
+    timer = CpuFinishTimer(gl)
+    scene_target, shown, resolved = (OffscreenTarget(gl.ctx, small, 4), OffscreenTarget(gl.ctx, window, 0),
+                                     OffscreenTarget(gl.ctx, small, 0))
+
+    def run() -> None:
+        blit(gl.ctx, scene_target.fbo, small, resolved.resolve_fbo, small)
+        blit(gl.ctx, resolved.resolve_fbo, small, shown.resolve_fbo, window)
+
+    try:
+        renderer.render(scene_target.fbo, small, 0.0, timer=timer, hud={"lines": ["x"]},
+                        present=Present(run, shown.resolve_fbo, window))
+        record = timer.drain()[-1]
+        hud = renderer.overlay_extent
+    finally:
+        for target in (scene_target, shown, resolved):
+            target.release()
+        timer.release()
+        renderer.release()
+    assert list(record.passes_ms) == ["shadow", "main", "present", "overlay"], record.passes_ms
+    assert hud is not None and hud[0] + hud[2] > small[0], f"the HUD {hud} was laid out for {small}, not {window}"
