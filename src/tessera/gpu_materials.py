@@ -30,12 +30,12 @@ from tessera.errors import TesseraError
 from tessera.gl.debug import label
 from tessera.scene.material import DEFAULT_SAMPLER, MAP_KEYS, SRGB_MAPS, Sampler, SurfaceMaterial, TextureRef
 
-# Texture units: 3-7 hold the shadow maps (sun, spots, points), 9 and 10 parallax's height and
-# slope maps (gpu_scene). The maps past the core three are bound by the techniques that read
-# them, on these units by convention (specular: 8).
-MAP_UNITS = {"albedo": 0, "height": 1, "normal": 2, "specular_map": 8, "occlusion": 11, "emissive": 12,
-             "metallic_roughness": 13}
-CORE_MAPS = ("albedo", "height", "normal")  # what the lit pass itself samples; techniques bind the rest
+# Texture units of the maps the core lit pass samples. The other maps of a material are bound
+# by the techniques that read them, each on units it declares in its own module (specular: 8,
+# pbr: 11-13); 3-7 hold the shadow maps (sun, spots, points), 9 and 10 parallax's height and
+# slope maps (gpu_scene), 14 AO's result.
+MAP_UNITS = {"albedo": 0, "height": 1, "normal": 2}
+CORE_MAPS = tuple(MAP_UNITS)  # what the lit pass itself samples; techniques bind the rest
 MAP_UNIFORMS = {"albedo": "u_albedo_map", "height": "u_height_map", "normal": "u_normal_map"}
 # Material terms only a shading model's technique draws: on a material of another model (an OBJ
 # or FBX material with Lambert/Phong values has an occlusion or emissive map), listed per model

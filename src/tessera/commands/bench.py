@@ -11,8 +11,8 @@ from tessera.commands.args import add_render_arguments
 HELP = "benchmark technique configurations (vsync off, warm-up, measured run) and write JSON/CSV"
 DESCRIPTION = """Benchmark the scene with configurations of its techniques: by default the thesis' four
 regimes of displacement, lighting, shadows and normal maps; `--configs all` times every subset of
-those four, `--configs future` adds specular, point lights, spot lights and AO to them one at a
-time and all together, and a list may combine any techniques but text.
+those four, `--configs future` adds each technique measured on top of them (the registry's added
+techniques, users' included: --configs in --help lists them) one at a time and all together, and a list may combine any techniques but text.
 
 Per configuration: programs are compiled and assets uploaded first, then a warm-up (default 1 s,
 at least one frame), then a measured run of --duration seconds or --frames frames while the
@@ -69,12 +69,14 @@ def add_arguments(parser) -> None:
         if action.dest == "techniques":
             action.help = argparse.SUPPRESS
     from tessera.bench.matrix import all_configs, future_configs, seed_configs
+    from tessera.passes import registry
 
+    added = registry.added_techniques()
     parser.add_argument("--configs", default="seed", metavar="LIST",
                         help=f"seed (the thesis' {len(seed_configs())} regimes, default), all (the {len(all_configs())} "
                              f"subsets of its four techniques), future (the {len(future_configs())} configurations "
-                             "adding specular, pointlights, spotlights, ao), or a list such as "
-                             "base,displacement+lighting,lighting+specular")
+                             f"adding {', '.join(added)}), or a list such as "
+                             f"base,displacement+lighting,lighting+{added[0] if added else 'shadows'}")
     parser.add_argument("--duration", type=_positive_float, default=10.0, metavar="S",
                         help="measured seconds per configuration (default 10)")
     parser.add_argument("--frames", type=_positive_int, default=None, metavar="N",

@@ -29,12 +29,13 @@ import math
 import numpy as np
 from pyglm import glm
 
-from tessera.gpu_materials import MAP_UNITS
 from tessera.passes.technique import Technique
 
 DIELECTRIC_F0 = 0.04
 MIN_ALPHA = 0.002
-SHADED_MAPS = ("metallic_roughness", "occlusion", "emissive")  # bound per part, besides the core maps
+# The maps it binds per part, besides the core ones (gpu_materials.MAP_UNITS), on its own units.
+MAP_UNITS = {"occlusion": 11, "emissive": 12, "metallic_roughness": 13}
+SHADED_MAPS = ("metallic_roughness", "occlusion", "emissive")
 
 
 def brdf(base, metallic: float, roughness: float, normal, to_light, to_eye) -> np.ndarray:
