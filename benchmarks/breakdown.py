@@ -20,7 +20,7 @@ import statistics
 import sys
 import tempfile
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 FOUR = ("displacement", "lighting", "shadows", "normalmap")
@@ -35,6 +35,7 @@ class Variant:
     # shader file (relative to shaders/) -> list of (old text, new text) replacements
     edits: dict = field(default_factory=dict)
     tweak: object = None  # called with the renderer after it is made (a knob not in the settings)
+    ref: int = 0  # the variant its ratio is taken against (the set's first by default)
 
 
 SUN_LOOKUP_OFF = {"shadow/lit.glsl": [("s.sun_visibility = sun_matters ? shadow_visibility(s.position, s.normal) : 0.0;",
@@ -59,8 +60,22 @@ def ao_coarse(factor: int):
     return tweak
 
 
+def dispatch_pairs() -> list[Variant]:
+    """`--dispatch variants` then `subroutines`, per technique set and view; each subroutine
+    variant's ratio is to its own variants twin."""
+    cases = [("base (no technique)", (), {}), ("lighting", ("lighting",), {}), ("lighting+shadows+normalmap", LSN, {}),
+             ("the four", FOUR, {}), ("everything", FOUR + ("specular", "pointlights", "spotlights", "ao"), {}),
+             ("the four, view normals", FOUR, {"view": "normals"})]
+    pairs = []
+    for label, techniques, settings in cases:
+        pairs.append(Variant(f"{label}, variants", techniques, settings, ref=len(pairs)))
+        pairs.append(Variant(f"  subroutines", techniques, settings | {"dispatch": "subroutines"}, ref=len(pairs) - 1))
+    return pairs
+
+
 def variant_sets() -> dict[str, list[Variant]]:
     return {
+        "dispatch": dispatch_pairs(),
         # the thesis' lit pass without displacement: lighting + shadows + normal maps, feature by feature
         "lit": [
             Variant("lighting+shadows+normalmap", LSN),
@@ -215,7 +230,9 @@ def main(argv=None) -> int:
 
     variants = variant_sets()[args.set]
     if args.only:
-        variants = [variants[int(i)] for i in args.only.split(",")]
+        chosen = [int(i) for i in args.only.split(",")]
+        variants = [replace(variants[i], ref=chosen.index(variants[i].ref) if variants[i].ref in chosen else 0)
+                    for i in chosen]
     glcontext = create_headless()
     scene = load_scene(default_scene_path())
     period = scene.camera.period_s
@@ -242,10 +259,11 @@ def main(argv=None) -> int:
             target.release()
             renderer.release()
     glcontext.release()
-    print(f"{'variant':48s} {'median ms':>10s} {'min..max':>16s} {'x ref (paired median)':>22s}")
+    print(f"{'variant':48s} {'median ms':>10s} {'min..max':>16s} {'x ref (paired median)':>22s}  (ref: the set's first, "
+          "or the line above for --set dispatch)")
     for i, variant in enumerate(variants):
         values = [row[i] for row in rounds]
-        ratios = [row[i] / row[0] for row in rounds]
+        ratios = [row[i] / row[variant.ref] for row in rounds]
         print(f"{variant.label:48s} {statistics.median(values):10.1f} {min(values):7.1f}..{max(values):<7.1f} "
               f"{statistics.median(ratios):10.3f} ({min(ratios):.3f}..{max(ratios):.3f})")
     print(f"load average at the end {os.getloadavg()[0]:.1f}")

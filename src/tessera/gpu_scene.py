@@ -28,6 +28,7 @@ from pyglm import glm
 import moderngl
 import numpy as np
 
+from tessera.gl import subroutines
 from tessera.gl.debug import label
 from tessera.gl.uniforms import set_uniforms
 from tessera.gpu_materials import (MAP_UNITS, SHADING_MODEL_TERMS, DefaultTextures, GpuMaterial, SamplerCache,
@@ -569,6 +570,9 @@ class DrawPass:
     # cutoff by its masked programs).
     blended: str = "solid"
     eye: glm.vec3 | None = None
+    # `--dispatch subroutines`: per shading model, the fragment stage's subroutine choices,
+    # (uniform, function) pairs loaded before each draw (gl/subroutines.py); empty: none.
+    subroutines: dict = field(default_factory=dict)
     _programs: dict = field(default_factory=dict, repr=False)
 
     def programs(self, variant: MaterialVariant) -> tuple:
@@ -693,12 +697,16 @@ class _PassState:
         vao = batch.geometry.vertex_array(item.shader, self.gpu_scene.instances.buffer)
         self.culling.set_for(material, batch.mirrored)
         first_row = self.base + item.base
+        chosen = None
+        if draw.subroutines:
+            shading = batch.variant(draw.shadings).shading if draw.programs_for is not None else CLASSIC
+            chosen = subroutines.indices(program, draw.subroutines[shading])
         if displaced and draw.patches:
             _draw_commands(self.gpu_scene, vao, moderngl.PATCHES,
-                           _patch_commands(batch.first, batch.count, draw.patches_per_draw, first_row))
+                           _patch_commands(batch.first, batch.count, draw.patches_per_draw, first_row), chosen)
         else:
             _draw_commands(self.gpu_scene, vao, moderngl.TRIANGLES,
-                           [(batch.count, item.instances, batch.first, 0, first_row)])
+                           [(batch.count, item.instances, batch.first, 0, first_row)], chosen)
 
     def finish(self) -> None:
         self.culling.restore()
@@ -717,12 +725,16 @@ def _patch_commands(first: int, count: int, patches_per_draw: int | None, row: i
     return [(min(step, count - start), 1, first + start, 0, row) for start in range(0, count, step)]
 
 
-def _draw_commands(gpu_scene: GpuScene, vao, mode, commands: list[tuple]) -> None:
-    """Indirect draws, one command at a time: llvmpipe's tessellation limit is per draw."""
+def _draw_commands(gpu_scene: GpuScene, vao, mode, commands: list[tuple], chosen=None) -> None:
+    """Indirect draws, one command at a time: llvmpipe's tessellation limit is per draw. With
+    subroutine choices (`chosen`), each draw loads them first (gl/subroutines.py)."""
     data = np.array(commands, np.uint32).tobytes()
     first = gpu_scene.commands.write(data, COMMAND_BYTES)
     for number in range(len(commands)):
-        vao.render_indirect(gpu_scene.commands.buffer, mode, count=1, first=first + number)
+        if chosen is None:
+            vao.render_indirect(gpu_scene.commands.buffer, mode, count=1, first=first + number)
+        else:
+            subroutines.draw_indirect(vao, gpu_scene.commands.buffer, mode, first + number, chosen)
 
 
 class _Blending:

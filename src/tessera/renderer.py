@@ -59,6 +59,10 @@ class RenderSettings:
     # choice stays the thesis' (benchmarks/README.md).
     normals: str = "gs"
     msaa: int = 4
+    # How the lit pass switches techniques and views (passes/lighting.py): "variants" compiles a
+    # program per set; "subroutines" (the thesis' way) one program choosing by subroutine
+    # uniforms. Variants stay the default: measured faster per frame (benchmarks/README.md).
+    dispatch: str = "variants"
     shadow_map_size: int = 2048
     shadow_bias: float = 0.0015
     shadow_slope_bias: float = 1.5
@@ -264,7 +268,7 @@ class Renderer:
             with blame(technique):
                 if technique.takes_part(frame):
                     parts.append(technique)
-        return replace(frame, parts=tuple(parts))
+        return replace(frame, parts=tuple(parts), available=tuple(self.techniques.values()))
 
     def _gpu_barrier(self, timer):
         """Frame.gpu_barrier: the timer's (it counts the wait as GPU time), else a glFinish on a

@@ -219,6 +219,29 @@ def test_every_frame_was_logged_without_shader_errors(scripted):
 
 # --- all techniques, unscripted ---------------------------------------------------------------
 
+def test_subroutine_dispatch_switches_views_and_techniques_to_the_same_pictures(scripted, xvfb_env, tmp_path):
+    """`--dispatch subroutines` in the window: the scripted run's first views and its shadows
+    toggle, switched by subroutine uniforms, give the variants' screenshots. Not bit for bit:
+    two viewer runs of the same script differ in one silhouette pixel now and then (seen with
+    variants on both sides too: pixel (82, 108) of the lit frame, by 52), so a handful may differ."""
+    shots, _, _ = scripted
+    steps = [([], "lit"), ([VIEW_KEY_BY_NAME["normals"]], "normals"), ([VIEW_KEY_BY_NAME["tesslevel"]], "tesslevel"),
+             (["0", "3"], "no-shadows")]
+    lines = [f"{frame} {key}" for frame, (keys, _) in enumerate(steps, start=1) for key in keys]
+    lines += [f"{frame} F12" for frame in range(1, len(steps) + 1)]
+    script = tmp_path / "steps.txt"
+    script.write_text("\n".join(sorted(lines, key=lambda line: int(line.split()[0]))) + "\n")
+    result = view(xvfb_env, *FAST, "--dispatch", "subroutines", "--techniques", "displacement,lighting,shadows,normalmap",
+                  "--paused", "--no-panel", "--frames", str(len(steps)), "--script", str(script),
+                  "--screenshot-dir", str(tmp_path), "--time", "3.0", timeout=240)
+    assert result.returncode == 0, result.stderr
+    paths = screenshot_paths(result.stdout)
+    assert len(paths) == len(steps), result.stdout
+    for (_, name), path in zip(steps, paths):
+        differing = np.abs(load(path) - shots[name]).max(axis=2) > 0
+        assert differing.sum() <= 4, f"{name}: {differing.sum()} pixels differ"
+
+
 def test_frames_and_screenshot_with_all_techniques_match_a_headless_render(xvfb_env, tmp_path):
     """30 frames along the orbit, then the window's image: the same picture `tessera render`
     makes at the time of the last frame (frame N is drawn at (N-1)/60 s), apart from the HUD,

@@ -1,5 +1,7 @@
 """Every shader file, in every variant tessera compiles, passes glslangValidator (Debian's
-glslang-tools) — a typo fails here before any GL context exists."""
+glslang-tools) — a typo fails here before any GL context exists. The lit pass under `--dispatch
+subroutines` is not among them: glslang has no GLSL subroutines ("feature not yet implemented");
+tests/gl/test_dispatch.py compiles each of its variants on the GL driver instead."""
 
 import itertools
 import shutil

@@ -63,6 +63,7 @@ def add_render_arguments(parser, *, default_size: str = "1280x720", positional_f
     ones here, then each registered technique's own (Technique.add_arguments), in a group each.
     `positional_file`: the scene or model may also be given as the first argument."""
     from tessera.passes import registry
+    from tessera.passes.lighting import DISPATCH_MODES
     from tessera.renderer import RenderSettings
 
     defaults = RenderSettings()  # one source of truth for the defaults below
@@ -90,6 +91,10 @@ def add_render_arguments(parser, *, default_size: str = "1280x720", positional_f
     parser.add_argument("--msaa", type=msaa, default=defaults.msaa, metavar="N",
                         help=f"multisampling: {', '.join(map(str, MSAA_LEVELS))} samples (0 off; default {defaults.msaa}); "
                              "the renderer may use another count, which the output says")
+    parser.add_argument("--dispatch", choices=DISPATCH_MODES, default=defaults.dispatch,
+                        help="how the lit pass switches techniques and debug views: variants (a program per set, "
+                             "compiled once each; default, the faster frame) or subroutines (one program, GLSL "
+                             "subroutine uniforms choose per draw, as the thesis did; benchmarks/README.md)")
     add_technique_path_argument(parser)
     for technique in registry.techniques():
         source = registry.source(technique.name)
@@ -131,7 +136,8 @@ def settings_from_args(args, scene=None):
     from tessera.passes import registry
     from tessera.renderer import RenderSettings, parse_techniques
 
-    values = {"techniques": parse_techniques(args.techniques), "view": args.view, "msaa": args.msaa}
+    values = {"techniques": parse_techniques(args.techniques), "view": args.view, "msaa": args.msaa,
+              "dispatch": getattr(args, "dispatch", RenderSettings.dispatch)}
     for technique in registry.techniques():
         values.update(technique.settings_from_args(args, scene))
     return RenderSettings.from_values(**values)

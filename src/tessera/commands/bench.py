@@ -201,8 +201,9 @@ def measure(args, plan, *, progress: bool | None = None) -> dict:
     from tessera.bench.runner import Hooks, run_benchmark
     from tessera.bench.schema import build_document
     from tessera.bench.stability import warnings
-    from tessera.commands.args import scene_from_args, settings_from_args
+    from tessera.commands.args import print_notes, scene_from_args, settings_from_args
     from tessera.gl.timing import choose_timer
+    from tessera.passes.lighting import dispatch_notes
     from tessera.renderer import Renderer
 
     base_settings = settings_from_args(args)
@@ -213,6 +214,7 @@ def measure(args, plan, *, progress: bool | None = None) -> dict:
     try:
         first = plan.configs[0].techniques
         renderer = Renderer(glcontext, scene, base_settings.with_changes(techniques=first))  # compiles + uploads
+        print_notes(dispatch_notes(base_settings))
         timer = choose_timer(glcontext, args.timing)
 
         def apply_config(config):
@@ -236,7 +238,7 @@ def measure(args, plan, *, progress: bool | None = None) -> dict:
             "size": list(surface.size), "duration_s": plan.duration_s, "frames": plan.frames,
             "warmup_s": plan.warmup_s, "vsync": False, "lod": str(base_settings.lod_policy), "shadow_lod": base_settings.shadow_lod or "camera",
             "normals": base_settings.normals, "msaa": surface.samples, "view": base_settings.view,
-            "shadow_map_size": base_settings.shadow_map_size, "pcf": base_settings.pcf,
+            "dispatch": base_settings.dispatch, "shadow_map_size": base_settings.shadow_map_size, "pcf": base_settings.pcf,
             "shadow_cache": base_settings.shadow_cache, "timing": timer.method,
             "window": bool(args.window), "orbit": plan.orbit, "scene": args.scene or "default",
             "configs": [c.name for c in plan.configs], "repeat": len(results[0]["rounds"]), "round_order": "rotated",
@@ -439,6 +441,7 @@ def _print_table(document: dict) -> None:
     rounds = f"{repeat} rounds (order rotated each round) x " if repeat > 1 else ""
     title = (f"{device['renderer']} — {'x'.join(map(str, settings['size']))}, {rounds}{run} per configuration after "
              f"{settings['warmup_s']:g} s warm-up, vsync off, LOD {settings['lod']}, MSAA {settings['msaa']}, "
+             f"{settings.get('dispatch', 'variants')} dispatch, "
              f"{'window' if settings['window'] else 'headless'}")
     table = Table(title=title, caption=f"times in ms; timing: {settings['timing']} = {TIMING_EXPLAINED[settings['timing']]}; "
                                        f"{ROUNDS_EXPLAINED if repeat > 1 else ONE_ROUND_EXPLAINED}; "

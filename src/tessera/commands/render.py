@@ -33,6 +33,7 @@ def render_to_png(args, out: Path, clock=None) -> tuple[Path, str, str]:
     the MSAA the target really had (`MSAA 4x (asked 2x)`). `clock` (a StartupClock) is told where the time went."""
     stage = clock.stage if clock is not None else (lambda name: None)
     from tessera.commands.args import print_notes, scene_from_args, settings_from_args
+    from tessera.passes.lighting import dispatch_notes
     from tessera.errors import TesseraError
     from tessera.gl.context import create_headless
     from tessera.gl.targets import OffscreenTarget, msaa_text
@@ -49,7 +50,7 @@ def render_to_png(args, out: Path, clock=None) -> tuple[Path, str, str]:
     stage("GL context")
     try:
         renderer = Renderer(glcontext, scene, settings)
-        print_notes(renderer.gpu_scene.notes)
+        print_notes(renderer.gpu_scene.notes + dispatch_notes(settings))
         stage("renderer")
         if clock is not None:
             clock.split("renderer", renderer.startup_ms)

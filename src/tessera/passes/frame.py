@@ -48,6 +48,7 @@ class Frame:
     on: frozenset = frozenset()
     view: object = None  # the shown View (tessera.passes.technique.View)
     parts: tuple = ()  # the technique instances taking part in this frame, in registry order
+    available: tuple = ()  # every technique instance the renderer has (supported here), on or off
     # Call before a pass reads what the passes just before it rendered (AO's blur reading its
     # obscurance): on a software rasterizer it waits for them there -- counted as GPU time by
     # the frame's timer (gl/timing.py `barrier`) -- instead of inside the reading draw call;

@@ -71,6 +71,7 @@ def variant_defines(frame, variant: str, material: MaterialVariant = MaterialVar
         return {"VIEW_FLAT": True}
     defines: dict[str, object] = {}
     for technique in frame.parts:
+        defines.update(technique.lit_constants)
         defines.update(technique.lit_defines(frame, variant))
     if any(t.hook_names("light") or t.hook_names("ambient") for t in lit_techniques(frame, variant)):
         defines["LIGHT_SOURCES"] = True
@@ -104,6 +105,163 @@ def composition(programs, techniques, view=None, view_owner=None) -> tuple[Gener
                   GeneratedLine(f"    return {view.lit_hook}(s);", ("function", view.lit_hook, str(view_file))),
                   GeneratedLine("}", (hooks_file, 1))]
     return tuple(lines)
+
+
+# --- `--dispatch subroutines` ------------------------------------------------------------------
+#
+# The thesis switched its modes with GLSL subroutines; tessera's default compiles a variant per
+# set of techniques and view (above). Under subroutines the lit pass is one program per material
+# variant (and displaced path) holding every available technique's hooks and every lit debug
+# view: each hook is called through a subroutine uniform of its own choosing between the hook
+# (the variant's own call line, so the arithmetic is the same) and nothing, the view through one
+# choosing the view's colour or none, and the light through one choosing the lights' hooks or the
+# unlit texture (LIGHT_SOURCES). What is on is then a per-draw choice (DrawPass.subroutines),
+# not a program. A technique's `lit_defines` still pick the program (lighting's LIGHTING and
+# shadows' SHADOWS change other techniques' code), so toggling those compiles once.
+
+SUBROUTINES = "subroutines"
+VARIANTS = "variants"
+DISPATCH_MODES = (VARIANTS, SUBROUTINES)
+
+
+def defining_techniques() -> tuple[str, ...]:
+    """The registered techniques with `lit_defines` of their own: under subroutines, toggling
+    one still selects another compiled program."""
+    from tessera.passes import registry
+
+    return tuple(t.name for t in registry.techniques() if t.lit_defines is not Technique.lit_defines)
+
+
+def dispatch_notes(settings) -> list[str]:
+    """The one line `render`, `view` and `bench` print under `--dispatch subroutines`: the part
+    it does not switch without compiling."""
+    if getattr(settings, "dispatch", VARIANTS) != SUBROUTINES:
+        return []
+    return [f"--dispatch subroutines: hooks and lit views switch by subroutine; the #defines of "
+            f"{', '.join(defining_techniques()) or 'no technique'} (lit_defines) still select a compiled program, "
+            "so toggling those compiles once"]
+
+
+def by_subroutines(frame, variant: str, fragment=None) -> bool:
+    """Whether this lit pass dispatches by subroutines (lit image and lit views; the wireframe
+    lines and AO's pre-pass, other fragment stages, keep their variants)."""
+    fragment = fragment or LIT_FRAGMENT
+    return (getattr(frame.settings, "dispatch", VARIANTS) == SUBROUTINES and variant in ("lit", VIEW)
+            and fragment == LIT_FRAGMENT)
+
+
+def _parameters(header: str) -> tuple[str, str]:
+    """A dispatcher header's parameter list and the names it passes on."""
+    inside = header[header.index("(") + 1:header.rindex(")")]
+    names = ", ".join(part.split()[-1] for part in inside.split(","))
+    return inside, names
+
+
+def hook_slots(techniques) -> list[tuple]:
+    """(technique, stage, hook) for every hook of `techniques`, in dispatch order: slot k is
+    subroutine uniform `techniques_hook_k`."""
+    return [(t, stage, name) for stage in DISPATCHERS for t in techniques for name in t.hook_names(stage)]
+
+
+def lit_views() -> list[tuple]:
+    """(view, owner class or None) of every registered view with a lit-pass colour hook."""
+    from tessera.passes import registry
+
+    return [(view, registry.get(owner) if owner else None) for view, owner in registry.views() if view.lit_hook]
+
+
+def subroutine_composition(programs, techniques, views) -> tuple[GeneratedLine, ...]:
+    """lit.frag's `#include <techniques>` under subroutines: every technique's files and hook
+    slots, every view's colour, the dispatchers calling the slots, and the light's choice."""
+    hooks_file = programs.find_file("common/lit_hooks.glsl")
+    here = (hooks_file, 1)
+    lines = [GeneratedLine(f"// <techniques> by subroutine: {', '.join(t.name for t in techniques) or 'none'}", here)]
+    files = {t: [t.shader_file(programs, name) for name in t.lit_files] for t in techniques}
+    view_files = [(owner or Technique).shader_file(programs, view.lit_file) for view, owner in views]
+    includes = [path for t in techniques for path in files[t]] + view_files
+    lines += [GeneratedLine(f'#include "{path}"', (path, 1)) for path in dict.fromkeys(includes)]
+    slots = hook_slots(techniques)
+    calls = {stage: [] for stage in DISPATCHERS}
+    for k, (t, stage, name) in enumerate(slots):
+        header, call = DISPATCHERS[stage]
+        params, names = _parameters(header)
+        origin = ("function", name, _defining_file(t, stage, name, files[t]))
+        lines += [GeneratedLine(f"subroutine void TechniquesHook{k}({params});", here),
+                  GeneratedLine(f"subroutine(TechniquesHook{k}) void techniques_hook_{k}_on({params}) {{", here),
+                  GeneratedLine(call.format(f=name), origin),
+                  GeneratedLine("}", here),
+                  GeneratedLine(f"subroutine(TechniquesHook{k}) void techniques_hook_{k}_off({params}) {{}}", here),
+                  GeneratedLine(f"subroutine uniform TechniquesHook{k} techniques_hook_{k};", here)]
+        calls[stage].append(f"    techniques_hook_{k}({names});")
+    for stage, (header, _) in DISPATCHERS.items():
+        lines.append(GeneratedLine(header, here))
+        lines += [GeneratedLine(text, here) for text in calls[stage]]
+        lines.append(GeneratedLine("}", here))
+    lines += [GeneratedLine("subroutine bool TechniquesView(Surface s, out vec3 colour);", here),
+              GeneratedLine("subroutine(TechniquesView) bool techniques_view_none(Surface s, out vec3 colour) {", here),
+              GeneratedLine("    colour = vec3(0.0);", here),
+              GeneratedLine("    return false;", here),
+              GeneratedLine("}", here)]
+    for j, ((view, _), path) in enumerate(zip(views, view_files)):
+        lines += [GeneratedLine(f"subroutine(TechniquesView) bool techniques_view_{j}(Surface s, out vec3 colour) {{", here),
+                  GeneratedLine(f"    colour = {view.lit_hook}(s);", ("function", view.lit_hook, str(path))),
+                  GeneratedLine("    return true;", here),
+                  GeneratedLine("}", here)]
+    lines += [GeneratedLine("subroutine uniform TechniquesView techniques_view_choice;", here),
+              GeneratedLine("bool techniques_view_shown(Surface s, out vec3 colour) {", here),
+              GeneratedLine("    return techniques_view_choice(s, colour);", here),
+              GeneratedLine("}", here),
+              GeneratedLine("subroutine void TechniquesLighting(Surface s, inout vec3 direct, inout vec3 ambient);", here),
+              GeneratedLine("subroutine(TechniquesLighting) void techniques_lit(Surface s, inout vec3 direct, "
+                            "inout vec3 ambient) {", here),
+              GeneratedLine("    techniques_light(s, direct);", here),
+              GeneratedLine("    techniques_ambient(s, ambient);", here),
+              GeneratedLine("}", here),
+              GeneratedLine("subroutine(TechniquesLighting) void techniques_unlit(Surface s, inout vec3 direct, "
+                            "inout vec3 ambient) {", here),
+              GeneratedLine("    direct = s.albedo * s.sun_shadow;  // no light at all: as lit.frag's variant", here),
+              GeneratedLine("}", here),
+              GeneratedLine("subroutine uniform TechniquesLighting techniques_lighting_choice;", here),
+              GeneratedLine("void techniques_lighting(Surface s, inout vec3 direct, inout vec3 ambient) {", here),
+              GeneratedLine("    techniques_lighting_choice(s, direct, ambient);", here),
+              GeneratedLine("}", here)]
+    return tuple(lines)
+
+
+def subroutine_candidates(frame, shading: str = CLASSIC) -> list:
+    """The technique classes a subroutine program holds: every one available here (supported by
+    the renderer) of this shading model or none, on or off, in registry order."""
+    return [type(t) for t in frame.available if t.shading_model in (None, shading)]
+
+
+def subroutine_choices(frame, variant: str, shading: str = CLASSIC) -> tuple[tuple[str, str], ...]:
+    """Which function each subroutine uniform calls in this frame: a hook's when its technique
+    is on (lit_techniques, as the variant would compose it), the shown view's colour, and the
+    lights or the unlit texture (the variant's LIGHT_SOURCES rule)."""
+    on = {type(t) for t in lit_techniques(frame, variant, shading)}
+    choices = [(f"techniques_hook_{k}", f"techniques_hook_{k}_{'on' if t in on else 'off'}")
+               for k, (t, _, _) in enumerate(hook_slots(subroutine_candidates(frame, shading)))]
+    view = "techniques_view_none"
+    if variant == VIEW:
+        names = [v.name for v, _ in lit_views()]
+        view = f"techniques_view_{names.index(frame.view.name)}"
+    lit = any(t.hook_names("light") or t.hook_names("ambient") for t in on)
+    choices += [("techniques_view_choice", view),
+                ("techniques_lighting_choice", "techniques_lit" if lit else "techniques_unlit")]
+    return tuple(choices)
+
+
+def subroutine_defines(frame, material: MaterialVariant) -> dict:
+    """The defines of a subroutine program: every candidate's constants, the defines of the
+    techniques taking part (asked as for the lit image, so views share its program), the
+    material's."""
+    defines: dict[str, object] = {"DISPATCH_SUBROUTINES": True}
+    for technique in subroutine_candidates(frame, material.shading):
+        defines.update(technique.lit_constants)
+    for technique in frame.parts:
+        defines.update(technique.lit_defines(frame, "lit"))
+    defines.update(material.defines())
+    return defines
 
 
 def _defining_file(technique, stage: str, name: str, files: list) -> str:
@@ -142,8 +300,15 @@ def programs_for(programs, frame, variant: str, material: MaterialVariant = Mate
     and composition (AO's depth pre-pass: ao/depth.frag)."""
     if variant != "lit":
         material = MaterialVariant()
-    defines = variant_defines(frame, variant, material)
-    generated = {"techniques": _composition_for(programs, frame, variant, material.shading)}
+    if by_subroutines(frame, variant, fragment):
+        defines = subroutine_defines(frame, material)
+        candidates = subroutine_candidates(frame, material.shading)
+        views = lit_views()
+        key = ("lit subroutines", tuple(candidates), tuple(v for v, _ in views))
+        generated = {"techniques": programs.memo(key, lambda: subroutine_composition(programs, candidates, views))}
+    else:
+        defines = variant_defines(frame, variant, material)
+        generated = {"techniques": _composition_for(programs, frame, variant, material.shading)}
     frag = programs.stage_files(*fragment, stages=("frag",))
     plain_files = programs.stage_files("lighting", "mesh", stages=("vert",)) | frag
     prefix = "lighting" if fragment == LIT_FRAGMENT else "/".join(fragment)
@@ -173,6 +338,7 @@ def draw_pass(programs, frame, variant: str = "lit", uniforms: dict | None = Non
     binders = () if variant == FLAT else tuple(t.bind_object for t in frame.parts
                                                if type(t).bind_object is not Technique.bind_object)
     lit = variant == "lit"
+    subroutines = by_subroutines(frame, variant, fragment)
     return DrawPass("main", plain, displaced, values, patches=path.patches if path else True,
                     patches_per_draw=path.patches_per_draw if path else None,
                     displacement_scale=frame.settings.displacement_scale, object_binders=binders,
@@ -180,7 +346,9 @@ def draw_pass(programs, frame, variant: str = "lit", uniforms: dict | None = Non
                     programs_for=(lambda material: programs_for(programs, frame, variant, material, fragment)[:2])
                     if lit else None,
                     shadings=shading_models(frame) if lit else frozenset(), blended="blend" if lit else "solid",
-                    eye=camera.eye)
+                    eye=camera.eye,
+                    subroutines={shading: subroutine_choices(frame, variant, shading)
+                                 for shading in {CLASSIC, *shading_models(frame)}} if subroutines else {})
 
 
 def sun_uniforms(scene) -> dict:

@@ -183,12 +183,11 @@ class PointLightsTechnique(LocalLights):
     scene_key, most = "point_light", MAX_POINT_LIGHTS
     lit_files = ("pointlights/pointlights.glsl",)
     hooks = {"light": "pointlights_light"}
+    lit_constants = defines()
 
     def make_lights(self, gpu):
         return PointLights(gpu.glcontext, gpu.programs, gpu.scene)
 
-    def lit_defines(self, frame, variant: str) -> dict:
-        return defines()
 
 
 TECHNIQUE = PointLightsTechnique

@@ -155,12 +155,11 @@ class SpotLightsTechnique(LocalLights):
     scene_key, most = "spot_light", MAX_SPOT_LIGHTS
     lit_files = ("spotlights/spotlights.glsl",)
     hooks = {"light": "spotlights_light"}
+    lit_constants = defines()
 
     def make_lights(self, gpu):
         return SpotLights(gpu.glcontext, gpu.programs, gpu.scene)
 
-    def lit_defines(self, frame, variant: str) -> dict:
-        return defines()
 
 
 TECHNIQUE = SpotLightsTechnique

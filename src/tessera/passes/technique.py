@@ -20,8 +20,13 @@ and the benchmark matrix use them before any window exists):
 - the lit pass (shaders/lighting/lit.frag, a skeleton that names no technique): the GLSL files
   it adds (`lit_files`), its hook functions by stage (`hooks`: surface, normal, material, light,
   response, ambient, output; common/lit_hooks.glsl gives each its signature) and its
-  `#define`s (`lit_defines`). Files and hooks count while the technique is on; defines while it
-  takes part (the AO view asks for AO's split outputs with AO off).
+  `#define`s (`lit_defines`, while it takes part; `lit_constants`, the ones its files need to
+  compile at all, such as array sizes and bindings). Files and hooks count while it is on.
+- how the lit pass switches (`--dispatch`, passes/lighting.py): by default a program per set of
+  techniques and view (`#define` variants: an off technique costs nothing per fragment); with
+  `--dispatch subroutines` one program holds every technique's hooks and every lit view, and
+  GLSL subroutine uniforms choose per draw which run (the thesis' way; no compile on a switch).
+  Hooks need nothing extra for either: tessera writes the subroutine wrappers around them.
 - a shading model (`shading_model`, e.g. pbr's "metallic_roughness"): the technique shades only
   the materials whose `SurfaceMaterial.shading` names it. The lit pass is then composed once more
   for those parts, with the technique's hooks, and its `brdf` hook replaces Lambert and every
@@ -228,6 +233,9 @@ class Technique:
     # them), and its hook functions by stage (common/lit_hooks.glsl: one name, or a tuple).
     shader_dir: ClassVar[Path | None] = None
     lit_files: ClassVar[tuple[str, ...]] = ()
+    # `#define`s its lit files need to compile at all (array sizes, bindings), whether it is on
+    # or not: under `--dispatch subroutines` every technique's files are in the program.
+    lit_constants: ClassVar[Mapping[str, object]] = {}
     shading_model: ClassVar[str | None] = None  # the SurfaceMaterial.shading it shades, alone (see above)
     hooks: ClassVar[Mapping[str, str | tuple[str, ...]]] = {}
     settings: ClassVar[tuple[Setting, ...]] = ()

@@ -102,8 +102,9 @@ class Viewer:
         self.log_frames = bool(getattr(args, "log_frames", False))
         self.renderer = Renderer(window.context, scene, settings)
         from tessera.commands.args import print_notes
+        from tessera.passes.lighting import dispatch_notes
 
-        print_notes(self.renderer.gpu_scene.notes)
+        print_notes(self.renderer.gpu_scene.notes + dispatch_notes(settings))
         self.applied_settings = settings
         self.drawn_settings = None  # the settings of the last frame that drew without an error
         self.settings_error: str | None = None

@@ -6,6 +6,8 @@
 // ambient -> output. VIEW_FLAT draws the wireframe lines' flat colour and takes no technique;
 // VIEW_FRAME writes the shaded point's frame (after the surface stage: the parallax hit's, the
 // displaced surface's) to four targets, which the tbn view draws as lines (passes/debug_views.py).
+// DISPATCH_SUBROUTINES (`--dispatch subroutines`): every technique's hooks and every lit view are
+// in the program and subroutine uniforms choose which run (passes/lighting.py says how).
 //
 // Alpha (per material, whatever shades it): ALPHA_MASK discards fragments whose coverage is below
 // the cutoff; ALPHA_BLEND writes the coverage as alpha for the renderer's blending (blended parts
@@ -91,6 +93,13 @@ void main() {
 #ifdef LIT_VIEW
     out_color = vec4(techniques_view(s), 1.0);
 #else
+#ifdef DISPATCH_SUBROUTINES
+    vec3 view_colour;
+    if (techniques_view_shown(s, view_colour)) {  // a lit debug view, chosen by subroutine
+        out_color = vec4(view_colour, 1.0);
+        return;
+    }
+#endif
     vec4 base = sample_map(u_albedo_map, s);
     s.albedo = base.rgb * u_albedo_color;
     s.alpha = base.a * u_opacity;
@@ -108,7 +117,9 @@ void main() {
     techniques_material(s);
     vec3 direct = vec3(0.0);
     vec3 ambient = vec3(0.0);
-#ifdef LIGHT_SOURCES
+#if defined(DISPATCH_SUBROUTINES)
+    techniques_lighting(s, direct, ambient);  // the lights' hooks, or the unlit texture below
+#elif defined(LIGHT_SOURCES)
     techniques_light(s, direct);
     techniques_ambient(s, ambient);
 #else
