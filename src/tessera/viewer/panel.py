@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 from tessera.passes import registry
+from tessera.passes.lighting import DISPATCH_MODES
 from tessera.viewer import keys
 from tessera.viewer.layout import MARGIN, Rect, help_columns
 from tessera.viewer.render_scale import SOFTWARE_TARGET_FPS
@@ -261,6 +262,12 @@ class Panel:
         changed, index = ui.combo("view", current, views)
         if changed:
             state.update_settings(view=views[index])
+        modes = list(DISPATCH_MODES)
+        changed, index = ui.combo("dispatch", modes.index(state.settings.dispatch), modes)
+        ui.tooltip("how the lit pass switches techniques and views: variants (a program per set) or subroutines "
+                   "(one program, subroutine uniforms choose per draw)")
+        if changed:
+            state.update_settings(dispatch=modes[index])
 
     def _camera(self, ui: PanelUI, state: ViewerState) -> None:
         if not ui.section("Camera"):
