@@ -550,6 +550,7 @@ class DrawPass:
     tessellated: object | None  # ShaderProgram for displaced objects (None: displacement off)
     uniforms: dict
     patches: bool = True  # displaced objects drawn as patches (tessellated), or as triangles (parallax)
+    marched: bool = False  # their fragments ray-march the height field: the parallax maps bound (parallax, contour)
     patches_per_draw: int | None = None
     shadow_casters_only: bool = False
     # Displaced parts culled by their bounds like the rest; not under the thesis' LOD rule
@@ -610,7 +611,7 @@ def draw_scene(gpu_scene: GpuScene, draw: DrawPass) -> None:
     blended = [d for d in draws if blending and d.batch.material.surface.alpha_mode == "blend"]
     opaque.sort(key=lambda d: (id(d.shader.program), id(d.batch.material)))
     blended.sort(key=lambda d: -d.distance)
-    parallax = draw.tessellated is not None and not draw.patches
+    parallax = draw.tessellated is not None and (draw.marched or not draw.patches)
     if parallax:
         gpu_scene.parallax_sampler.use(PARALLAX_HEIGHT_UNIT)
     state = _PassState(gpu_scene, draw, base)
@@ -687,7 +688,7 @@ class _PassState:
         if displaced:
             displacement = material.surface.displacement * draw.displacement_scale
             set_uniforms(program, part_uniforms(part, displacement))
-            if not draw.patches:
+            if draw.marched or not draw.patches:
                 slope_map, mean_height = self.gpu_scene.slope_maps.get(material.height)
                 material.height.use(PARALLAX_HEIGHT_UNIT)
                 slope_map.use(PARALLAX_SLOPE_UNIT)

@@ -26,7 +26,7 @@ from tessera.errors import TesseraError
 from tessera.gl.debug import pass_group
 from tessera.gl.programs import ProgramLibrary
 from tessera.gpu_scene import GpuScene, draw_scene
-from tessera.passes import ao, lighting, registry
+from tessera.passes import ao, lighting, lod_choice, registry
 from tessera.passes.debug_views import DebugViews
 from tessera.passes.displacement import NORMAL_PATHS, LodPolicy, parse_lod
 from tessera.passes.frame import CameraView, Frame
@@ -49,7 +49,7 @@ class RenderSettings:
     # truth): at 640x360 `parallax` gave 35.3 dB PSNR at 28 ms a frame where the thesis'
     # tessellation rule (`seed`) gave 35.1 dB at 370 ms; at 1280x720 34.9 dB at 76 ms against
     # 30.3 dB at 458 ms. `screen[:PX]`, `seed` and `fixed:N` tessellate, as the thesis does.
-    lod: str = "parallax"
+    lod: str = "auto"  # the setting measured best for the device class: passes/lod_choice.py
     # The shadow pass' own LOD, in shadow-map texels per edge; None: tessellate as the camera
     # sees. Measured (benchmarks/README.md): same PSNR as None, a quarter of the shadow pass.
     shadow_lod: str | None = "screen:16"
@@ -92,13 +92,17 @@ class RenderSettings:
             raise TesseraError("--normals", f"unknown normals path {self.normals!r}; known: {', '.join(NORMAL_PATHS)}")
         for _, setting in registry.settings():
             setting.validate(self.value(setting.name))
-        parse_lod(self.lod)
+        if self.lod != lod_choice.AUTO:
+            parse_lod(self.lod)
         if self.shadow_lod is not None:
             parse_lod(self.shadow_lod, "--shadow-lod")
 
-    @property
-    def lod_policy(self) -> LodPolicy:
-        return parse_lod(self.lod)
+    def lod_policy(self, renderer: str = "", software: bool = False) -> LodPolicy:
+        """The LOD policy, `auto` resolved for this GL renderer (passes/lod_choice.py)."""
+        if self.lod != lod_choice.AUTO:
+            return parse_lod(self.lod)
+        choice = lod_choice.choose(renderer, software)
+        return replace(parse_lod(choice.lod), chosen_by=choice.describe())
 
     @property
     def shadow_lod_policy(self) -> LodPolicy | None:
@@ -260,7 +264,7 @@ class Renderer:
         caps = self.glcontext.caps
         view, _ = registry.find_view(settings.view)
         frame = Frame(camera=camera or self.camera_at(t, size), size=size, settings=settings,
-                      lod=settings.lod_policy, shadow_lod=settings.shadow_lod_policy,
+                      lod=settings.lod_policy(caps.renderer, caps.software), shadow_lod=settings.shadow_lod_policy,
                       gl_max_level=caps.max_tess_gen_level, software=caps.software,
                       on=self.on_techniques(settings), view=view)
         parts = []

@@ -45,7 +45,7 @@ def test_render_says_the_msaa_it_used(gl, asked, tmp_path):
     done = subprocess.run([sys.executable, "-m", "tessera", "render", "--scene", str(scene), "--size", "32x18",
                            "--msaa", str(asked), "--out", str(out)], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
-    assert f"(32x18, {msaa_text(asked, used)}, rendered by " in done.stdout, done.stdout
+    assert f"(32x18, {msaa_text(asked, used)}, lod " in done.stdout and "rendered by " in done.stdout, done.stdout
 
 
 def test_the_hud_says_the_msaa_it_used(gl, monkeypatch):

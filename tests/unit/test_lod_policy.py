@@ -38,6 +38,6 @@ def test_parallax_draws_no_patches_and_needs_no_chunks():
     assert uniforms["u_parallax_max_steps"] >= 8
 
 
-def test_the_default_is_parallax_and_tessellation_stays_one_flag_away():
-    assert RenderSettings().lod_policy.kind == "parallax"
-    assert RenderSettings(lod="screen:5").lod_policy.tessellates
+def test_the_default_is_auto_and_tessellation_stays_one_flag_away():
+    assert RenderSettings().lod == "auto"
+    assert RenderSettings(lod="screen:5").lod_policy().tessellates

@@ -102,6 +102,10 @@ def add_arguments(parser) -> None:
                         help="with --quality: comma-separated LOD settings (default seed, parallax, parallax:2, screen:2..32, fixed:4, fixed:16)")
     parser.add_argument("--views", type=_positive_int, default=8, metavar="N",
                         help="with --quality: camera positions along the orbit (default 8)")
+    parser.add_argument("--lod-table", default=None, metavar="FILE.json",
+                        help="with --quality: put what `--lod auto` should pick on this device class into FILE.json "
+                             "(the best PSNR within 1.3x the cheapest marched setting's frame time; the shipped table "
+                             "is src/tessera/passes/lod_table.json)")
     parser.add_argument("--soak", type=_positive_float, default=None, metavar="SECONDS",
                         help="instead of timing: orbit SECONDS with techniques toggled and the target resized "
                              "periodically, and report memory, GL object counts and KHR_debug counts (schema tessera.soak/1)")
@@ -147,12 +151,22 @@ def run_quality_command(args) -> int:
     from tessera.io import write_text
 
     _check_writable(args.out)
+    if args.lod_table:
+        _check_writable(args.lod_table)
     lods = tuple(x.strip() for x in args.lods.split(",") if x.strip()) if args.lods else DEFAULT_LODS
     plan = QualityPlan(lods=lods, views=args.views, rounds=args.repeat)
     document = run_quality(args, plan, progress=None if args.quiet else _print_progress)
     if args.out:
         write_text(args.out, dumps(document))
     _print_quality_table(document)
+    if args.lod_table:
+        from pathlib import Path
+
+        from tessera.passes.lod_choice import write_row
+
+        klass, row = write_row(Path(args.lod_table), document)
+        print(f"lod table {args.lod_table}: auto picks {row['lod']} on {klass} "
+              f"({row['size'][0]}x{row['size'][1]}, {row['timing']}, {row['rule']})")
     if document["gl_debug"]["errors"]:
         raise TesseraError("OpenGL", f"{document['gl_debug']['errors']} KHR_debug error(s) during the quality run")
     return 0
@@ -236,7 +250,9 @@ def measure(args, plan, *, progress: bool | None = None) -> dict:
             busy = CpuUsage.now().busy_since(usage_start)
         settings = {
             "size": list(surface.size), "duration_s": plan.duration_s, "frames": plan.frames,
-            "warmup_s": plan.warmup_s, "vsync": False, "lod": str(base_settings.lod_policy), "shadow_lod": base_settings.shadow_lod or "camera",
+            "warmup_s": plan.warmup_s, "vsync": False, "lod": str(base_settings.lod_policy(glcontext.caps.renderer, glcontext.caps.software)),
+            "lod_chosen_by": base_settings.lod_policy(glcontext.caps.renderer, glcontext.caps.software).chosen_by or None,
+            "shadow_lod": base_settings.shadow_lod or "camera",
             "normals": base_settings.normals, "msaa": surface.samples, "view": base_settings.view,
             "dispatch": base_settings.dispatch, "shadow_map_size": base_settings.shadow_map_size, "pcf": base_settings.pcf,
             "shadow_cache": base_settings.shadow_cache, "timing": timer.method,

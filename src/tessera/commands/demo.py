@@ -30,9 +30,9 @@ def run(args) -> int:
     check_png_output(Path(args.out))
     reason = "--headless" if args.headless else "no display"
     print(f"{reason}: rendering one frame headless instead of opening the viewer")
-    path, renderer_name, msaa = render_to_png(args, Path(args.out))
+    path, renderer_name, msaa, lod = render_to_png(args, Path(args.out))
     print(f"wrote {path.resolve()} ({args.size[0]}x{args.size[1]}, {msaa}, techniques {args.techniques}, "
-          f"rendered by {renderer_name})")
+          f"lod {lod}, rendered by {renderer_name})")
     return 0
 
 

@@ -21,16 +21,16 @@ def run(args) -> int:
     from tessera.startup import StartupClock
 
     clock = StartupClock() if args.startup else None
-    path, renderer_name, msaa = render_to_png(args, Path(args.out), clock)
-    print(f"wrote {path} ({args.size[0]}x{args.size[1]}, {msaa}, rendered by {renderer_name})")
+    path, renderer_name, msaa, lod = render_to_png(args, Path(args.out), clock)
+    print(f"wrote {path} ({args.size[0]}x{args.size[1]}, {msaa}, lod {lod}, rendered by {renderer_name})")
     if clock is not None:
         print(clock.line(renderer_name))
     return 0
 
 
-def render_to_png(args, out: Path, clock=None) -> tuple[Path, str, str]:
-    """Render one frame as the flags say; returns the PNG's path, the GL renderer's name and
-    the MSAA the target really had (`MSAA 4x (asked 2x)`). `clock` (a StartupClock) is told where the time went."""
+def render_to_png(args, out: Path, clock=None) -> tuple[Path, str, str, str]:
+    """Render one frame as the flags say; returns the PNG's path, the GL renderer's name, the
+    MSAA the target really had (`MSAA 4x (asked 2x)`) and the LOD drawn with (what `auto` chose). `clock` (a StartupClock) is told where the time went."""
     stage = clock.stage if clock is not None else (lambda name: None)
     from tessera.commands.args import print_notes, scene_from_args, settings_from_args
     from tessera.passes.lighting import dispatch_notes
@@ -56,7 +56,7 @@ def render_to_png(args, out: Path, clock=None) -> tuple[Path, str, str]:
             clock.split("renderer", renderer.startup_ms)
         target = OffscreenTarget(glcontext.ctx, args.size, settings.msaa, srgb=renderer.output_srgb)
         msaa = msaa_text(settings.msaa, target.samples_used)
-        renderer.render(target.fbo, target.size, args.time)
+        lod = renderer.render(target.fbo, target.size, args.time).lod.label
         glcontext.ctx.finish()
         stage("first frame")
         pixels = target.read_rgb()
@@ -69,7 +69,7 @@ def render_to_png(args, out: Path, clock=None) -> tuple[Path, str, str]:
         glcontext.release()
     written = write_png(out, pixels)
     stage("readback + PNG")
-    return written, renderer_name, msaa
+    return written, renderer_name, msaa, lod
 
 
 def check_png_output(out: Path) -> None:

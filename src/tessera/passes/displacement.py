@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from pyglm import glm
 
@@ -32,24 +32,45 @@ SEED_MAX_LEVEL = 50  # the seed rule's highest level (its Code 1)
 # its frame time (benchmarks/README.md, "LOD quality against cost"). 2 px gives ~37 dB at any
 # size, at about twice the seed rule's cost at 1280x720.
 DEFAULT_SCREEN_PIXELS = 5.0
-LOD_POLICY_IDS = {"fixed": 0, "seed": 1, "screen": 2}  # matches LOD_* in tess_lod.glsl
+LOD_POLICY_IDS = {"fixed": 0, "seed": 1, "screen": 2, "contour": 3}  # matches LOD_* in tess_lod.glsl
 # `parallax`: no tessellation; each pixel ray-marches the height field (shaders/displacement/
 # parallax.glsl). Its value is the march's step in height texels at the pixel's mip.
 DEFAULT_PARALLAX_TEXELS_PER_STEP = 1.0
 PARALLAX_MAX_STEPS = 32
+# `contour`: both methods in one draw (tess_lod.glsl contour_weight): surfaces the camera sees
+# at a grazing angle -- silhouettes, the far floor against the sky, the ends and tops of walls --
+# tessellated at PX pixels per edge and displaced; the rest drawn flat at the parallax shell;
+# every pixel marches from wherever its rasterized point lies in the slab.
+DEFAULT_CONTOUR_PIXELS = 2.0
+# |cos| of the view angle: fully displaced below the first (81 degrees from the normal), flat
+# above the second (66 degrees). Measured (640x360, 2 views, against the sub-pixel truth, over
+# parallax): 0.06..0.18 +0.0 dB, 0.10..0.20 +0.03 dB, 0.12..0.30 +0.5 dB, 0.15..0.40 +0.7 dB,
+# each wider band at more tessellation (benchmarks/README.md).
+CONTOUR_GRAZING = (0.15, 0.40)
 NORMAL_PATHS = ("gs", "height")  # the thesis' geometry-shader face normals, or height-map derivatives
-LOD_KINDS = ("parallax", "screen", "seed", "fixed")  # the order the viewer's L key cycles through
+LOD_KINDS = ("auto", "parallax", "contour", "screen", "seed", "fixed")  # the order the viewer's L key cycles through
 SHADOW_LODS = ("seed", "fixed:1", "fixed:4", "fixed:16")  # the panel's shadow-pass tessellations, to measure
 
 
 @dataclass(frozen=True)
 class LodPolicy:
-    kind: str  # "fixed" | "seed" | "screen" | "parallax"
-    value: float = 0.0  # the level (fixed), the pixels per edge (screen), texels per step (parallax)
+    kind: str  # "fixed" | "seed" | "screen" | "parallax" | "contour"
+    value: float = 0.0  # the level (fixed), the pixels per edge (screen, contour), texels per step (parallax)
+    chosen_by: str = field(default="", compare=False)  # `--lod auto`: how it was chosen (lod_choice.LodChoice.describe)
+
+    @property
+    def label(self) -> str:
+        """The policy as the HUD and the `wrote` line show it: `auto` says what it chose."""
+        return f"{self} ({self.chosen_by})" if self.chosen_by else str(self)
 
     @property
     def tessellates(self) -> bool:
         return self.kind != "parallax"
+
+    @property
+    def marches(self) -> bool:
+        """Whether the lit pass ray-marches the height field (parallax, contour)."""
+        return self.kind in ("parallax", "contour")
 
     def __str__(self) -> str:
         if self.kind == "seed":
@@ -74,9 +95,9 @@ def lod_kind(lod: str) -> str:
 def parse_lod(text: str, flag: str = "--lod") -> LodPolicy:
     """`screen`, `screen:PX`, `seed`, `fixed:N`, `parallax`, `parallax:T` -> LodPolicy
     (TesseraError naming `flag` on anything else)."""
-    match = re.fullmatch(r"\s*(screen|seed|fixed|parallax)(?::([0-9]*\.?[0-9]+))?\s*", text or "")
+    match = re.fullmatch(r"\s*(screen|seed|fixed|parallax|contour)(?::([0-9]*\.?[0-9]+))?\s*", text or "")
     if not match:
-        raise TesseraError(flag, f"{text!r} is not one of screen[:PX], seed, fixed:N, parallax[:T]")
+        raise TesseraError(flag, f"{text!r} is not one of screen[:PX], seed, fixed:N, parallax[:T], contour[:PX]")
     kind, value = match.group(1), match.group(2)
     if kind == "parallax":
         step = DEFAULT_PARALLAX_TEXELS_PER_STEP if value is None else float(value)
@@ -94,10 +115,11 @@ def parse_lod(text: str, flag: str = "--lod") -> LodPolicy:
         if not 1.0 <= level <= 64.0:
             raise TesseraError(flag, f"fixed level {level:g} is outside 1..64")
         return LodPolicy("fixed", level)
-    pixels = DEFAULT_SCREEN_PIXELS if value is None else float(value)
+    default = DEFAULT_CONTOUR_PIXELS if kind == "contour" else DEFAULT_SCREEN_PIXELS
+    pixels = default if value is None else float(value)
     if not 0.5 <= pixels <= 1000.0:
         raise TesseraError(flag, f"screen target {pixels:g} pixels per edge is outside 0.5..1000")
-    return LodPolicy("screen", pixels)
+    return LodPolicy(kind, pixels)
 
 
 def lod_argument(flag: str, also: tuple[str, ...] = ()):
@@ -170,21 +192,30 @@ class LodView:
 
 
 def lod_uniforms(policy: LodPolicy, lod_view: LodView, gl_max_level: int) -> dict:
-    """The control shader's LOD inputs. Patch culling belongs to the screen policy: `seed`
-    reproduces the thesis' rule as it was (no culling), `fixed` draws everything for tests."""
+    """The control shader's LOD inputs (and the march's). Patch culling belongs to the screen
+    and contour policies: `seed` reproduces the thesis' rule as it was (no culling), `fixed`
+    draws everything for tests."""
+    uniforms = {}
+    if policy.marches:
+        uniforms.update({"u_parallax_texels_per_step": float(policy.value) if policy.kind == "parallax"
+                         else DEFAULT_PARALLAX_TEXELS_PER_STEP,
+                         "u_parallax_max_steps": PARALLAX_MAX_STEPS,
+                         "u_parallax_pixels_per_unit": float(lod_view.pixels_per_unit)})
     if not policy.tessellates:
-        return {"u_parallax_texels_per_step": float(policy.value), "u_parallax_max_steps": PARALLAX_MAX_STEPS,
-                "u_parallax_pixels_per_unit": float(lod_view.pixels_per_unit)}
-    return {
-        "u_cull_patches": policy.kind == "screen",
+        return uniforms
+    pixels = policy.kind in ("screen", "contour")
+    uniforms.update({
+        "u_cull_patches": pixels,
         "u_lod_policy": LOD_POLICY_IDS[policy.kind],
         "u_lod_fixed": float(policy.value) if policy.kind == "fixed" else 1.0,
-        "u_lod_pixels": float(policy.value) if policy.kind == "screen" else DEFAULT_SCREEN_PIXELS,
+        "u_lod_pixels": float(policy.value) if pixels else DEFAULT_SCREEN_PIXELS,
         "u_lod_max": policy.max_level(gl_max_level),
         "u_lod_eye": glm.vec3(lod_view.eye),
         "u_lod_proj_scale": float(lod_view.pixels_per_unit),
         "u_lod_ortho": lod_view.orthographic,
-    }
+        "u_contour_grazing": glm.vec2(*CONTOUR_GRAZING),
+    })
+    return uniforms
 
 
 def cull_uniforms(view_proj: glm.mat4, eye: glm.vec3, cull_backfaces: bool, max_displacement: float) -> dict:
@@ -217,8 +248,9 @@ def geometry_stage_files(programs, normals: str, *, shadow: bool = False) -> tup
 @dataclass(frozen=True)
 class DisplacedPath:
     """How a pass draws displaced objects: the stage files before its fragment stage (None: the
-    pass' own vertex stage, as parallax shells are), the defines, whether as patches, and the
-    uniforms these stages read (the lit and flat roles: the camera's LOD and culling)."""
+    pass' own vertex stage, as parallax shells are), the defines, whether as patches, whether
+    its fragments march (the parallax maps bound), and the uniforms these stages read (the lit
+    and flat roles: the camera's LOD and culling)."""
 
     label: str  # names the programs: lighting/<label>, shadow/<label>
     stages: dict | None
@@ -226,13 +258,22 @@ class DisplacedPath:
     patches: bool
     patches_per_draw: int | None
     uniforms: dict
+    marched: bool = False
 
 
 def displaced_path(programs, frame, role: str) -> DisplacedPath:
     """`role`: "lit" (the lit pass and its variants), "flat" (its wireframe lines) or "depth"
     (shadow maps)."""
-    if not frame.lod.tessellates:
-        label, stages, defines = "parallax", None, {"PARALLAX": True}
+    lod = frame.lod
+    marched = lod.marches and role != "depth"
+    patches = lod.tessellates
+    if not lod.tessellates or (lod.kind == "contour" and role == "depth"):
+        # Contour's shadows are parallax's: cast by the shells, the receiver lifted onto them.
+        label, stages, defines, patches = "parallax", None, {"PARALLAX": True}, False
+    elif lod.kind == "contour" and role != "depth":
+        # One draw, both methods: no geometry shader (the march gives every pixel its normal).
+        label, stages, defines = "contour", programs.stage_files("displacement", stages=("vert", "tesc", "tese")), \
+            {"PARALLAX": True, "CONTOUR": True}
     else:
         label = "displaced"
         stages, defines = geometry_stage_files(programs, frame.settings.normals, shadow=role == "depth")
@@ -241,10 +282,10 @@ def displaced_path(programs, frame, role: str) -> DisplacedPath:
     uniforms = {}
     if role in ("lit", "flat"):
         camera = frame.camera
-        uniforms.update(lod_uniforms(frame.lod, frame.lod_view, frame.gl_max_level))
+        uniforms.update(lod_uniforms(lod, frame.lod_view, frame.gl_max_level))
         uniforms.update(cull_uniforms(camera.view_proj, camera.eye, True, 0.0))
-    return DisplacedPath(label, stages, defines, frame.lod.tessellates,
-                         patches_per_draw(frame.lod, frame.gl_max_level, frame.software), uniforms)
+    return DisplacedPath(label, stages, defines, patches,
+                         patches_per_draw(lod, frame.gl_max_level, frame.software) if patches else None, uniforms, marched)
 
 
 # The tesslevel view's one scale for both methods' work: triangles per patch (tessellation) and
@@ -289,9 +330,12 @@ class Displacement(Technique):
 
     @classmethod
     def add_arguments(cls, parser, defaults) -> None:
-        parser.add_argument("--lod", type=lod_argument("--lod"), default=defaults.lod, metavar="POLICY",
-                            help="displacement detail: parallax[:T] (default: per-pixel ray march, T height texels per step), "
-                                 "or tessellation: screen[:PX] (PX pixels per triangle edge), seed (the thesis' rule), fixed:N")
+        parser.add_argument("--lod", type=lod_argument("--lod", also=("auto",)), default=defaults.lod, metavar="POLICY",
+                            help="displacement detail: auto (default: the setting measured best for this kind of device, "
+                                 "passes/lod_table.json), parallax[:T] (per-pixel ray march, T height texels per step), "
+                                 "contour[:PX] (tessellation at PX pixels per edge where the surface is seen at a grazing angle, "
+                                 "the march elsewhere), or tessellation: screen[:PX] (PX pixels per triangle edge), "
+                                 "seed (the thesis' rule), fixed:N")
         parser.add_argument("--shadow-lod", type=lod_argument("--shadow-lod", also=("camera",)),
                             default=defaults.shadow_lod, metavar="POLICY",
                             help=f"LOD policy of the shadow pass for tessellated --lod policies, screen:PX in shadow-map texels "
@@ -317,9 +361,9 @@ class Displacement(Technique):
         if changed:
             lod = next(l for l in state.lods if lod_kind(l) == LOD_KINDS[index])
             kind = LOD_KINDS[index]
-        if kind == "screen":
-            moved, pixels = ui.slider("pixels per edge", float(parse_lod(lod).value), 2.0, 64.0, "%.0f")
-            lod = f"screen:{pixels:.0f}" if moved else lod
+        if kind in ("screen", "contour"):
+            moved, pixels = ui.slider("pixels per edge", float(parse_lod(lod).value), 1.0, 64.0, "%.0f")
+            lod = f"{kind}:{pixels:.0f}" if moved else lod
         elif kind == "parallax":
             moved, step = ui.slider("texels per step", float(parse_lod(lod).value), 0.25, 8.0, "%.2f")
             lod = f"parallax:{step:.2f}" if moved else lod

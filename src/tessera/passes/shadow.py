@@ -55,7 +55,7 @@ def depth_draw_pass(programs, frame, light: LightView) -> DrawPass:
             path.stages | programs.stage_files("shadow", "depth", stages=("frag",))
         tessellated = programs.get(f"shadow/{path.label}", files, path.defines)
     plain = programs.technique("shadow", "depth")
-    if frame.shadow_lod is None or not frame.lod.tessellates:
+    if frame.shadow_lod is None or frame.lod.marches:
         policy, lod_view = frame.lod, frame.lod_view
     else:
         policy, lod_view = frame.shadow_lod, light.lod_view
@@ -63,8 +63,9 @@ def depth_draw_pass(programs, frame, light: LightView) -> DrawPass:
     uniforms.update(displacement.lod_uniforms(policy, lod_view, frame.gl_max_level))
     # Casters outside the camera's view still cast: cull against the light's frustum only.
     uniforms.update(displacement.cull_uniforms(light.view_proj, light.eye, False, 0.0))
-    return DrawPass(light.name, plain, tessellated, uniforms, patches=policy.tessellates,
-                    patches_per_draw=displacement.patches_per_draw(policy, frame.gl_max_level, frame.software),
+    patches = path.patches if path is not None else policy.tessellates  # contour casts from its shells
+    return DrawPass(light.name, plain, tessellated, uniforms, patches=patches,
+                    patches_per_draw=displacement.patches_per_draw(policy, frame.gl_max_level, frame.software) if patches else None,
                     shadow_casters_only=True, bind_materials=False, cull_displaced=policy.kind != "seed",
                     displacement_scale=settings.displacement_scale,
                     programs_for=lambda material: depth_programs(programs, material, plain, tessellated))
@@ -160,7 +161,7 @@ def shadow_slots(lights, limit: int) -> list[int]:
 def coarse_casters(frame) -> bool:
     """Whether shadow passes draw displaced surfaces coarser than the camera pass does: with a
     shadow LOD of their own, or as parallax shells (lookups then lift the receiver onto them)."""
-    return frame.shadow_lod is not None or not frame.lod.tessellates
+    return frame.shadow_lod is not None or frame.lod.marches
 
 
 def common_lookup_uniforms(frame) -> dict:

@@ -111,7 +111,7 @@ def hud_lines(frame, hud: dict, renderer_name: str, samples_used: int | None = N
     lines.append(HudLine("+".join(on) or "none", "+".join(registry.short_name(t) for t in on) or "none"))
     used = settings.msaa if samples_used is None else samples_used
     msaa = msaa_text(settings.msaa, hud.get("samples_used", used))
-    lines.append(HudLine(f"view {settings.view}  lod {frame.lod}  normals {settings.normals}  {msaa}",
+    lines.append(HudLine(f"view {settings.view}  lod {frame.lod.label}  normals {settings.normals}  {msaa}",
                          f"{settings.view} {frame.lod} {settings.normals} {msaa}"))
     if "render_scale" in hud:  # the viewer's dynamic render scale: at what size the 3D passes drew
         lines.append(HudLine(str(hud["render_scale"]), str(hud.get("render_scale_short", ""))))

@@ -8,6 +8,7 @@
     float tess_level; // inner level of the patch (1 for plain meshes)
     vec3 dpdu;        // world-space derivative of the base surface by u (height normals)
     vec3 dpdv;        // ... by v
+    float shell_height; // PARALLAX: the rasterized point's height in its displacement slab, 0..1 (where the march starts from)
 #ifdef VERTEX_EXTRAS
     vec2 uv_other;    // the UV set the base colour map does not read, untransformed (glTF TEXCOORD_0/1)
     vec4 color;       // linear RGBA vertex colour (glTF COLOR_0; white where the mesh has none)

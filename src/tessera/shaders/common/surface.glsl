@@ -18,7 +18,8 @@ struct Surface {
     vec3 dpdv;
     float tess_level;     // inner tessellation level of the patch (1 for plain meshes)
     float march_steps;    // height lookups the parallax march made for this pixel (0: no march)
-    float height;         // the displaced surface's height at this point, 0..1 in its slab (parallax; else 0)
+    float height;         // the displaced surface's height at this point, 0..1 in its slab (parallax: the
+                          // rasterized point's before the march, the hit's after; else 0)
     vec3 albedo;          // the material's colour here (from the material stage on)
     float alpha;          // its coverage: base colour alpha x opacity (x vertex colour alpha)
     vec3 ambient_reflectance;  // what ambient light reflects (from the material stage on): the albedo,

@@ -31,6 +31,7 @@ void main() {
         frag.tess_level = e_in[i].tess_level;
         frag.dpdu = tangent;
         frag.dpdv = bitangent;
+        frag.shell_height = 0.0;
 #ifdef VERTEX_EXTRAS
         frag.uv_other = vec2(0.0);  // displaced model parts read their base colour's UV set only
         frag.color = vec4(1.0);     // and no vertex colours (the patch stages do not carry them)

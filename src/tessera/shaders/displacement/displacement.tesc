@@ -53,9 +53,16 @@ void main() {
         return;
     }
     // Outer level i belongs to the edge opposite vertex i.
+#ifdef CONTOUR
+    vec3 n0 = v_in[0].normal, n1 = v_in[1].normal, n2 = v_in[2].normal;
+    float e0 = contour_edge_level(p1, n1, p2, n2);
+    float e1 = contour_edge_level(p2, n2, p0, n0);
+    float e2 = contour_edge_level(p0, n0, p1, n1);
+#else
     float e0 = edge_level(p1, p2);
     float e1 = edge_level(p2, p0);
     float e2 = edge_level(p0, p1);
+#endif
     float inner = max(e0, max(e1, e2));
     gl_TessLevelOuter[0] = e0;
     gl_TessLevelOuter[1] = e1;

@@ -4,6 +4,9 @@
 //   SHADOW_PASS  - depth only
 //   GS_NORMALS   - to the geometry shader, which rebuilds face normals and the TBN frame
 //   (otherwise)  - straight to lit.frag, which derives normals from the height map
+// CONTOUR (with PARALLAX): each point displaced by its contour_weight's share of the height
+// map's difference from its mean -- fully at grazing angles, not at all (the parallax shell)
+// facing the camera -- and lit.frag marches from there.
 layout(triangles, equal_spacing, ccw) in;
 
 #include "camera.glsl"
@@ -22,6 +25,9 @@ patch in vec3 p_dpdv;
 
 uniform sampler2D u_height_map;
 uniform float u_displacement;
+#ifdef CONTOUR
+uniform float u_parallax_shell;  // the height map's mean as a height in the slab (gpu_scene.parallax_shell_uniforms)
+#endif
 
 #if defined(SHADOW_PASS)
 #elif defined(GS_NORMALS)
@@ -48,6 +54,10 @@ void main() {
     vec3 normal = normalize(normal_sum);
 
     float height = textureLod(u_height_map, image_uv(uv), height_mip_level(position)).r;
+#ifdef CONTOUR
+    float mean = u_displacement < 0.0 ? 1.0 - u_parallax_shell : u_parallax_shell;
+    height = mix(mean, height, contour_weight(position, normal_sum));
+#endif
     position += normal * (height * u_displacement);
     gl_Position = u_view_proj * vec4(position, 1.0);
 
@@ -67,6 +77,11 @@ void main() {
     frag.tess_level = gl_TessLevelInner[0];
     frag.dpdu = p_dpdu;
     frag.dpdv = p_dpdv;
+#ifdef CONTOUR
+    frag.shell_height = u_displacement < 0.0 ? 1.0 - height : height;  // the march's heights run down from the slab's top
+#else
+    frag.shell_height = 0.0;
+#endif
 #ifdef VERTEX_EXTRAS
     frag.uv_other = vec2(0.0);  // displaced model parts read their base colour's UV set only
     frag.color = vec4(1.0);     // and no vertex colours (the patch stages do not carry them)

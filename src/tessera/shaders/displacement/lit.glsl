@@ -12,9 +12,12 @@
 
 void displacement_surface(inout Surface s) {
 #if defined(PARALLAX)
-    vec3 dpdu, dpdv;
+    vec3 dpdu = s.dpdu, dpdv = s.dpdv;  // CONTOUR: the patch's base surface, from the control shader
+#ifndef CONTOUR
+    screen_uv_frame(s.position, s.uv, dpdu, dpdv);  // the shell is the base surface, moved up
+#endif
     float mip;
-    parallax_march(u_eye, s.normal, s.position, s.uv, s.height, mip, dpdu, dpdv, s.march_steps);
+    parallax_march(u_eye, s.normal, dpdu, dpdv, s.position, s.uv, s.height, mip, s.march_steps);
     parallax_normal_frame(s.uv, mip, dpdu, dpdv, s.normal, s.tangent, s.bitangent);
 #elif defined(HEIGHT_NORMALS)
     height_normal_frame(s.uv, s.dpdu, s.dpdv, s.normal, s.tangent, s.bitangent);

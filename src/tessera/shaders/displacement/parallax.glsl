@@ -45,14 +45,14 @@ float parallax_height(vec2 uv, float mip) {
     return u_displacement < 0.0 ? 1.0 - h : h;
 }
 
-// March the view ray from `eye` through `position` (on the shell, at height u_parallax_shell)
-// from where it is at height 1 down to height 0: the march begins before the shell when the
-// surface can rise above it. On return `position` and `uv` are the hit, `height` its height
-// (0..1), `mip` the height map's level the march read, `dpdu`/`dpdv` the base surface's UV frame,
-// `lookups` how many height samples it took (what the tesslevel view shows).
-void parallax_march(vec3 eye, vec3 normal, inout vec3 position, inout vec2 uv, out float height, out float mip,
-                    out vec3 dpdu, out vec3 dpdv, out float lookups) {
-    screen_uv_frame(position, uv, dpdu, dpdv);
+// March the view ray from `eye` through `position` (the rasterized point, at `height` in the
+// slab: the shell's, or under CONTOUR wherever its patch displaced it) from where it is at
+// height 1 down to height 0: the march begins before the rasterized point when the surface can
+// rise above it. `dpdu`/`dpdv`: the base surface's UV frame. On return `position` and `uv` are
+// the hit, `height` its height (0..1), `mip` the height map's level the march read, `lookups`
+// how many height samples it took (what the tesslevel view shows).
+void parallax_march(vec3 eye, vec3 normal, vec3 dpdu, vec3 dpdv, inout vec3 position, inout vec2 uv, inout float height,
+                    out float mip, out float lookups) {
     mip = parallax_mip(position, eye);
     lookups = 1.0;
     // The view ray in the surface's own coordinates (du, dv, dh): one inverse per pixel.
@@ -65,7 +65,7 @@ void parallax_march(vec3 eye, vec3 normal, inout vec3 position, inout vec2 uv, o
     }
     float to_floor = 1.0 / -local.z;       // ray length from height 1 to height 0
     vec2 uv_span = local.xy * to_floor;    // UV travelled meanwhile
-    float shell = 1.0 - u_parallax_shell;  // the march's parameter (0 at height 1) at the shell
+    float shell = 1.0 - height;  // the march's parameter (0 at height 1) at the rasterized point
     vec2 uv_top = uv - uv_span * shell;
     vec3 position_top = position - ray * (to_floor * shell);
     float texels = length(uv_span * vec2(textureSize(u_parallax_height, 0))) * exp2(-mip);

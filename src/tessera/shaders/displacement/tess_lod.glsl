@@ -8,9 +8,12 @@
 //   screen - the edge's bounding sphere projected to the screen, divided by a target number
 //            of pixels per triangle edge; a sphere (not the projected edge) so that an edge seen
 //            end-on still gets the level its length deserves.
+//   contour - screen's level, scaled down to 1 as the surface along the edge turns to face the
+//            camera (contour_weight): only surfaces seen at a grazing angle are tessellated.
 #define LOD_FIXED 0
 #define LOD_SEED 1
 #define LOD_SCREEN 2
+#define LOD_CONTOUR 3
 
 uniform int u_lod_policy;
 uniform float u_lod_fixed;
@@ -27,6 +30,17 @@ uniform vec3 u_cull_eye;
 uniform float u_cull_margin;      // the maximum displacement, so raised geometry is not culled
 
 uniform float u_height_texels_per_unit;  // the object's height-map texel density
+uniform vec2 u_contour_grazing;   // contour: |cos| of the view angle where displacement is full .. none
+
+// How much of its displacement a point of the surface gets under the contour policy: 1 where
+// the camera sees the surface at a grazing angle (its silhouettes, the tops and ends of walls:
+// where the height field's profile shows), 0 where it faces the camera (the march alone draws
+// it there, from the shell). A function of the point and its interpolated normal only, so two
+// patches sharing an edge displace it alike and no crack opens between the two methods.
+float contour_weight(vec3 p, vec3 n) {
+    float facing = abs(dot(normalize(n), normalize(u_lod_eye - p)));
+    return 1.0 - smoothstep(u_contour_grazing.x, u_contour_grazing.y, facing);
+}
 
 // The height-map mip the evaluation shader samples: what one pixel covers at this point (like
 // a fragment's automatic mip), not the patch's level. It depends only on the position, so
@@ -54,6 +68,12 @@ float edge_level(vec3 a, vec3 b) {
                 : u_lod_policy == LOD_SEED ? seed_level(a, b)
                 : screen_level(a, b);
     return clamp(level, 1.0, u_lod_max);
+}
+
+// The contour policy's level of the edge a-b with normals na, nb: symmetric in its two ends.
+float contour_edge_level(vec3 a, vec3 na, vec3 b, vec3 nb) {
+    float grazing = max(max(contour_weight(a, na), contour_weight(b, nb)), contour_weight(0.5 * (a + b), na + nb));
+    return grazing > 0.0 ? mix(1.0, edge_level(a, b), grazing) : 1.0;
 }
 
 bool outside_frustum(vec3 p0, vec3 p1, vec3 p2) {

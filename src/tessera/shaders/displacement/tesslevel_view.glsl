@@ -18,6 +18,7 @@ float triangles_per_patch(float level) {
 }
 
 vec3 displacement_tesslevel_view(Surface s) {
-    float count = s.march_steps > 0.0 ? s.march_steps : triangles_per_patch(s.tess_level);
+    // Under contour a pixel may pay for both: its patch's triangles and its own march.
+    float count = max(triangles_per_patch(s.tess_level), s.march_steps);
     return heat(count, u_view_max_count);
 }

@@ -58,7 +58,7 @@ Surface rasterized_surface() {
     s.dpdv = frag.dpdv;
     s.tess_level = frag.tess_level;
     s.march_steps = 0.0;
-    s.height = 0.0;
+    s.height = frag.shell_height;
     s.albedo = vec3(0.0);
     s.alpha = 1.0;
     s.ambient_reflectance = vec3(0.0);

@@ -5,6 +5,7 @@
 
 #ifdef PARALLAX
 uniform float u_parallax_shell_offset;  // displacement x the height map's mean: where the shell lies
+uniform float u_parallax_shell;         // the same as a height in the slab, 0..1 (gpu_scene.parallax_shell_uniforms)
 #endif
 
 out Fragment {
@@ -24,6 +25,11 @@ void main() {
     frag.tess_level = 1.0;
     frag.dpdu = frag.tangent;
     frag.dpdv = frag.bitangent;
+#ifdef PARALLAX
+    frag.shell_height = u_parallax_shell;
+#else
+    frag.shell_height = 0.0;
+#endif
 #ifdef VERTEX_EXTRAS
     frag.uv_other = other_uv();
     frag.color = in_color;

@@ -6,7 +6,7 @@
 
 // When the shadow passes draw displaced surfaces coarser than the camera pass does, lift the
 // receiver onto the casting surface (shadow/params.glsl says why): by the parallax hit's depth
-// below the shell, or at most the object's displacement when tessellated.
+// below the shell (parallax and contour), or at most the object's displacement when tessellated.
 void shadows_surface(inout Surface s) {
     if (u_shadow_coarse_casters && gl_FrontFacing) {
 #if defined(PARALLAX)
