@@ -2,11 +2,12 @@
 
 The frame, in order: script events; requests (vsync, resize, shader reload, new settings); the
 camera moves on by the time since the last frame; the 3D passes render into an offscreen
-multisampled target at the render scale's size; that is resolved (and upscaled) into the
-window-sized display target, where the HUD and then the panel are drawn; that is copied to the
-window; swap. The window's own framebuffer is single-sampled: MSAA lives in the offscreen
-target, so the MSAA level can change while the viewer runs (a new target, not a new window) and
-a screenshot is the display target, exactly what the window shows.
+multisampled target at the render scale's size; that is resolved and blitted (upscaled) straight
+into the window's back buffer, where the HUD and then the panel are drawn; swap. The window's own
+framebuffer is single-sampled: MSAA lives in the offscreen target, so the MSAA level can change
+while the viewer runs (a new target, not a new window). A screenshot reads the back buffer
+before the swap, exactly what the window shows. (An intermediate window-sized target, copied to
+the window, cost llvmpipe a full-window copy a frame: most of `present` at the 25 % rung.)
 
 Dynamic render scale (viewer/render_scale.py, `--target-fps`; by default 20 FPS on a software
 renderer, off on hardware and in `--frames` runs): the 3D passes are drawn at a fraction of the
@@ -119,14 +120,15 @@ class Viewer:
         self.render_scale = RenderScale(default_target_fps(requested_fps, window.context.caps.software,
                                                            scripted=getattr(args, "frames", None) is not None))
         self.state.target_fps = self.render_scale.target_fps
-        self.target = None  # the window-sized display target: the image, HUD and panel the window shows
+        self.window_size: tuple[int, int] | None = None  # of the last frame drawn (the back buffer's)
+        self._final_image = None  # --screenshot: the last frame's window image, read before its swap
         self.scene_target = None  # the 3D passes' multisampled target, at the render scale's size
         self._asked_msaa = self.state.msaa  # the MSAA the scene target was last made for
         self._redraw = 1  # frames still to draw whatever else happens (the first one; after input)
         self._drawn: tuple | None = None  # what the last frame showed (see _wants_frame)
         self.shader_errors: list[str] = []
         self.stop_signal = False
-        self._scene_crc = 0
+        self._scene_crc = self._window_crc = 0
         self._layout: dict = {}  # the last frame's overlay rectangles (--log-frames)
         self._tapped: list[str] = []
         self._drag_from: tuple[float, float] | None = None
@@ -283,10 +285,7 @@ class Viewer:
         from tessera.gl.targets import OffscreenTarget, msaa_text
 
         srgb = self.renderer.output_srgb
-        if self.target is None or self.target.size != size:
-            if self.target is not None:
-                self.target.release()
-            self.target = OffscreenTarget(self.ctx, size, 0, name="viewer display", srgb=srgb)
+        self.window_size = size
         # The render scale's last rung turns the asked-for MSAA off (the HUD says so).
         self.render_scale.msaa_rung = self.state.msaa > 1
         msaa = self.state.msaa if self.render_scale.state[1] else 0
@@ -300,25 +299,23 @@ class Viewer:
         if target is not None and asked_before != self.state.msaa:  # the user's change, not the scale's
             self._note(msaa_text(self.state.msaa, self.scene_target.samples_used))
 
-    def _present(self):
-        """The Present step of the frame (renderer.Present): the 3D image resolved into the display
-        target -- through its own single-sample copy and a bilinear upscale where it is smaller."""
+    def _present(self, size: tuple[int, int]):
+        """The Present step of the frame (renderer.Present): the 3D image into the window's back
+        buffer in one blit (bilinear where it is smaller), a multisampled one resolved at its own
+        size first (GL blits no multisampled image to another size or format)."""
         from tessera.gl.targets import blit
         from tessera.renderer import Present
 
-        scene, display = self.scene_target, self.target
+        scene, screen = self.scene_target, self.ctx.screen
 
         def run() -> None:
-            if scene.size == display.size:
-                blit(self.ctx, scene.fbo, scene.size, display.resolve_fbo, display.size)
-                return
             source = scene.fbo
-            if scene.samples:  # a multisampled image is resolved at its own size first
+            if scene.samples:
                 blit(self.ctx, scene.fbo, scene.size, scene.resolve_fbo, scene.size)
                 source = scene.resolve_fbo
-            blit(self.ctx, source, scene.size, display.resolve_fbo, display.size)
+            blit(self.ctx, source, scene.size, screen, size)
 
-        return Present(run, display.resolve_fbo, display.size)
+        return Present(run, screen, size)
 
     # --- the loop ----------------------------------------------------------------------------
 
@@ -360,7 +357,10 @@ class Viewer:
             if self.state.screenshot_requested:
                 self.state.screenshot_requested = False
                 self._save_timestamped()
-            self.ctx.copy_framebuffer(self.ctx.screen, self.target.resolve_fbo)
+            if self.log_frames:
+                self._window_crc = zlib.crc32(self._window_image().tobytes())
+            if final_shot is not None:  # any frame may be the last (a quit, SIGTERM, closing the window)
+                self._final_image = self._window_image()  # after the swap the back buffer is undefined
             self.window.swap_and_poll()
             frame += 1
             end = time.perf_counter()
@@ -374,9 +374,9 @@ class Viewer:
             if frames is not None and frame >= frames:
                 break
         if final_shot is not None:
-            if self.target is None:
+            if self._final_image is None:
                 raise TesseraError(final_shot, "no frame was drawn (the window stayed minimised)")
-            path = screenshot.save(self._window_image(), final_shot)
+            path = screenshot.save(self._final_image, final_shot)
             print(f"tessera: screenshot {path.resolve()}", flush=True)
         return 0
 
@@ -411,10 +411,10 @@ class Viewer:
         # The camera of the window's shape, whatever the 3D passes' rounded size makes of it.
         view = self._camera_view(size) or self.renderer.camera_at(camera.orbit.t, size)
         self.renderer.render(self.scene_target.fbo, scene_size, camera.orbit.t, timer=self.timer, hud=hud,
-                             camera=view, present=self._present())
+                             camera=view, present=self._present(size))
         if self.log_frames:  # the scene alone, before the panel or an error banner covers part of it
             self._scene_crc = zlib.crc32(self._window_image().tobytes())
-        self.target.resolve_fbo.use()
+        self.ctx.screen.use()
         self.ctx.viewport = (0, 0, *size)
         extent = self.renderer.overlay_extent
         hud_rect = layout.Rect(*extent) if extent else None
@@ -465,7 +465,7 @@ class Viewer:
         errors = self.shader_errors + ([f"cannot switch: {self.settings_error}"] if self.settings_error else [])
         off = {name: reason for name in self.state.settings.techniques if (reason := self.renderer.off_reason(name, self.state.settings))}
         return {"renderer": caps.renderer, "software": caps.software, "errors": errors, "off": off,
-                "render_scale": self.render_scale.describe(self.target.size)}
+                "render_scale": self.render_scale.describe(self.window_size)}
 
     def _collect_timer(self) -> None:
         if self.timer is None:
@@ -481,7 +481,7 @@ class Viewer:
         coming and what changed, e.g. that a broken shader edit leaves the scene as it was;
         `render_scale=` and `scene_size=` what the 3D passes drew at."""
         settings = self.state.settings
-        window = zlib.crc32(self._window_image().tobytes())
+        window = self._window_crc  # read before the swap
         print(f"tessera: frame {frame} {self.stats.latest_ms():.1f} ms view={settings.view} "
               f"techniques={','.join(sorted(settings.techniques)) or 'none'} lod={settings.lod} "
               f"camera={self.state.camera.mode} shader_errors={len(self.shader_errors)} "
@@ -493,7 +493,7 @@ class Viewer:
     # --- screenshots -------------------------------------------------------------------------
 
     def _window_image(self):
-        return screenshot.read_framebuffer_rgb(self.target.resolve_fbo, self.target.size)
+        return screenshot.read_back_buffer_rgb(self.ctx, self.window_size)
 
     def _save_timestamped(self) -> None:
         path = screenshot.save(self._window_image(), screenshot.timestamped_path(self.shot_dir))
@@ -503,9 +503,8 @@ class Viewer:
     def release(self) -> None:
         signal.signal(signal.SIGTERM, self._previous_sigterm)
         self.panel.release()
-        for target in (self.target, self.scene_target):
-            if target is not None:
-                target.release()
+        if self.scene_target is not None:
+            self.scene_target.release()
         if self.timer is not None:
             self.timer.release()
         self.renderer.release()

@@ -1,9 +1,7 @@
 """Screenshots of the viewer's window image.
 
-The frame loop draws the scene and the panel into a single-sample framebuffer and blits that to
-the window, so the window's image is read from that framebuffer *before* the swap: no read of
-the default framebuffer (whose back buffer is undefined after a swap and which some drivers
-refuse to read as a colour attachment).
+The frame loop draws the scene, the HUD and the panel into the window's back buffer, so the
+window's image is read from there *before* the swap (after it the back buffer is undefined).
 """
 
 from __future__ import annotations
@@ -18,10 +16,23 @@ from tessera.errors import TesseraError
 from tessera.io import check_writable, write_png
 
 
-def read_framebuffer_rgb(fbo, size: tuple[int, int]) -> np.ndarray:
-    """(H, W, 3) uint8, top row first, from a single-sample moderngl framebuffer."""
+def read_back_buffer_rgb(ctx, size: tuple[int, int]) -> np.ndarray:
+    """(H, W, 3) uint8, top row first, from the window's back buffer (before the swap).
+    moderngl reads the default framebuffer as if it had a GL_COLOR_ATTACHMENT0, which GL
+    refuses (GL_INVALID_OPERATION): its buffer is GL_BACK."""
+    from OpenGL import GL
+
     width, height = size
-    data = fbo.read(viewport=(0, 0, width, height), components=3, alignment=1)
+    GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, 0)
+    GL.glReadBuffer(GL.GL_BACK)
+    GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
+    data = GL.glReadPixels(0, 0, width, height, GL.GL_RGB, GL.GL_UNSIGNED_BYTE)
+    ctx.screen.use()  # both bindings back to one framebuffer moderngl knows is bound
+    return _top_row_first(data, size)
+
+
+def _top_row_first(data: bytes, size: tuple[int, int]) -> np.ndarray:
+    width, height = size
     image = np.frombuffer(data, dtype=np.uint8).reshape(height, width, 3)
     return np.ascontiguousarray(image[::-1])
 
