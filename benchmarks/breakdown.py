@@ -40,9 +40,10 @@ class Variant:
 
 SUN_LOOKUP_OFF = {"shadow/lit.glsl": [("s.sun_visibility = sun_matters ? shadow_visibility(s.position, s.normal) : 0.0;",
                                        "s.sun_visibility = sun_matters ? 1.0 : 0.0;")]}
-NORMAL_MAP_OFF = {"normalmap/normalmap.glsl": [("s.normal = apply_normal_map(s.uv, s.normal, s.tangent, s.bitangent);", "")]}
-ALBEDO_OFF = {"lighting/lit.frag": [("s.albedo = texture(u_albedo_map, image_uv(s.uv)).rgb * u_albedo_color;",
-                                     "s.albedo = u_albedo_color;")]}
+NORMAL_MAP_OFF = {"normalmap/normalmap.glsl": [(
+    "s.normal = apply_normal_map(map_uv(s, u_normal_uv, u_normal_uv_other), s.normal, s.tangent, s.bitangent);", "")]}
+PCF_NO_EARLY_OUT = {"shadow/lookup.glsl": [("    if (u_pcf_taps == 3) {", "    if (false) {")]}
+ALBEDO_OFF = {"lighting/lit.frag": [("vec4 base = sample_map(u_albedo_map, s);", "vec4 base = vec4(1.0);")]}
 
 
 PREPASS_PLAIN = {"ao/depth.frag": [("    techniques_surface(s);\n", "")]}
@@ -81,6 +82,7 @@ def variant_sets() -> dict[str, list[Variant]]:
             Variant("lighting+shadows+normalmap", LSN),
             Variant("  sun lookup -> 1.0", LSN, edits=SUN_LOOKUP_OFF),
             Variant("  no PCF (one 2x2 lookup)", LSN, settings={"pcf": False}),
+            Variant("  3x3 PCF, all nine lookups (no corner early-out)", LSN, edits=PCF_NO_EARLY_OUT),
             Variant("  normal map lookup off", LSN, edits=NORMAL_MAP_OFF),
             Variant("  albedo lookup off", LSN, edits=ALBEDO_OFF),
             Variant("lighting+normalmap (no shadows)", ("lighting", "normalmap")),
