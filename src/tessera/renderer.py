@@ -53,6 +53,12 @@ class RenderSettings:
     # The shadow pass' own LOD, in shadow-map texels per edge; None: tessellate as the camera
     # sees. Measured (benchmarks/README.md): same PSNR as None, a quarter of the shadow pass.
     shadow_lod: str | None = "screen:16"
+    # Under the marching LODs (parallax, contour), what casts displaced surfaces' shadows:
+    # "shell" (the parallax shells, the receiver lifted onto them) or "displaced" (the surface
+    # tessellated at `shadow_lod` in the shadow pass, as a tessellated LOD's shadows are).
+    # Shells stay the default: displaced casters measured +0.01..0.07 dB and over-shadow narrow
+    # grooves (benchmarks/README.md, "Shadows from displaced geometry").
+    shadow_casters: str = "shell"
     # The thesis' geometry-shader face normals: at 2 px per edge they measured 0.5 dB better
     # than height-derivative normals at no more cost; height normals win by 0.9-1.5 dB at
     # coarser targets (3 px and more) but cost up to 1.9x in the lit pass on llvmpipe, so the

@@ -55,9 +55,9 @@ def frames(gl, scene, settings, times, between=None):
         renderer.release()
 
 
-@pytest.mark.parametrize("lod", ["parallax", "screen:8"])
-def test_static_lights_draw_their_maps_once_and_the_images_match_a_redraw(gl, no_gl_errors, scene, depth_draws, lod):
-    settings = RenderSettings(techniques=ALL, lod=lod)
+@pytest.mark.parametrize("lod, casters", [("parallax", "shell"), ("parallax", "displaced"), ("screen:8", "shell")])
+def test_static_lights_draw_their_maps_once_and_the_images_match_a_redraw(gl, no_gl_errors, scene, depth_draws, lod, casters):
+    settings = RenderSettings(techniques=ALL, lod=lod, shadow_casters=casters)
     cached = frames(gl, scene, settings, [0.0, 3.0, 6.0])
     assert depth_draws["draws"] == 1 + 1 + 6  # the sun, the spot, six cube faces: once
     depth_draws["draws"] = 0

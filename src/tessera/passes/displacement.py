@@ -49,6 +49,8 @@ DEFAULT_CONTOUR_PIXELS = 2.0
 CONTOUR_GRAZING = (0.15, 0.40)
 NORMAL_PATHS = ("gs", "height")  # the thesis' geometry-shader face normals, or height-map derivatives
 LOD_KINDS = ("auto", "parallax", "contour", "screen", "seed", "fixed")  # the order the viewer's L key cycles through
+SHADOW_CASTERS = ("shell", "displaced")  # RenderSettings.shadow_casters
+CASTER_SHADOW_LOD = "screen:16"  # displaced casters' shadow LOD where --shadow-lod is `camera`
 SHADOW_LODS = ("seed", "fixed:1", "fixed:4", "fixed:16")  # the panel's shadow-pass tessellations, to measure
 
 
@@ -261,11 +263,25 @@ class DisplacedPath:
     marched: bool = False
 
 
+def caster_lod(frame) -> LodPolicy:
+    """The shadow passes' LOD for displaced casters under a marching LOD: the shadow LOD, or
+    its default where it says `camera` (a marching camera has no tessellation to share)."""
+    return frame.shadow_lod or parse_lod(CASTER_SHADOW_LOD, "--shadow-lod")
+
+
+def displaced_casters(frame) -> bool:
+    """Whether a marching LOD's shadow passes tessellate the displaced surface (at the shadow
+    LOD) instead of drawing the parallax shells."""
+    return frame.lod.marches and frame.settings.shadow_casters == "displaced"
+
+
 def displaced_path(programs, frame, role: str) -> DisplacedPath:
     """`role`: "lit" (the lit pass and its variants), "flat" (its wireframe lines) or "depth"
     (shadow maps)."""
     lod = frame.lod
     marched = lod.marches and role != "depth"
+    if role == "depth" and displaced_casters(frame):
+        lod = caster_lod(frame)
     patches = lod.tessellates
     if not lod.tessellates or (lod.kind == "contour" and role == "depth"):
         # Contour's shadows are parallax's: cast by the shells, the receiver lifted onto them.
@@ -317,7 +333,12 @@ class Displacement(Technique):
     short = "D"
     bench = THESIS
     settings = (Setting("displacement_scale", None, "scales every material's displacement", panel_low=0.0, panel_high=3.0,
-                        label="displacement"),)
+                        label="displacement"),
+                Setting("shadow_casters", None, "under parallax and contour: shadows cast by the parallax shells, the receiver lifted onto "
+                        "them (shell), or by the surface tessellated at --shadow-lod, no lift (displaced: measured, "
+                        "over-shadows narrow grooves; benchmarks/README.md)",
+                        flag="--shadow-casters", kind="choice", choices=SHADOW_CASTERS, label="shadow casters",
+                        metavar="shell|displaced"),)
     lit_files = ("displacement/lit.glsl",)
     hooks = {"surface": "displacement_surface"}
     views = (View("tesslevel", "displacement's work as a heat map, one scale for both methods: triangles per patch "
@@ -340,7 +361,8 @@ class Displacement(Technique):
                             default=defaults.shadow_lod, metavar="POLICY",
                             help=f"LOD policy of the shadow pass for tessellated --lod policies, screen:PX in shadow-map texels "
                                  f"(default {defaults.shadow_lod}); `camera`: tessellate shadows as the camera sees. "
-                                 "With --lod parallax shadows are cast by the parallax shells")
+                                 "With --lod parallax or contour it applies to --shadow-casters displaced")
+        super().add_arguments(parser, defaults)
         parser.add_argument("--normals", default=defaults.normals, choices=NORMAL_PATHS,
                             help="normals after displacement: gs (the thesis' geometry-shader face normals) or height "
                                  f"(height-map derivatives, no geometry shader); default {defaults.normals}")
@@ -348,7 +370,8 @@ class Displacement(Technique):
     @classmethod
     def settings_from_args(cls, args, scene) -> dict:
         shadow_lod = None if args.shadow_lod in (None, "camera") else args.shadow_lod
-        return {"lod": args.lod, "shadow_lod": shadow_lod, "normals": args.normals}
+        return {"lod": args.lod, "shadow_lod": shadow_lod, "normals": args.normals,
+                **super().settings_from_args(args, scene)}
 
     @classmethod
     def panel(cls, ui, state) -> None:

@@ -55,7 +55,9 @@ def depth_draw_pass(programs, frame, light: LightView) -> DrawPass:
             path.stages | programs.stage_files("shadow", "depth", stages=("frag",))
         tessellated = programs.get(f"shadow/{path.label}", files, path.defines)
     plain = programs.technique("shadow", "depth")
-    if frame.shadow_lod is None or frame.lod.marches:
+    if displacement.displaced_casters(frame):
+        policy, lod_view = displacement.caster_lod(frame), light.lod_view
+    elif frame.shadow_lod is None or frame.lod.marches:
         policy, lod_view = frame.lod, frame.lod_view
     else:
         policy, lod_view = frame.shadow_lod, light.lod_view
@@ -120,7 +122,7 @@ def depth_content_key(frame, gpu_scene: GpuScene, draw: DrawPass, light: LightVi
     if displaced and not coarse_casters(frame):
         return None
     programs = tuple((id(shader), shader.generation) for shader in (draw.plain, draw.tessellated) if shader is not None)
-    lod = (str(frame.lod), str(frame.shadow_lod), settings.displacement_scale) if displaced else None
+    lod = (str(frame.lod), str(frame.shadow_lod), settings.shadow_casters, settings.displacement_scale) if displaced else None
     view_proj = tuple(value for column in light.view_proj.to_list() for value in column)
     return (fbo.glo, map_size, gpu_scene.revision, view_proj, tuple(light.eye), light.lod_view.pixels_per_unit,
             lod, settings.shadow_slope_bias, programs)
@@ -164,11 +166,17 @@ def coarse_casters(frame) -> bool:
     return frame.shadow_lod is not None or frame.lod.marches
 
 
+def lifted_receivers(frame) -> bool:
+    """Whether lookups lift the receiver onto a coarser caster. Not for displaced casters under
+    a marching LOD: the lift would be the shell's, and the caster lies near the drawn surface."""
+    return coarse_casters(frame) and not displacement.displaced_casters(frame)
+
+
 def common_lookup_uniforms(frame) -> dict:
     """The controls shadow/params.glsl shares between the sun, spot and point lookups."""
     settings = frame.settings
     return {
-        "u_shadow_coarse_casters": coarse_casters(frame),
+        "u_shadow_coarse_casters": lifted_receivers(frame),
         "u_shadow_bias": settings.shadow_bias,
         "u_shadow_darkening": settings.shadow_darkening,
         "u_pcf_taps": PCF_TAPS if settings.pcf else 1,

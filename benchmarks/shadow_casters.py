@@ -1,0 +1,87 @@
+"""What casts displaced surfaces' shadows under the marching LODs: quality and cost in one run.
+
+    .venv/bin/python benchmarks/shadow_casters.py [--size 640x360] [--views 4] [--rounds 3] [--scene FILE]
+
+Renders `tessera bench --quality`'s ground truth once (sub-pixel tessellation, shadows cast by
+that same geometry), then every variant below over the same views, interleaved in one process:
+PSNR/SSIM against the truth, the mean frame time with the shadow cache on (maps drawn once, as
+the default renders), and the mean frame time with it off (every map redrawn each frame: the
+cost a moving light pays). Every variant first renders each view once untimed (programs compiled,
+maps drawn); quality is scored once; timing runs `--rounds` times over all variants, interleaved,
+and the tables give the median of the round means. Timing: the renderer's method (cpu-finish
+on llvmpipe), printed with the renderer.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+
+from tessera.bench.quality import QUALITY_TECHNIQUES, TRUTH_LOD, ViewRenderer, measure_setting, time_views
+
+VARIANTS = (  # label, settings changes
+    ("parallax, shell casters (default)", {"lod": "parallax", "shadow_casters": "shell"}),
+    ("parallax, displaced casters screen:16", {"lod": "parallax", "shadow_casters": "displaced", "shadow_lod": "screen:16"}),
+    ("parallax, displaced casters screen:4", {"lod": "parallax", "shadow_casters": "displaced", "shadow_lod": "screen:4"}),
+    ("parallax, displaced casters fixed:16", {"lod": "parallax", "shadow_casters": "displaced", "shadow_lod": "fixed:16"}),
+    ("contour:8, shell casters", {"lod": "contour:8", "shadow_casters": "shell"}),
+    ("contour:8, displaced casters screen:16", {"lod": "contour:8", "shadow_casters": "displaced", "shadow_lod": "screen:16"}),
+)
+
+
+def main(argv=None) -> int:
+    from tessera.commands.args import scene_from_args
+    from tessera.gl.context import create_headless
+    from tessera.gl.targets import OffscreenTarget
+    from tessera.gl.timing import choose_timer
+    from tessera.renderer import Renderer, RenderSettings
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scene", default=None, help="scene file (default: the baked default scene)")
+    parser.add_argument("--size", default="640x360")
+    parser.add_argument("--views", type=int, default=4)
+    parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--rounds", type=int, default=3, help="timing rounds over every variant (median of round means)")
+    args = parser.parse_args(argv)
+    size = tuple(int(v) for v in args.size.split("x"))
+    scene = scene_from_args(argparse.Namespace(file=None, scene=args.scene))
+    settings = RenderSettings(techniques=QUALITY_TECHNIQUES)
+    times = [scene.camera.period_s * i / args.views for i in range(args.views)]
+    glcontext = create_headless()
+    target = OffscreenTarget(glcontext.ctx, size, settings.msaa, srgb=scene.color_pipeline == "linear")
+    timer = choose_timer(glcontext, "auto")
+    truth = Renderer(glcontext, scene, settings.with_changes(lod=TRUTH_LOD, shadow_lod=None, normals="gs"), mesh_subdivision=2)
+    truth_view = ViewRenderer(glcontext, truth, target, timer)
+    truths = [truth_view.image(t, timed=False) for t in times]
+    truth.release()
+    timer.drain()
+    print(f"{args.size}, {args.views} views, {args.repeats} timed frames each, {args.rounds} rounds, MSAA {target.samples_used}, "
+          f"{glcontext.caps.renderer}, timing {timer.method}")
+    print("| variant | PSNR dB | SSIM | frame ms, cache on | frame ms, cache off |")
+    print("|---|---|---|---|---|")
+    renderer = Renderer(glcontext, scene, settings)
+    view = ViewRenderer(glcontext, renderer, target, timer)
+    scores, cached, redrawn = {}, {label: [] for label, _ in VARIANTS}, {label: [] for label, _ in VARIANTS}
+    for label, changes in VARIANTS:  # warm-up and quality
+        renderer.settings = settings.with_changes(**changes)
+        scores[label] = measure_setting(view, times, truths, 1)
+    for _ in range(args.rounds):
+        for label, changes in VARIANTS:
+            for cache, into in ((True, cached), (False, redrawn)):
+                renderer.settings = settings.with_changes(**changes, shadow_cache=cache)
+                time_views(view, times, args.repeats)
+                timer.drain()
+                into[label].append(statistics.mean(view.frame_ms))
+    for label, _ in VARIANTS:
+        print(f"| {label} | {scores[label]['psnr_db']:.2f} | {scores[label]['ssim']:.4f} | "
+              f"{statistics.median(cached[label]):.1f} | {statistics.median(redrawn[label]):.1f} |", flush=True)
+    renderer.release()
+    timer.release()
+    target.release()
+    glcontext.release()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
