@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import time
 from pathlib import Path
 
 import numpy as np
@@ -109,8 +110,12 @@ def test_wall_mesh_faces_point_outwards_and_uvs_are_metres(baked):
 def test_the_cache_bakes_once_and_reuses(monkeypatch, tmp_path):
     monkeypatch.setenv("TESSERA_CACHE", str(tmp_path / "cache"))
     older = tmp_path / "cache" / "default-scene-0-0123456789abcdef"
-    older.mkdir(parents=True)
-    (older / ds.MANIFEST_FILE).write_text(json.dumps({"format": ds.MANIFEST_FORMAT, "stamp": "old", "files": {}}))
+    in_use = tmp_path / "cache" / "default-scene-0-fedcba9876543210"  # another version's, used an hour ago
+    for folder, age_s in ((older, ds.PRUNE_UNUSED_S + 60), (in_use, 3600)):
+        folder.mkdir(parents=True)
+        manifest = folder / ds.MANIFEST_FILE
+        manifest.write_text(json.dumps({"format": ds.MANIFEST_FORMAT, "stamp": "old", "files": {}}))
+        os.utime(manifest, (time.time() - age_s,) * 2)
     unrelated = tmp_path / "cache" / "default-scene-mine"
     unrelated.mkdir()
     with pytest.raises(TesseraError, match="not baked yet; run `tessera bake`"):
@@ -120,8 +125,14 @@ def test_the_cache_bakes_once_and_reuses(monkeypatch, tmp_path):
     assert first.parent.name == f"default-scene-{ds.BAKE_VERSION}-{ds.bake_stamp()}"
     mtime = first.stat().st_mtime_ns
     assert default_scene_path(bake_if_missing=False) == first and first.stat().st_mtime_ns == mtime
-    # An earlier baker's bake is pruned, a folder that is not ours stays, no staging is left behind.
-    assert sorted(p.name for p in (tmp_path / "cache").iterdir()) == sorted([first.parent.name, unrelated.name])
+    # A bake by another baker unused for a week is pruned; one in use stays (pruning it on sight broke
+    # a second installed version mid-render); a folder that is not ours stays; no staging is left.
+    assert sorted(p.name for p in (tmp_path / "cache").iterdir()) == sorted(
+        [first.parent.name, in_use.name, unrelated.name])
+    manifest = first.parent / ds.MANIFEST_FILE
+    os.utime(manifest, (time.time() - 3 * 3600,) * 2)
+    default_scene_path(bake_if_missing=False)
+    assert time.time() - manifest.stat().st_mtime < 600  # each use marks the bake as in use
 
 
 def test_force_rebakes_in_place_keeps_user_files_and_prints_nothing_off_a_terminal(baked, tmp_path, capsys):

@@ -21,6 +21,7 @@ import json
 import os
 import shutil
 import tempfile
+import time
 from pathlib import Path
 from typing import Callable
 
@@ -337,16 +338,39 @@ def default_scene_path(bake_if_missing: bool = True) -> Path:
     stamp = bake_stamp()
     folder = default_folder(stamp)
     if is_complete(folder, stamp):
+        _mark_used(folder)
         return folder / SCENE_FILE
     if not bake_if_missing:
         raise TesseraError(folder / SCENE_FILE, "the default scene is not baked yet; run `tessera bake`")
     return bake(progress=True)
 
 
+# A bake by another baker is removed only when no process has used it for this long: two
+# installed versions of tessera (a reviewer comparing them, two checkouts' venvs) share the
+# cache, and pruning on sight deleted the other one's textures while it was rendering.
+PRUNE_UNUSED_S = 7 * 24 * 3600
+
+
+def _mark_used(folder: Path) -> None:
+    """Touch the manifest, so other bakers see this bake is in use (a read-only cache is fine)."""
+    try:
+        os.utime(folder / MANIFEST_FILE)
+    except OSError:
+        pass
+
+
 def _prune_older_bakes(current: Path) -> None:
-    """Remove the cache's bakes by earlier bakers (a few MiB each); only folders that are ours."""
+    """Remove the cache's bakes by other bakers (a few MiB each) unused for PRUNE_UNUSED_S; only
+    folders that are ours."""
+    now = time.time()
     for folder in current.parent.glob("default-scene-*"):
-        if folder != current and folder.is_dir() and read_manifest(folder) is not None:
+        if folder == current or not folder.is_dir() or read_manifest(folder) is None:
+            continue
+        try:
+            unused_s = now - (folder / MANIFEST_FILE).stat().st_mtime
+        except OSError:
+            continue
+        if unused_s > PRUNE_UNUSED_S:
             shutil.rmtree(folder, ignore_errors=True)
 
 
