@@ -61,6 +61,24 @@ def ao_coarse(factor: int):
     return tweak
 
 
+TANGENT_SIGN_PLAIN = {"common/vertex_inputs.glsl": [
+    ("(in_tangent.w < 0.0 ? -1.0 : 1.0) * (determinant(mat3(in_model)) < 0.0 ? -1.0 : 1.0)",
+     "(in_tangent.w < 0.0 ? -1.0 : 1.0)")]}
+NORMAL_MAP_AT_UV = {"normalmap/normalmap.glsl": [("apply_normal_map(map_uv(s, u_normal_uv, u_normal_uv_other), ",
+                                                  "apply_normal_map(s.uv, ")]}
+
+BACK_FACE_FRAME_KEPT = {"lighting/lit.frag": [("        s.tangent = -s.tangent;\n        s.bitangent = -s.bitangent;\n", "")]}
+
+
+def culling_off(renderer):
+    """Every instance drawn in every pass (1ab42d7's per-instance frustum culling skipped)."""
+    import numpy as np
+
+    scene = renderer.gpu_scene
+    scene.visible = lambda view_proj, casters_only: (np.ones(len(scene.instance_rows), bool) & scene.instance_casts
+                                                     if casters_only else np.ones(len(scene.instance_rows), bool))
+
+
 def dispatch_pairs() -> list[Variant]:
     """`--dispatch variants` then `subroutines`, per technique set and view; each subroutine
     variant's ratio is to its own variants twin."""
@@ -77,6 +95,20 @@ def dispatch_pairs() -> list[Variant]:
 def variant_sets() -> dict[str, list[Variant]]:
     return {
         "dispatch": dispatch_pairs(),
+        # what 1ab42d7 (pbr, instancing) added to the default scene's frame, piece by piece
+        "regress": [
+            Variant("base", ()),
+            Variant("  base, tangent sign without determinant", (), edits=TANGENT_SIGN_PLAIN),
+            Variant("  base, culling off", (), tweak=culling_off),
+            Variant("lighting+shadows+normalmap", LSN, ref=3),
+            Variant("  tangent sign without determinant", LSN, edits=TANGENT_SIGN_PLAIN, ref=3),
+            Variant("  normal map at s.uv (no map_uv)", LSN, edits=NORMAL_MAP_AT_UV, ref=3),
+            Variant("  culling off", LSN, tweak=culling_off, ref=3),
+            Variant("the four", FOUR, ref=7),
+            Variant("  the four, normal map at s.uv (no map_uv)", FOUR, edits=NORMAL_MAP_AT_UV, ref=7),
+            Variant("  the four, back faces keep their tangent frame", FOUR, edits=BACK_FACE_FRAME_KEPT, ref=7),
+            Variant("  the four, culling off", FOUR, tweak=culling_off, ref=7),
+        ],
         # the thesis' lit pass without displacement: lighting + shadows + normal maps, feature by feature
         "lit": [
             Variant("lighting+shadows+normalmap", LSN),

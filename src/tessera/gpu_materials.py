@@ -22,6 +22,7 @@ from __future__ import annotations
 import hashlib
 import os
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import moderngl
 from pyglm import glm
@@ -239,6 +240,13 @@ class GpuMaterial:
             return {f"{prefix}_uv": uv_matrix(rows), f"{prefix}_uv_other": True}
         return {f"{prefix}_uv": relative_uv(uv_matrix(rows), uv_matrix(self.surface.uv_transform())),
                 f"{prefix}_uv_other": False}
+
+    @cached_property
+    def own_map_uvs(self) -> bool:
+        """Whether any map it has reads coordinates other than the base colour map's (another UV
+        set, or a transform of its own): map_uniforms is then not the identity for it."""
+        identity = {"_uv": glm.mat3(1.0), "_uv_other": False}  # what a map without a reference gets
+        return any(self.map_uniforms(key, "") != identity for key, mapped in self.has_map.items() if mapped)
 
     def bind(self, with_maps: bool) -> None:
         """Bind the maps the core lit pass reads: the height map always (displacement needs it

@@ -54,12 +54,18 @@ RING_PASSES = 32  # passes' worth of instance rows and commands before the rings
 @dataclass(frozen=True)
 class MaterialVariant:
     """What a part's material asks of the programs that draw it: its shading model (the one of
-    a technique on, else classic), its alpha mode, and whether its mesh has the second vertex
-    buffer (vertex colours, a second UV set)."""
+    a technique on, else classic), its alpha mode, whether its mesh has the second vertex
+    buffer (vertex colours, a second UV set), and whether any of its maps reads coordinates of
+    its own (a UV set or transform other than the base colour map's: common/map_uv.glsl)."""
 
     shading: str = CLASSIC
     alpha: str = "opaque"
     extras: bool = False
+    # False: every map reads the base colour's coordinates (every thesis material), so map_uv's
+    # per-map transform and set selection are compiled out -- pixel for pixel the same (an
+    # identity transform), and on llvmpipe 9 % of lighting+shadows+normalmap at 1280x720
+    # (benchmarks/README, 'What 1ab42d7 cost').
+    own_map_uvs: bool = True
 
     def defines(self) -> dict:
         defines = {}
@@ -71,6 +77,8 @@ class MaterialVariant:
             defines["ALPHA_BLEND"] = True
         if self.extras:
             defines["VERTEX_EXTRAS"] = True
+        if not self.own_map_uvs:
+            defines["MAPS_ON_BASE_UV"] = True
         return defines
 
 
@@ -186,7 +194,7 @@ class DrawBatch:
     def variant(self, shadings: frozenset) -> MaterialVariant:
         surface = self.material.surface
         return MaterialVariant(surface.shading if surface.shading in shadings else CLASSIC, surface.alpha_mode,
-                               self.geometry.has_extras)
+                               self.geometry.has_extras, self.material.own_map_uvs)
 
 
 def texels_per_unit(mesh: Mesh, model: glm.mat4, tiling: tuple[float, float], texture_width: int,
@@ -390,6 +398,7 @@ class GpuScene:
                                                     part.mirrored)
                 batch.members.append((obj, part))
         self.batches = list(groups.values())
+        self.own_map_uvs = any(batch.material.own_map_uvs for batch in self.batches)  # Frame.own_map_uvs
         rows, lows, highs, casts = [], [], [], []
         for batch in self.batches:
             batch.start = len(rows)

@@ -272,7 +272,8 @@ class Renderer:
         frame = Frame(camera=camera or self.camera_at(t, size), size=size, settings=settings,
                       lod=settings.lod_policy(caps.renderer, caps.software), shadow_lod=settings.shadow_lod_policy,
                       gl_max_level=caps.max_tess_gen_level, software=caps.software,
-                      on=self.on_techniques(settings), view=view)
+                      on=self.on_techniques(settings), view=view,
+                      own_map_uvs=self.gpu_scene.own_map_uvs)
         parts = []
         for technique in self.techniques.values():
             with blame(technique):

@@ -367,6 +367,31 @@ def test_each_map_reads_its_own_uv_set_and_transform(gl, no_gl_errors, tmp_path)
     shown = render(gl, Scene(path=None, camera=FRONT, sun=None, objects=[model(path)]), settings, SIZE).astype(float)
     y, x = pixel_of((0.25, 0.75, 0.0), SIZE, FRONT)  # glTF uv (0.25, 0.25) + offset: the top-right quadrant
     assert np.abs(shown[y, x] - image[0, 15]).max() <= 1, shown[y, x]
+    assert own_map_uvs(gl, Scene(path=None, camera=FRONT, sun=None, objects=[model(path)])) == [True]
+
+
+def own_map_uvs(gl, scene) -> list[bool]:
+    """Per draw batch of `scene`: whether its material's maps read coordinates of their own."""
+    from tessera.gpu_scene import GpuScene
+
+    gpu_scene = GpuScene(gl, scene)
+    try:
+        return [batch.material.own_map_uvs for batch in gpu_scene.batches]
+    finally:
+        gpu_scene.release()
+
+
+def test_thesis_materials_compile_map_uv_out(gl, no_gl_errors):
+    """The default scene's materials read every map at the base colour's coordinates, so their
+    lit programs compile map_uv's per-map transform out (MAPS_ON_BASE_UV, a llvmpipe cost); the
+    transformed emissive map above keeps it (its test fails with it compiled out)."""
+    from tessera.assets.bake import default_scene_path
+    from tessera.gpu_scene import MaterialVariant
+    from tessera.scene.loader import load_scene
+
+    assert not any(own_map_uvs(gl, load_scene(default_scene_path())))
+    assert MaterialVariant(own_map_uvs=False).defines() == {"MAPS_ON_BASE_UV": True}
+    assert "MAPS_ON_BASE_UV" not in MaterialVariant().defines()
 
 
 # ---------------------------------------------------------------- the five maps (Done when)

@@ -66,15 +66,19 @@ def lit_variants():
 
 def material_variants(frame, variant):
     """Every material variant (shading model, alpha mode, vertex extras) where a shading model's
-    technique is on; the classic opaque one elsewhere (the thesis' subsets stay as they were)."""
+    technique is on; the classic opaque one elsewhere (the thesis' subsets stay as they were);
+    in the lit image also each shading model with every map on the base colour's coordinates."""
     from tessera.gpu_scene import CLASSIC, MaterialVariant
     from tessera.passes import lighting
 
     shadings = lighting.shading_models(frame)
-    if variant != "lit" or not shadings:
+    if variant != "lit":
         return [MaterialVariant()]
+    on_base_uv = [MaterialVariant(shading, own_map_uvs=False) for shading in (CLASSIC, *sorted(shadings))]
+    if not shadings:
+        return [MaterialVariant()] + on_base_uv
     return [MaterialVariant(shading, alpha, extras) for shading in (CLASSIC, *sorted(shadings))
-            for alpha in ("opaque", "mask", "blend") for extras in (False, True)]
+            for alpha in ("opaque", "mask", "blend") for extras in (False, True)] + on_base_uv
 
 
 def _future_variants():

@@ -49,6 +49,9 @@ class Frame:
     view: object = None  # the shown View (tessera.passes.technique.View)
     parts: tuple = ()  # the technique instances taking part in this frame, in registry order
     available: tuple = ()  # every technique instance the renderer has (supported here), on or off
+    # Some material's map reads coordinates of its own (gpu_materials.GpuMaterial.own_map_uvs):
+    # programs drawn for every material alike (views, wireframe) keep map_uv's general code.
+    own_map_uvs: bool = True
     # Call before a pass reads what the passes just before it rendered (AO's blur reading its
     # obscurance): on a software rasterizer it waits for them there -- counted as GPU time by
     # the frame's timer (gl/timing.py `barrier`) -- instead of inside the reading draw call;

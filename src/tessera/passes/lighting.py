@@ -292,14 +292,23 @@ def _composition_for(programs, frame, variant: str, shading: str = CLASSIC) -> t
 LIT_FRAGMENT = ("lighting", "lit")  # shaders/lighting/lit.frag
 
 
-def programs_for(programs, frame, variant: str, material: MaterialVariant = MaterialVariant(),
+def scene_material(frame) -> MaterialVariant:
+    """The material variant of programs that draw every material alike (debug views, wireframe
+    lines) and of the lit pass' own pair when no part's is asked (draw_pass, the renderer's
+    prepare): per-map coordinates compiled in only where some material reads its own, so the
+    default scene compiles nothing it does not draw with and, under subroutines, its views
+    share the lit image's program."""
+    return MaterialVariant(own_map_uvs=frame.own_map_uvs)
+
+
+def programs_for(programs, frame, variant: str, material: MaterialVariant | None = None,
                  fragment: tuple[str, str] = LIT_FRAGMENT):
     """(plain, displaced, displaced path) programs of the lit pass for this frame, variant and
     material variant (debug views and wireframe lines draw every material alike). `fragment`
     (technique folder, role) replaces lit.frag by another fragment stage over the same geometry
     and composition (AO's depth pre-pass: ao/depth.frag)."""
-    if variant != "lit":
-        material = MaterialVariant()
+    if variant != "lit" or material is None:
+        material = scene_material(frame)
     if by_subroutines(frame, variant, fragment):
         defines = subroutine_defines(frame, material)
         candidates = subroutine_candidates(frame, material.shading)

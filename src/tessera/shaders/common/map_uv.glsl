@@ -8,7 +8,14 @@
 #include "image_uv.glsl"
 
 vec2 map_uv(Surface s, mat3 transform, bool other_set) {
+#ifdef MAPS_ON_BASE_UV
+    // Every map of this material reads the base colour's coordinates (gpu_scene.MaterialVariant
+    // .own_map_uvs): the identity transform, compiled out -- llvmpipe pays for the matrix and the
+    // select on every pixel (9 % of lighting+shadows+normalmap at 1280x720).
+    return s.uv;
+#else
     return (transform * vec3(other_set ? s.uv_other : s.uv, 1.0)).xy;
+#endif
 }
 
 // A material map at its own coordinates. Under parallax it is filtered over the surface's pixel
@@ -19,10 +26,15 @@ vec4 sample_map_uv(sampler2D map, Surface s, mat3 transform, bool other_set) {
 #ifndef PARALLAX
     return texture(map, image_uv(map_uv(s, transform, other_set)));  // the uv is the rasterized one
 #endif
+#ifndef MAPS_ON_BASE_UV
     if (other_set) {
         return texture(map, image_uv(map_uv(s, transform, true)));
     }
     vec2 dx = mat2(transform) * s.uv_dx;
     vec2 dy = mat2(transform) * s.uv_dy;
+#else
+    vec2 dx = s.uv_dx;
+    vec2 dy = s.uv_dy;
+#endif
     return textureGrad(map, image_uv(map_uv(s, transform, false)), vec2(dx.x, -dx.y), vec2(dy.x, -dy.y));
 }
