@@ -70,6 +70,15 @@ NORMAL_MAP_AT_UV = {"normalmap/normalmap.glsl": [("apply_normal_map(map_uv(s, u_
 BACK_FACE_FRAME_KEPT = {"lighting/lit.frag": [("        s.tangent = -s.tangent;\n        s.bitangent = -s.bitangent;\n", "")]}
 
 
+def own_map_uvs_on(renderer):
+    """map_uv's per-map transform and UV set compiled in for every material (as 1ab42d7 drew the
+    thesis materials; MaterialVariant.own_map_uvs)."""
+    scene = renderer.gpu_scene
+    for batch in scene.batches:
+        batch.material.__dict__["own_map_uvs"] = True  # the cached property's value
+    scene.own_map_uvs = True
+
+
 def culling_off(renderer):
     """Every instance drawn in every pass (1ab42d7's per-instance frustum culling skipped)."""
     import numpy as np
@@ -102,12 +111,13 @@ def variant_sets() -> dict[str, list[Variant]]:
             Variant("  base, culling off", (), tweak=culling_off),
             Variant("lighting+shadows+normalmap", LSN, ref=3),
             Variant("  tangent sign without determinant", LSN, edits=TANGENT_SIGN_PLAIN, ref=3),
-            Variant("  normal map at s.uv (no map_uv)", LSN, edits=NORMAL_MAP_AT_UV, ref=3),
+            Variant("  normal map at s.uv (no map_uv at all)", LSN, edits=NORMAL_MAP_AT_UV, ref=3),
             Variant("  culling off", LSN, tweak=culling_off, ref=3),
-            Variant("the four", FOUR, ref=7),
-            Variant("  the four, normal map at s.uv (no map_uv)", FOUR, edits=NORMAL_MAP_AT_UV, ref=7),
-            Variant("  the four, back faces keep their tangent frame", FOUR, edits=BACK_FACE_FRAME_KEPT, ref=7),
-            Variant("  the four, culling off", FOUR, tweak=culling_off, ref=7),
+            Variant("  map_uv compiled in (1ab42d7..a29979b)", LSN, tweak=own_map_uvs_on, ref=3),
+            Variant("the four", FOUR, ref=8),
+            Variant("  the four, normal map at s.uv (no map_uv)", FOUR, edits=NORMAL_MAP_AT_UV, ref=8),
+            Variant("  the four, back faces keep their tangent frame", FOUR, edits=BACK_FACE_FRAME_KEPT, ref=8),
+            Variant("  the four, culling off", FOUR, tweak=culling_off, ref=8),
         ],
         # the thesis' lit pass without displacement: lighting + shadows + normal maps, feature by feature
         "lit": [
