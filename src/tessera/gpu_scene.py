@@ -63,7 +63,7 @@ class MaterialVariant:
     extras: bool = False
     # False: every map reads the base colour's coordinates (every thesis material), so map_uv's
     # per-map transform and set selection are compiled out -- pixel for pixel the same (an
-    # identity transform), and on llvmpipe 9 % of lighting+shadows+normalmap at 1280x720
+    # identity transform), and on llvmpipe about 3 % of lighting+shadows+normalmap
     # (benchmarks/README, 'What 1ab42d7 cost').
     own_map_uvs: bool = True
 

@@ -11,7 +11,7 @@ vec2 map_uv(Surface s, mat3 transform, bool other_set) {
 #ifdef MAPS_ON_BASE_UV
     // Every map of this material reads the base colour's coordinates (gpu_scene.MaterialVariant
     // .own_map_uvs): the identity transform, compiled out -- llvmpipe pays for the matrix and the
-    // select on every pixel (9 % of lighting+shadows+normalmap at 1280x720).
+    // select on every pixel (about 3 % of lighting+shadows+normalmap).
     return s.uv;
 #else
     return (transform * vec3(other_set ? s.uv_other : s.uv, 1.0)).xy;
