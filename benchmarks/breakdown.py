@@ -42,7 +42,46 @@ SUN_LOOKUP_OFF = {"shadow/lit.glsl": [("s.sun_visibility = sun_matters ? shadow_
                                        "s.sun_visibility = sun_matters ? 1.0 : 0.0;")]}
 NORMAL_MAP_OFF = {"normalmap/normalmap.glsl": [(
     "s.normal = apply_normal_map(map_uv(s, u_normal_uv, u_normal_uv_other), s.normal, s.tangent, s.bitangent);", "")]}
-PCF_NO_EARLY_OUT = {"shadow/lookup.glsl": [("    if (u_pcf_taps == 3) {", "    if (false) {")]}
+# The sun's 3x3 PCF before 2026-12-22 (issue 16): nine hardware 2x2 compares one texel apart,
+# the four corner ones first, the other five skipped (under a branch) where those agree. The
+# same kernel as shadow/lookup.glsl's pcf_3x3 (four gathers), which replaced it.
+NINE_LOOKUPS = """    vec2 texel = 1.0 / vec2(textureSize(u_shadow_map, 0));
+    if (EARLY_OUT) {
+        float corners = texture(u_shadow_map, vec3(p.xy + vec2(-1.0, -1.0) * texel, depth))
+                      + texture(u_shadow_map, vec3(p.xy + vec2(1.0, -1.0) * texel, depth))
+                      + texture(u_shadow_map, vec3(p.xy + vec2(-1.0, 1.0) * texel, depth))
+                      + texture(u_shadow_map, vec3(p.xy + vec2(1.0, 1.0) * texel, depth));
+        if (corners == 0.0 || corners == 4.0) {
+            return 0.25 * corners;
+        }
+    }
+    float sum = 0.0;
+    for (int y = -1; y <= 1; ++y) {
+        for (int x = -1; x <= 1; ++x) {
+            sum += texture(u_shadow_map, vec3(p.xy + vec2(x, y) * texel, depth));
+        }
+    }
+    return sum / 9.0;
+"""
+# The same kernel from four filtered lookups: on each axis the texel pair (i-1, i) weighted
+# (1-f, 1) is one linear lookup between them with weight 2-f, the pair (i+1, i+2) weighted (1, f)
+# one with weight 1+f.
+FOUR_LINEAR_LOOKUPS = """    vec2 size = vec2(textureSize(u_shadow_map, 0));
+    vec2 t = p.xy * size - 0.5;
+    vec2 i = floor(t);
+    vec2 f = t - i;
+    vec2 low = (i - 0.5 + 1.0 / (2.0 - f)) / size, high = (i + 1.5 + f / (1.0 + f)) / size;
+    vec2 w_low = 2.0 - f, w_high = 1.0 + f;
+    float sum = texture(u_shadow_map, vec3(low.x, low.y, depth)) * w_low.x * w_low.y
+              + texture(u_shadow_map, vec3(high.x, low.y, depth)) * w_high.x * w_low.y
+              + texture(u_shadow_map, vec3(low.x, high.y, depth)) * w_low.x * w_high.y
+              + texture(u_shadow_map, vec3(high.x, high.y, depth)) * w_high.x * w_high.y;
+    return sum / 9.0;
+"""
+SUN_PCF_CALL = "    return pcf_3x3(p.xy, depth);\n"
+PCF_NINE_EARLY_OUT = {"shadow/lookup.glsl": [(SUN_PCF_CALL, NINE_LOOKUPS.replace("EARLY_OUT", "true"))]}
+PCF_NO_EARLY_OUT = {"shadow/lookup.glsl": [(SUN_PCF_CALL, NINE_LOOKUPS.replace("EARLY_OUT", "false"))]}
+PCF_FOUR_LINEAR = {"shadow/lookup.glsl": [(SUN_PCF_CALL, FOUR_LINEAR_LOOKUPS)]}
 ALBEDO_OFF = {"lighting/lit.frag": [("vec4 base = sample_map(u_albedo_map, s);", "vec4 base = vec4(1.0);")]}
 
 
@@ -123,8 +162,9 @@ def variant_sets() -> dict[str, list[Variant]]:
         "lit": [
             Variant("lighting+shadows+normalmap", LSN),
             Variant("  sun lookup -> 1.0", LSN, edits=SUN_LOOKUP_OFF),
-            Variant("  no PCF (one 2x2 lookup)", LSN, settings={"pcf": False}),
-            Variant("  3x3 PCF, all nine lookups (no corner early-out)", LSN, edits=PCF_NO_EARLY_OUT),
+            Variant("  no PCF (one nearest compare)", LSN, settings={"pcf": False}),
+            Variant("  3x3 PCF, all nine lookups (no corner early-out, before 2026-12-22)", LSN, edits=PCF_NO_EARLY_OUT),
+            Variant("  3x3 PCF, nine lookups, corner early-out (before 2026-12-22)", LSN, edits=PCF_NINE_EARLY_OUT),
             Variant("  normal map lookup off", LSN, edits=NORMAL_MAP_OFF),
             Variant("  albedo lookup off", LSN, edits=ALBEDO_OFF),
             Variant("lighting+normalmap (no shadows)", ("lighting", "normalmap")),
@@ -132,6 +172,17 @@ def variant_sets() -> dict[str, list[Variant]]:
             Variant("base (no technique)", ()),
             Variant("base, MSAA off", (), settings={"msaa": 0}),
             Variant("lighting+shadows+normalmap, MSAA off", LSN, settings={"msaa": 0}),
+        ],
+        # the sun's 3x3 PCF, one kernel three ways (the first is shadow/lookup.glsl's: four gathers)
+        "pcf": [
+            Variant("lighting+shadows+normalmap, 9 lookups + corner early-out (old)", LSN, edits=PCF_NINE_EARLY_OUT),
+            Variant("  4 gathers, weighted (new)", LSN),
+            Variant("  4 linear lookups, weighted", LSN, edits=PCF_FOUR_LINEAR),
+            Variant("  9 lookups, no early-out", LSN, edits=PCF_NO_EARLY_OUT),
+            Variant("  no PCF (one nearest compare)", LSN, settings={"pcf": False}),
+            Variant("the four, 9 lookups + corner early-out (old)", FOUR, edits=PCF_NINE_EARLY_OUT),
+            Variant("  the four, 4 gathers (new)", FOUR, ref=5),
+            Variant("  the four, 4 linear lookups", FOUR, edits=PCF_FOUR_LINEAR, ref=5),
         ],
         "future": [
             Variant("the four", FOUR),

@@ -19,14 +19,20 @@ def lambert_scene(direction, albedo=0.5, ambient=0.2, extra_objects=()):
                                       material=Material(albedo_color=(albedo,) * 3)), *extra_objects])
 
 
-def pixel_of(world, size, camera=TOP_DOWN):
+def screen_of(world, size, camera=TOP_DOWN):
+    """(row, column) of a world point in the image, in pixels from the top-left corner (floats)."""
     from tessera.passes.frame import CameraView
 
     view = CameraView.look_at(glm.vec3(*camera.position), glm.vec3(*camera.target), camera.fov_deg,
                               size[0] / size[1], camera.near, camera.far)
     clip = view.view_proj * glm.vec4(*world, 1.0)
     ndc = glm.vec3(clip) / clip.w
-    return int((1 - (ndc.y * 0.5 + 0.5)) * size[1]), int((ndc.x * 0.5 + 0.5) * size[0])
+    return (1 - (ndc.y * 0.5 + 0.5)) * size[1], (ndc.x * 0.5 + 0.5) * size[0]
+
+
+def pixel_of(world, size, camera=TOP_DOWN):
+    row, column = screen_of(world, size, camera)
+    return int(row), int(column)
 
 
 @pytest.mark.parametrize("angle_deg", [0.0, 30.0, 60.0, 85.0])
@@ -60,6 +66,73 @@ def test_occluder_shadow_falls_where_the_light_says(gl, no_gl_errors):
     for world in [(2.8, 0.0, 0.0), (1.5, 0.0, 0.8), (1.5, 0.0, -0.8), (-1.5, 0.0, 0.0)]:
         y, x = pixel_of(world, size)
         assert abs(image[y, x].mean() - lit) <= 2.0, f"{world} should be lit"
+
+
+def floor_line(size, camera, through, axis):
+    """Floor coordinate (along world `axis`, 0 = x, 2 = z) of each pixel centre on the image line
+    through the floor point `through` that runs along that axis -- linear for a camera looking
+    straight down -- with that line's pixel indices: (coordinates, rows, columns)."""
+    def point(value):
+        world = list(through)
+        world[axis] = value
+        return screen_of(world, size, camera)
+
+    (r0, c0), (r1, c1) = point(through[axis] - 0.5), point(through[axis] + 0.5)
+    along_columns = abs(c1 - c0) > abs(r1 - r0)
+    n = size[0] if along_columns else size[1]
+    index = np.arange(n)
+    start, end = (c0, c1) if along_columns else (r0, r1)
+    coords = through[axis] - 0.5 + (index + 0.5 - start) / (end - start)
+    fixed = np.full(n, int(r0 if along_columns else c0))
+    rows, columns = (fixed, index) if along_columns else (index, fixed)
+    order = np.argsort(coords)
+    return coords[order], rows[order], columns[order], abs(1 / (end - start))
+
+
+def assert_shadow_ramp(coords, visible, edge_at, texel, width_texels, pixel, lit_side):
+    """The lit fraction across a shadow edge at `edge_at` (to half a texel: the map's step lies on
+    a texel boundary) is a linear ramp `width_texels` wide (0: a step), lit on `lit_side` (+1/-1),
+    exactly lit and exactly shadowed beyond it (no acne, no light leaking)."""
+    near = np.abs(coords - edge_at) < 4 * texel
+    rising = visible[near] if lit_side > 0 else visible[near][::-1]
+    assert np.all(np.diff(rising) > -0.03), f"the ramp goes one way: {np.round(visible[near], 2)}"
+    edge = np.interp(0.5, rising, coords[near] if lit_side > 0 else coords[near][::-1])
+    assert abs(edge - edge_at) <= 0.5 * texel + pixel, f"the edge at {edge:.3f}, not {edge_at} (to half a texel)"
+    expected = np.clip(lit_side * (coords - edge) / max(width_texels * texel, 1e-9) + 0.5, 0.0, 1.0)
+    assert np.abs(visible - expected)[near].max() <= 0.06, \
+        f"not a {width_texels:g}-texel linear ramp: {np.round(visible[near], 2)}"
+    far_side = lambda sign: (sign * (coords - edge_at) > 2 * texel) & (sign * (coords - edge_at) < 6 * texel)
+    assert np.abs(visible[far_side(-lit_side)]).max() <= 0.03, "shadowed beyond the penumbra"
+    assert np.abs(visible[far_side(lit_side)] - 1.0).max() <= 0.03, "lit beyond the penumbra"
+
+
+@pytest.mark.parametrize("pcf, width_texels", [(True, 3.0), (False, 0.0)])
+def test_shadow_edges_are_linear_ramps_as_wide_as_the_pcf_kernel(gl, no_gl_errors, pcf, width_texels):
+    # The floating box's shadow as above (x in [0.5, 2.5], z in [-0.5, 0.5]), seen from just
+    # above. The floor casts nothing, so the map covers the box's bounding sphere (radius
+    # sqrt(3)/2) with 32 texels: a texel is 2r/32 across the light -- along z on the floor, and
+    # 2r/32 * sqrt(2) along x (the sun is 45 deg off). Both edges checked are parallel to a row
+    # or a column of texels (x = 2.5 from the box's top edge, z = 0.5 from its side), so the map
+    # holds a step on a texel boundary there. 3x3 PCF (a 3-texel box over the compare results)
+    # makes the lit fraction a linear ramp exactly 3 texels wide across each, on either map
+    # axis; with PCF off the map is read nearest, one compare: a hard step.
+    box = SceneObject("box", primitive="box", transform=Transform(translation=(0.0, 1.5, 0.0)))
+    floor = SceneObject("floor", primitive="plane", primitive_args={"size": 40.0}, casts_shadows=False,
+                        material=Material(albedo_color=(0.5,) * 3))
+    camera = Camera(mode="fixed", position=(2.0, 3.0, 0.0), target=(2.0, 0.0, 0.0), fov_deg=40.0)
+    scene = Scene(path=None, camera=camera, ambient=Ambient(intensity=0.2),
+                  sun=DirectionalLight(direction=(1.0, -1.0, 0.0)), objects=[floor, box])
+    settings = RenderSettings(techniques=frozenset({"lighting", "shadows"}), msaa=0, pcf=pcf, shadow_map_size=32)
+    size = (320, 180)
+    image = render(gl, scene, settings, size=size).astype(float).mean(axis=2)
+    lit = 255 * 0.5 * (0.2 + math.sqrt(0.5))
+    shadowed = 255 * 0.5 * (0.2 + math.sqrt(0.5) * 0.25)
+    across_light = 2 * (math.sqrt(3) / 2) / 32
+    for through, axis, texel, lit_side in [((2.5, 0.0, 0.0), 0, across_light * math.sqrt(2), 1),
+                                           ((1.5, 0.0, 0.5), 2, across_light, 1)]:
+        coords, rows, columns, pixel = floor_line(size, camera, through, axis)
+        visible = (image[rows, columns] - shadowed) / (lit - shadowed)
+        assert_shadow_ramp(coords, visible, through[axis], texel, width_texels, pixel, lit_side)
 
 
 def test_displacement_moves_the_silhouette_by_the_projected_height(gl, no_gl_errors, tmp_path):

@@ -3,8 +3,9 @@ every light's shadow shares.
 
 The sun: a depth-only pass from the light with an orthographic projection fitted to the scene's
 bounding sphere, then the lit pass compares each fragment's light-space depth with the map
-(shadow/lookup.glsl). Over the thesis' design: hardware PCF (sampler2DShadow, linear compare),
-slope-scaled bias through polygon offset, and a fit snapped to whole shadow-map texels. The fit
+(shadow/lookup.glsl). Over the thesis' design: 3x3 PCF (a 3-texel box over the compares, read
+as four sampler2DShadow gathers), slope-scaled bias through polygon offset, and a fit snapped
+to whole shadow-map texels. The fit
 is a sphere, so its size does not change with the light's rotation, and snapping keeps texels
 from crawling when the light (or, with a camera-fitted variant, the camera) moves.
 
@@ -31,7 +32,7 @@ from tessera.passes.displacement import LodView
 from tessera.passes.technique import THESIS, Setting, Technique, View
 
 SHADOW_UNIT = 3
-PCF_TAPS = 3  # the lookup grid with PCF on (each lookup itself a hardware 2x2 compare)
+PCF_TAPS = 3  # the PCF grid with PCF on: 3x3 texel steps (the sun's read as four gathers, shadow/lookup.glsl)
 
 
 @dataclass(frozen=True)
@@ -315,7 +316,7 @@ class Shadows(Technique):
         Setting("shadow_darkening", None, "the share of diffuse light kept in shadow (the seed's 0.25)",
                 panel_low=0.0, panel_high=1.0,
                 label="in shadow"),
-        Setting("pcf", None, "3x3 hardware-PCF lookups instead of one", kind="bool", label="PCF (sampler2DShadow)"),
+        Setting("pcf", None, "3x3 PCF (a 3-texel box over the compares) instead of one nearest compare", kind="bool", label="PCF (sampler2DShadow)"),
         Setting("shadow_cache", None, "draw a static light's map once", kind="bool", label="shadow cache (static maps drawn once)"),
     )
     views = (View("shadowmap", "the sun's depth map, contrast-stretched", key="M", main="own", background=(0.0, 0.0, 0.0)),)
