@@ -286,7 +286,7 @@ def displaced_path(programs, frame, role: str) -> DisplacedPath:
     if not lod.tessellates or (lod.kind == "contour" and role == "depth"):
         # Contour's shadows are parallax's: cast by the shells, the receiver lifted onto them.
         label, stages, defines, patches = "parallax", None, {"PARALLAX": True}, False
-    elif lod.kind == "contour" and role != "depth":
+    elif lod.kind == "contour":
         # One draw, both methods: no geometry shader (the march gives every pixel its normal).
         label, stages, defines = "contour", programs.stage_files("displacement", stages=("vert", "tesc", "tese")), \
             {"PARALLAX": True, "CONTOUR": True}

@@ -11,6 +11,7 @@ method that needs no tessellation at all), marked as not measured.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from dataclasses import dataclass
@@ -55,10 +56,16 @@ def load_table(path: Path = TABLE_PATH) -> dict:
     return json.loads(path.read_text(encoding="utf-8"))
 
 
+@functools.lru_cache(maxsize=1)
+def shipped_table() -> dict:
+    """The table tessera ships, read once: `auto` is resolved for every frame it renders."""
+    return load_table(TABLE_PATH)
+
+
 def choose(renderer: str, software: bool = False, table: dict | None = None) -> LodChoice:
     """The LOD `auto` stands for on this renderer."""
     klass = device_class(renderer, software)
-    row = (table if table is not None else load_table()).get("rows", {}).get(klass)
+    row = (table if table is not None else shipped_table()).get("rows", {}).get(klass)
     if row and row.get("measured") and row.get("lod"):
         return LodChoice(row["lod"], klass, True)
     return LodChoice(CONSERVATIVE_LOD, klass, False)
@@ -101,4 +108,5 @@ def write_row(path: Path, document: dict) -> tuple[str, dict]:
     for other in DEVICE_CLASSES:  # every class has a row: the unmeasured ones say so
         table["rows"].setdefault(other, {"lod": CONSERVATIVE_LOD, "measured": False})
     path.write_text(json.dumps(table, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+    shipped_table.cache_clear()  # `path` may be the shipped table itself
     return klass, row

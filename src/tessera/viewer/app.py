@@ -7,7 +7,7 @@ into the window's back buffer, where the HUD and then the panel are drawn; swap.
 framebuffer is single-sampled: MSAA lives in the offscreen target, so the MSAA level can change
 while the viewer runs (a new target, not a new window). A screenshot reads the back buffer
 before the swap, exactly what the window shows. (An intermediate window-sized target, copied to
-the window, cost llvmpipe a full-window copy a frame: most of `present` at the 25 % rung.)
+the window, cost llvmpipe a full-window copy a frame, outside every timed pass.)
 
 Dynamic render scale (viewer/render_scale.py, `--target-fps`; by default 20 FPS on a software
 renderer, off on hardware and in `--frames` runs): the 3D passes are drawn at a fraction of the
