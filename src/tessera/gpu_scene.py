@@ -618,7 +618,7 @@ def draw_scene(gpu_scene: GpuScene, draw: DrawPass) -> None:
     blending = draw.blended == "blend"
     opaque = [d for d in draws if not (blending and d.batch.material.surface.alpha_mode == "blend")]
     blended = [d for d in draws if blending and d.batch.material.surface.alpha_mode == "blend"]
-    opaque.sort(key=lambda d: (id(d.shader.program), id(d.batch.material)))
+    opaque.sort(key=_first_seen_order(opaque))
     blended.sort(key=lambda d: -d.distance)
     parallax = draw.tessellated is not None and (draw.marched or not draw.patches)
     if parallax:
@@ -631,6 +631,19 @@ def draw_scene(gpu_scene: GpuScene, draw: DrawPass) -> None:
             for item in blended:
                 state.draw(item)
     state.finish()
+
+
+def _first_seen_order(draws: list[_Draw]):
+    """A sort key grouping draws by program, then by material, each group in the order the
+    scene first names it. Not by id(): objects' addresses change from run to run, and where two
+    surfaces meet at equal depth (the floor and a wall at their seam) the draw order decides
+    which one a pixel shows, so an address-ordered frame differed between identical runs."""
+    programs: dict[int, int] = {}
+    materials: dict[int, int] = {}
+    for item in draws:
+        programs.setdefault(id(item.shader.program), len(programs))
+        materials.setdefault(id(item.batch.material), len(materials))
+    return lambda item: (programs[id(item.shader.program)], materials[id(item.batch.material)])
 
 
 def _plan(gpu_scene: GpuScene, draw: DrawPass, visible: np.ndarray, unculled: np.ndarray):
