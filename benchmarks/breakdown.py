@@ -78,12 +78,40 @@ FOUR_LINEAR_LOOKUPS = """    vec2 size = vec2(textureSize(u_shadow_map, 0));
               + texture(u_shadow_map, vec3(high.x, high.y, depth)) * w_high.x * w_high.y;
     return sum / 9.0;
 """
-SUN_PCF_CALL = "    return pcf_3x3(p.xy, depth);\n"
+SUN_PCF_CALL = "    return pcf_3x3(u_shadow_map, p.xy, depth);\n"
 PCF_NINE_EARLY_OUT = {"shadow/lookup.glsl": [(SUN_PCF_CALL, NINE_LOOKUPS.replace("EARLY_OUT", "true"))]}
 PCF_NO_EARLY_OUT = {"shadow/lookup.glsl": [(SUN_PCF_CALL, NINE_LOOKUPS.replace("EARLY_OUT", "false"))]}
 PCF_FOUR_LINEAR = {"shadow/lookup.glsl": [(SUN_PCF_CALL, FOUR_LINEAR_LOOKUPS)]}
 ALBEDO_OFF = {"lighting/lit.frag": [("vec4 base = sample_map(u_albedo_map, s);", "vec4 base = vec4(1.0);")]}
 
+
+SPECULAR_MAP_OFF = {"specular/specular.glsl": [("vec4 map = sample_map(u_specular_map, s);", "vec4 map = vec4(1.0);")]}
+SPECULAR_RESPONSE_OFF = {"specular/specular.glsl": [("    return blinn_phong(s.normal, to_light, s.to_eye, radiance);",
+                                                     "    return vec3(0.0 * g_shininess) * g_specular_color;")]}
+
+# The point lights' 3x3 PCF before 2026-12-22 (issue 16): nine filtered cube lookups (each a
+# hardware 2x2 compare) one texel apart across the face the vector hits.
+POINT_PCF_NINE = {"pointlights/pointlights.glsl": [("    return point_pcf_3x3(slot, d, shadow.w, depth);\n", """    vec3 axis_u = a.x >= a.y && a.x >= a.z ? vec3(0, 1, 0) : vec3(1, 0, 0);
+    vec3 axis_v = a.z >= a.x && a.z >= a.y ? vec3(0, 1, 0) : vec3(0, 0, 1);
+    float step_size = 2.0 * major / shadow.w;
+    float sum = 0.0;
+    for (int y = -1; y <= 1; ++y) {
+        for (int x = -1; x <= 1; ++x) {
+            vec3 v = d + (axis_u * float(x) + axis_v * float(y)) * step_size;
+            sum += point_shadow_lookup(slot, vec4(v, depth));
+        }
+    }
+    return sum / 9.0;
+""")]}
+# Both maps looked up and one chosen per slot, whatever the count in use (as before POINT_SHADOW_MAPS).
+POINT_EITHER_MAP = {"pointlights/pointlights.glsl": [("#if POINT_SHADOW_MAPS < 2", "#if 0")]}
+POINT_PCF_OLD = {"pointlights/pointlights.glsl": POINT_EITHER_MAP["pointlights/pointlights.glsl"]
+                 + POINT_PCF_NINE["pointlights/pointlights.glsl"]}
+
+# Both spot maps looked up and one chosen per tap, nine taps (before SPOT_SHADOW_MAPS); the
+# nine taps from the one map alone.
+SPOT_EITHER_MAP = {"spotlights/spotlights.glsl": [("#if SPOT_SHADOW_MAPS < 2", "#if 0")]}
+SPOT_NINE_ONE_MAP = {"spotlights/spotlights.glsl": [("#if SPOT_SHADOW_MAPS < 2\n    return pcf_3x3(", "#if 0\n    return pcf_3x3(")]}
 
 PREPASS_PLAIN = {"ao/depth.frag": [("    techniques_surface(s);\n", "")]}
 
@@ -191,6 +219,32 @@ def variant_sets() -> dict[str, list[Variant]]:
             Variant("+ spotlights", FOUR + ("spotlights",)),
             Variant("+ ao", FOUR + ("ao",)),
             Variant("everything", FOUR + ("specular", "pointlights", "spotlights", "ao")),
+        ],
+        # what specular adds to the four: its map lookup, its per-light lobe
+        "specular": [
+            Variant("the four", FOUR),
+            Variant("+ specular", FOUR + ("specular",)),
+            Variant("+ specular, map lookup -> white", FOUR + ("specular",), edits=SPECULAR_MAP_OFF),
+            Variant("+ specular, no response (map still read)", FOUR + ("specular",), edits=SPECULAR_RESPONSE_OFF),
+        ],
+        # the point lights' cube PCF: four gathers on the face (pointlights.glsl) against the
+        # nine filtered cube lookups one texel apart it replaced
+        "points": [
+            Variant("the four", FOUR),
+            Variant("+ pointlights, 9 cube lookups, either map (old)", FOUR + ("pointlights",), edits=POINT_PCF_OLD),
+            Variant("+ pointlights, 4 gathers, either map", FOUR + ("pointlights",), edits=POINT_EITHER_MAP),
+            Variant("+ pointlights, 4 gathers, the one map in use (new)", FOUR + ("pointlights",)),
+            Variant("+ pointlights, no shadow lookups", FOUR + ("pointlights",),
+                    edits={"pointlights/pointlights.glsl": [("visibility = point_visibility(i, slot, world_position, normal, to_light);", "")]}),
+        ],
+        # the spot light's PCF: the sun's four gathers (shadow/pcf.glsl) from the one map in use
+        "spots": [
+            Variant("the four", FOUR),
+            Variant("+ spotlights, 9 lookups, either map (old)", FOUR + ("spotlights",), edits=SPOT_EITHER_MAP),
+            Variant("+ spotlights, 9 lookups, the one map", FOUR + ("spotlights",), edits=SPOT_NINE_ONE_MAP),
+            Variant("+ spotlights, 4 gathers, the one map (new)", FOUR + ("spotlights",)),
+            Variant("+ spotlights, no shadow lookups", FOUR + ("spotlights",),
+                    edits={"spotlights/spotlights.glsl": [("visibility = spot_visibility(i, slot, world_position, normal, to_light);", "")]}),
         ],
         "ao": [
             Variant("the four", FOUR),

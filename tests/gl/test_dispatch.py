@@ -122,6 +122,7 @@ def test_every_subroutine_program_compiles(gl):
     class EverythingOn:  # what the builder reads of a frame: every technique on and taking part
         on = frozenset(registry.names())
         parts = available = [registry.get(name).__new__(registry.get(name)) for name in registry.names()]
+        settings = RenderSettings(dispatch="subroutines")
 
         def technique(self, name):
             return name in self.on

@@ -194,26 +194,29 @@ def test_spot_shadow_footprint_is_the_occluder_projected_from_the_light(gl, no_g
     shadow_check(unshadowed.astype(float), [], [(0.85, 0.0, 0.0), (0.8, 0.0, 0.8)], spot.position, spot.intensity, spot.range)
 
 
-def test_point_light_cube_shadow_footprint(gl, no_gl_errors):
+@pytest.mark.parametrize("pcf", [False, True])
+def test_point_light_cube_shadow_footprint(gl, no_gl_errors, pcf):
     # An off-centre box at x in [0.1, 1.1], y in [1, 2], z in [-0.2, 0.8] under a bulb at
     # (0, 4, 0): the top face projects to x in [0.2, 2.2], z in [-0.4, 1.6] on the floor. Points
     # mirrored through the light's axes must stay lit (a flipped cube face would put them in shadow).
     light = PointLight(position=(0.0, 4.0, 0.0), intensity=25.0, range=30.0, casts_shadows=True)
     box = SceneObject("box", primitive="box", transform=Transform(translation=(0.6, 1.5, 0.3)),
                       material=Material(albedo_color=(0.9, 0.2, 0.2)))
-    image = render(gl, floor_scene(points=[light], objects=[box]), techniques("pointlights", "shadows", pcf=False), size=SIZE)
+    # PCF on: the 3x3 kernel gathered on the cube face (its texture axes per face, pointlights.glsl).
+    image = render(gl, floor_scene(points=[light], objects=[box]), techniques("pointlights", "shadows", pcf=pcf), size=SIZE)
     shadow_check(image.astype(float), [(1.8, 0.0, 0.5), (1.0, 0.0, 1.3), (2.0, 0.0, -0.2)],
                  [(-0.3, 0.0, 0.5), (1.0, 0.0, -0.7), (2.5, 0.0, 0.5), (-1.8, 0.0, -0.5), (-1.0, 0.0, -1.3), (1.8, 0.0, -0.8)],
                  light.position, light.intensity, light.range)
 
 
-def test_point_shadow_on_a_side_face(gl, no_gl_errors):
+@pytest.mark.parametrize("pcf", [False, True])
+def test_point_shadow_on_a_side_face(gl, no_gl_errors, pcf):
     """A bulb low over the floor lights it through the cube's side faces: a post beside the bulb
     casts a shadow that starts behind the post and points away from the light."""
     light = PointLight(position=(0.0, 0.5, 0.0), intensity=6.0, range=30.0, casts_shadows=True)
     post = SceneObject("post", primitive="box", primitive_args={"size": (0.2, 2.0, 0.2)},
                        transform=Transform(translation=(1.0, 1.0, 0.0)), material=Material(albedo_color=(0.9, 0.2, 0.2)))
-    image = render(gl, floor_scene(points=[light], objects=[post]), techniques("pointlights", "shadows", pcf=False), size=SIZE)
+    image = render(gl, floor_scene(points=[light], objects=[post]), techniques("pointlights", "shadows", pcf=pcf), size=SIZE)
     shadow_check(image.astype(float), [(1.6, 0.0, 0.0), (2.5, 0.0, 0.05)], [(-1.6, 0.0, 0.0), (0.0, 0.0, 1.6), (0.0, 0.0, -1.6), (1.6, 0.0, 0.6)],
                  light.position, light.intensity, light.range)
 
@@ -279,6 +282,43 @@ def test_specular_map_scales_colour_and_shininess(gl, no_gl_errors, tmp_path):
     assert abs(peak((128, 128, 128, 255)) - full * 128 / 255) <= 1.5
     n = 400.0 * 128 / 255
     assert abs(peak((255, 255, 255, 128)) - full * (n + 8) / (400 + 8)) <= 1.5
+
+
+def two_lights_two_boxes(make_light):
+    """Two shadow-casting lights 6 apart, each 2 above the floor with a small box under it, the
+    boxes at mirrored offsets from their lights: read through the other light's map, each light's
+    shadow would fall on its mirror image. Per light: (light, shadowed points, lit points); the
+    lights' reach (range 2.5: 1.5 on the floor) does not overlap."""
+    cases = []
+    for centre, sign in ((-3.0, 1.0), (3.0, -1.0)):
+        light = make_light((centre, 2.0, 0.0))
+        # box x in [0.05, 0.55], z in [-0.1, 0.4] from the light (x, z mirrored for the second),
+        # y in [0.5, 1.0]: its top face at half the light's height casts x [0.1, 1.1], z [-0.2, 0.8]
+        box = SceneObject(f"box {centre}", primitive="box", primitive_args={"size": (0.5, 0.5, 0.5)},
+                          transform=Transform(translation=(centre + sign * 0.3, 0.75, sign * 0.15)),
+                          material=Material(albedo_color=(0.9, 0.2, 0.2)))
+        at = lambda dx, dz: (centre + sign * dx, 0.0, sign * dz)
+        cases.append((light, box, [at(0.75, 0.3), at(0.45, 0.55)], [at(-0.75, -0.3), at(-0.45, -0.55), at(0.75, -0.5)]))
+    return cases
+
+
+@pytest.mark.parametrize("kind", ["point", "spot"])
+def test_two_shadowed_lights_each_read_their_own_map(gl, no_gl_errors, kind):
+    """With two maps in use (POINT/SPOT_SHADOW_MAPS = 2) each light's lookups read its own;
+    the one-map path (one light casting) is the footprint tests above."""
+    def make_light(position):
+        if kind == "point":
+            return PointLight(position=position, intensity=12.0, range=2.5, casts_shadows=True)
+        return SpotLight(position=position, direction=(0.0, -1.0, 0.0), intensity=12.0, range=2.5,
+                         inner_deg=55.0, outer_deg=60.0, casts_shadows=True)
+    cases = two_lights_two_boxes(make_light)
+    lights = [light for light, *_ in cases]
+    scene = floor_scene(objects=[box for _, box, *_ in cases], **{f"{kind}s": lights})
+    image = render(gl, scene, techniques(f"{kind}lights", "shadows", pcf=True), size=SIZE).astype(float)
+    for light, _, shadowed, lit in cases:
+        for world in shadowed + lit:  # lit and shadowed stand apart: the check can tell them
+            assert floor_value(floor_point(pixel_of(world, SIZE)), light.position, light.intensity, light.range) > 20
+        shadow_check(image, shadowed, lit, light.position, light.intensity, light.range)
 
 
 def test_light_edits_show_on_the_next_frame(gl, no_gl_errors):

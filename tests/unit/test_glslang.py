@@ -21,6 +21,10 @@ VARIANTS = {
 GEOMETRY = ({}, {"PARALLAX": True}, {"HEIGHT_NORMALS": True})  # what displacement adds for displaced objects
 
 
+class StubLights:
+    slots = [0, -1]  # one light with a shadow map, one without
+
+
 class StubFrame:
     """What the lit-pass builder reads of a frame, for a set of techniques (no GL)."""
 
@@ -29,7 +33,10 @@ class StubFrame:
 
         self.on = frozenset(on)
         self.parts = [registry.get(name).__new__(registry.get(name)) for name in registry.names() if name in self.on]
+        for part in self.parts:  # local lights count their shadow maps (LocalLights.lit_defines): one here
+            part.lights = StubLights()
         self.view = view
+        self.settings = None  # the default dispatch (variants)
 
     def technique(self, name):
         return name in self.on
@@ -50,6 +57,7 @@ def lit_variants():
     sets = [c for r in range(len(thesis) + 1) for c in itertools.combinations(thesis, r)]
     sets += [(name,) for name in added] + [thesis + (name,) for name in added] + [registry.names()]
     cases = [(StubFrame(on), "lit") for on in sets]
+    everything = frozenset(registry.names())
     for view, owner in registry.views():
         if view.lit_hook:
             cases.append((StubFrame(registry.names(), view), "view"))
@@ -61,7 +69,12 @@ def lit_variants():
             owner = registry.get(registry.find_view(view.name)[1]) if view is not None and registry.find_view(view.name)[1] else None
             generated = {"techniques": lighting.composition(programs, techniques, view, owner)}
             for geometry in GEOMETRY if frame.technique("displacement") else GEOMETRY[:1]:  # its defines come with it
-                yield lighting.variant_defines(frame, variant, material) | geometry, generated
+                defines = lighting.variant_defines(frame, variant, material) | geometry
+                yield defines, generated
+                if frame.on == everything and variant == "lit" and not material.defines() and not geometry:
+                    # the local lights' other shadow-map counts (the stub's is one)
+                    for count in (0, 2):
+                        yield defines | {k: count for k in defines if k.endswith("_SHADOW_MAPS")}, generated
 
 
 def material_variants(frame, variant):

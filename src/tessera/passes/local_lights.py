@@ -15,6 +15,7 @@ from tessera.passes.technique import Technique
 class LocalLights(Technique):
     scene_key = ""  # "point_light": the scene file's [[point_light]] tables, Scene.point_lights
     most = 0  # the lit pass' room for lights of this kind
+    shadow_maps_define = ""  # "POINT_SHADOW_MAPS": the lit pass' count of this kind's shadow maps
 
     def __init__(self, gpu):
         super().__init__(gpu)
@@ -42,6 +43,21 @@ class LocalLights(Technique):
     def prepare(self, frame) -> None:
         if frame.technique("shadows"):
             self.lights.compile(frame, self.gpu.gpu_scene)
+
+    def lit_defines(self, frame, variant: str) -> dict:
+        """How many of this kind's shadow maps are in use, compiled in. llvmpipe runs every
+        branch of a shader, masked (benchmarks/README.md), so a lookup choosing between two
+        maps by the light's slot pays for both, and a lookup under `slot >= 0` is paid by
+        lights without a map too: with the count a constant, one map is read without a choice
+        and none is not looked up at all. A light's shadow switched on or off (the viewer's
+        panel) compiles the program for the new count at the next frame. Not under
+        `--dispatch subroutines`, where switching the lights on must not need another program:
+        there the files read any count (their default)."""
+        from tessera.passes.lighting import by_subroutines
+
+        if not frame.technique("shadows") or by_subroutines(frame, "lit"):
+            return {}
+        return {self.shadow_maps_define: sum(1 for slot in self.lights.slots if slot >= 0)}
 
     def render_maps(self, frame) -> None:
         if frame.technique("shadows") and frame.view.main != "own":

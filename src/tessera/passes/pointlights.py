@@ -184,6 +184,7 @@ class PointLightsTechnique(LocalLights):
     lit_files = ("pointlights/pointlights.glsl",)
     hooks = {"light": "pointlights_light"}
     lit_constants = defines()
+    shadow_maps_define = "POINT_SHADOW_MAPS"
 
     def make_lights(self, gpu):
         return PointLights(gpu.glcontext, gpu.programs, gpu.scene)

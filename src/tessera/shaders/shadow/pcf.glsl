@@ -1,0 +1,36 @@
+// Percentage-closer filtering shared by the sun, the spot lights and (the weights) the point lights.
+// The 3x3 PCF kernel: the mean of a 3x3 grid of hardware 2x2 compares one texel apart, i.e.
+// each of the 4x4 texels around the point weighted (1-fx, 1, 1, fx) x (1-fy, 1, 1, fy) / 9,
+// (fx, fy) the point's position between texel centres -- a 3-texel box over the compare
+// results: a straight edge's penumbra is a linear ramp 3 texels wide. Computed exactly from
+// four gathers (each compares a 2x2 block, no filtering) rather than nine filtered lookups:
+// llvmpipe pays per lookup, and a branch that skips some still costs about half of them
+// (benchmarks/README.md: the lit pass 0.84x at 1280x720, the image unchanged). The sun's
+// lookup (shadow/lookup.glsl) and a spot light's (spotlights.glsl) read their maps with it.
+// The kernel's sum from the four gathered 2x2 blocks (low/high: texels i-1, i / i+1, i+2 on
+// each axis, gather component order x (0,1), y (1,1), z (1,0), w (0,0)) and the point's
+// position f between texel centres. The cube lookup of the point lights shares it.
+float pcf_3x3_weighted(vec4 low_low, vec4 high_low, vec4 low_high, vec4 high_high, vec2 f) {
+    // Per-axis weights of each block's (first, second) texel.
+    vec2 lx = vec2(1.0 - f.x, 1.0), hx = vec2(1.0, f.x);
+    vec2 ly = vec2(1.0 - f.y, 1.0), hy = vec2(1.0, f.y);
+    float sum = dot(low_low, vec4(lx.x * ly.y, lx.y * ly.y, lx.y * ly.x, lx.x * ly.x))
+              + dot(high_low, vec4(hx.x * ly.y, hx.y * ly.y, hx.y * ly.x, hx.x * ly.x))
+              + dot(low_high, vec4(lx.x * hy.y, lx.y * hy.y, lx.y * hy.x, lx.x * hy.x))
+              + dot(high_high, vec4(hx.x * hy.y, hx.y * hy.y, hx.y * hy.x, hx.x * hy.x));
+    return sum / 9.0;
+}
+
+float pcf_3x3(sampler2DShadow map, vec2 uv, float depth) {
+    vec2 size = vec2(textureSize(map, 0));
+    vec2 t = uv * size - 0.5;   // texel-centre coordinates
+    vec2 i = floor(t);
+    vec2 f = t - i;              // the 4x4 block is texels i-1 .. i+2 on each axis
+    // Gather at a texel corner reads the 2x2 block around it: at i the texels i-1, i; at i+2
+    // the texels i+1, i+2. Component order: x (0,1), y (1,1), z (1,0), w (0,0).
+    vec4 low_low = textureGather(map, (i + vec2(0.0, 0.0)) / size, depth);
+    vec4 high_low = textureGather(map, (i + vec2(2.0, 0.0)) / size, depth);
+    vec4 low_high = textureGather(map, (i + vec2(0.0, 2.0)) / size, depth);
+    vec4 high_high = textureGather(map, (i + vec2(2.0, 2.0)) / size, depth);
+    return pcf_3x3_weighted(low_low, high_low, low_high, high_high, f);
+}
