@@ -5,8 +5,9 @@ several milliseconds a frame; this counts swaps instead. It runs the viewer in t
 `tessera demo`'s arguments (every technique), starts it at the render scale's bottom rung (or at
 `--scale`), lets `--settle` seconds pass and then counts frames over `--seconds` of wall clock,
 the process' CPU time per frame (all its threads, llvmpipe's included: on a busy machine the
-steadier cost) and the `present` pass' times (the timer the panel shows: cpu-finish on llvmpipe)
-over the same frames. One JSON line on stdout. Needs a display (Xvfb).
+steadier cost), the main thread's alone (Python, GL calls, llvmpipe's vertex stages and
+binning; the rest is llvmpipe's rasterizer threads), the load average at the end, and the
+`present` pass' times (the timer the panel shows: cpu-finish on llvmpipe) over the same frames. One JSON line on stdout. Needs a display (Xvfb).
 
     xvfb-run -s '-screen 0 1280x720x24' python benchmarks/viewer_fps.py --seconds 15
 """
@@ -15,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import time
 
@@ -33,7 +35,7 @@ def main() -> None:
     from tessera.gl.window import Window
     from tessera.viewer import app
 
-    counted = {"swaps": [], "cpu": [], "present": [], "scales": set()}
+    counted = {"swaps": [], "cpu": [], "main": [], "present": [], "scales": set()}
     started = time.perf_counter()
     original_swap, original_add_passes = Window.swap_and_poll, app.FrameStats.add_passes
     original_ensure, original_scale = app.Viewer._ensure_targets, app.RenderScale
@@ -44,6 +46,7 @@ def main() -> None:
         if now - started > options.settle:
             counted["swaps"].append(now)
             counted["cpu"].append(time.process_time())
+            counted["main"].append(time.thread_time())
         if now - started > options.settle + options.seconds:
             viewer.stop_signal = True
 
@@ -74,7 +77,10 @@ def main() -> None:
     fps = (len(swaps) - 1) / (swaps[-1] - swaps[0]) if len(swaps) > 1 else None
     cpu = counted["cpu"]
     cpu_ms = 1000.0 * (cpu[-1] - cpu[0]) / (len(cpu) - 1) if len(cpu) > 1 else None
+    main = counted["main"]
+    main_ms = 1000.0 * (main[-1] - main[0]) / (len(main) - 1) if len(main) > 1 else None
     print(json.dumps({"code": tessera.__file__, "frames": len(swaps), "fps": fps, "cpu_ms_per_frame": cpu_ms,
+                      "main_thread_ms_per_frame": main_ms, "load_average": os.getloadavg()[0],
                       "present_ms_median": statistics.median(counted["present"]) if counted["present"] else None,
                       "present_ms_min": min(counted["present"]) if counted["present"] else None,
                       "present_timing": counted.get("method"),

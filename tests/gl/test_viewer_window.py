@@ -578,3 +578,48 @@ def test_a_minimised_window_is_not_drawn_and_drawing_resumes(xvfb_env, tmp_path)
     assert frames == [1, 2, 3]
     assert "framebuffer size asked 8 times" in result.stderr  # 5 minimised polls, then one per frame
     assert load(shot).shape == (SIZE[1], SIZE[0], 3)
+
+
+COUNTING_RUN = """
+import sys
+import glfw
+from tessera.cli import main
+from tessera.gl import timing
+
+asked = {"sizes": 0, "timed": 0}
+
+def counted(function, key):
+    def call(*args, **kwargs):
+        asked[key] += 1
+        return function(*args, **kwargs)
+    return call
+
+# Each is a round trip to the X server on X11; the timer's frames are the ones that glFinish per pass.
+glfw.get_window_size = counted(glfw.get_window_size, "sizes")
+glfw.get_framebuffer_size = counted(glfw.get_framebuffer_size, "sizes")
+timing.CpuFinishTimer.begin_frame = counted(timing.CpuFinishTimer.begin_frame, "timed")
+code = main(sys.argv[1:])
+print("asked", asked["sizes"], "sizes, timed", asked["timed"], "frames", file=sys.stderr)
+sys.exit(code)
+"""
+
+
+def counted_run(env, frames: int) -> tuple[int, int]:
+    result = subprocess.run([sys.executable, "-c", COUNTING_RUN, "view", *SCENE_ARGS, *FAST, "--techniques", "lighting",
+                             "--frames", str(frames)], env=env, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    words = result.stderr.strip().splitlines()[-1].split()
+    return int(words[1]), int(words[4])
+
+
+def test_a_frame_asks_the_display_nothing_and_cpu_finish_times_one_frame_in_four(xvfb_env):
+    """The window and framebuffer sizes come from GLFW's resize events, not from a round trip to
+    the X server per frame (the viewer's frame used to ask four times: waits on another process,
+    the longer the busier the machine); a cpu-finish timer, which ends every pass with glFinish,
+    times one frame in CPU_FINISH_TIMED_EVERY (the panel says so)."""
+    from tessera.viewer.app import CPU_FINISH_TIMED_EVERY
+
+    sizes_short, timed_short = counted_run(xvfb_env, 2)
+    sizes_long, timed_long = counted_run(xvfb_env, 2 + 2 * CPU_FINISH_TIMED_EVERY)
+    assert sizes_long == sizes_short, f"{sizes_long - sizes_short} size queries in {2 * CPU_FINISH_TIMED_EVERY} more frames"
+    assert (timed_short, timed_long) == (1, 3)

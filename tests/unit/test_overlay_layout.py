@@ -6,7 +6,7 @@ import string
 
 import pytest
 
-from tessera.passes.text import FontMetrics, Glyph, HudLine, fit_hud, text_scale, text_width, wrap
+from tessera.passes.text import FontMetrics, Glyph, HudLine, LayoutCache, fit_hud, layout, text_scale, text_width, wrap
 from tessera.viewer.layout import MARGIN, Rect, help_columns, panel_width_for, place_banner, place_panel, plan_overlays
 
 SIZES = [(320, 180), (640, 360), (800, 450), (960, 540), (1280, 720), (1920, 1080)]
@@ -111,3 +111,18 @@ def test_help_columns_split_the_keys_until_they_fit():
     assert 22 * 17 <= 400
     pairs, _ = help_columns(texts, 40.0, (288, 140), 13.0, 4.0, 2.0, one_line)
     assert pairs == 1, "nothing fits: the fewest rows that scroll, one pair in a narrow window"
+
+
+def test_the_cached_hud_layout_is_the_uncached_one_frame_after_frame():
+    """The viewer's HUD is laid out through a LayoutCache (most lines repeat from frame to frame):
+    each frame's glyph quads must be exactly what laying the HUD out afresh gives -- a line that
+    moved (the FPS line wrapping onto two, pushing the rest down), a new width, a new scale."""
+    metrics = font()
+    cache = LayoutCache(metrics)
+    frames = [(HUD, 1.0, 800.0), (HUD[:1] + [HudLine("12.5 FPS  80.00 ms/frame (wall clock) " * 3)] + HUD[2:], 1.0, 800.0),
+              (HUD, 1.0, 800.0), (HUD, 1.0, 400.0), (HUD, 0.5, 400.0), (HUD, 1.0, 800.0)]
+    for entries, scale, width in frames:
+        fresh = layout(fit_hud(entries, metrics, scale, width, 720.0), metrics, scale=scale)
+        lines = fit_hud(entries, metrics, scale, width, 720.0, cache.wrap)
+        cached = layout(lines, metrics, scale=scale, line_quads=cache.line_layout)
+        assert cached.shape == fresh.shape and (cached == fresh).all()

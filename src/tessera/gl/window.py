@@ -2,6 +2,11 @@
 
 The window owns its `GLContext`; the viewer asks it each frame for the framebuffer size, which
 is 0x0 while minimised: callers skip drawing then instead of creating zero-sized targets.
+
+The sizes are remembered from GLFW's resize callbacks (delivered by `poll_events`), not asked of
+the display: on X11 each glfwGetWindowSize / glfwGetFramebufferSize is a round trip to the X
+server, and the viewer's frame asked four times -- a wait on another process each, the longer
+the busier the machine (under Xvfb, ~0.5 ms apiece with the CPUs loaded).
 """
 
 from __future__ import annotations
@@ -44,6 +49,9 @@ class Window:
             glfw.terminate()
             raise TesseraError("view", "the display offers no OpenGL %d.%d core context" % REQUIRED_GL)
         glfw.make_context_current(self.handle)
+        self.refresh_sizes()
+        glfw.set_framebuffer_size_callback(self.handle, self._on_framebuffer_size)
+        glfw.set_window_size_callback(self.handle, self._on_window_size)
         self.set_vsync(vsync)
         self.context = GLContext(moderngl.create_context(require=330), "window-glfw", "glx", debug)
         require_capabilities(self.context.caps)
@@ -53,7 +61,29 @@ class Window:
         self.glfw.swap_interval(1 if on else 0)
 
     def framebuffer_size(self) -> tuple[int, int]:
-        return tuple(self.glfw.get_framebuffer_size(self.handle))
+        """In pixels, as of the last poll (or `refresh_sizes`)."""
+        return self._framebuffer_size
+
+    def window_size(self) -> tuple[int, int]:
+        """In screen coordinates (a HiDPI screen has two pixels to one), as of the last poll."""
+        return self._window_size
+
+    def framebuffer_scale(self) -> tuple[float, float]:
+        """Framebuffer pixels per screen coordinate in x and y (1 where the window has no size)."""
+        (fb_w, fb_h), (w, h) = self._framebuffer_size, self._window_size
+        return (fb_w / w, fb_h / h) if w > 0 and h > 0 else (1.0, 1.0)
+
+    def refresh_sizes(self) -> None:
+        """Ask the display now, e.g. right after asking it for a new size, before the event of
+        the change has been polled."""
+        self._framebuffer_size = tuple(self.glfw.get_framebuffer_size(self.handle))
+        self._window_size = tuple(self.glfw.get_window_size(self.handle))
+
+    def _on_framebuffer_size(self, handle, width: int, height: int) -> None:
+        self._framebuffer_size = (int(width), int(height))
+
+    def _on_window_size(self, handle, width: int, height: int) -> None:
+        self._window_size = (int(width), int(height))
 
     def minimised(self) -> bool:
         width, height = self.framebuffer_size()

@@ -64,26 +64,66 @@ def text_scale(height: int) -> float:
     return min(1.0, max(0.4, height / 720.0))
 
 
-def layout(text_lines: list[str], font: FontMetrics, origin=(MARGIN, MARGIN), scale: float = 1.0) -> np.ndarray:
-    """Two triangles per glyph: rows of (pixel x, pixel y, u, v), y down from the top-left."""
+def layout(text_lines: list[str], font: FontMetrics, origin=(MARGIN, MARGIN), scale: float = 1.0,
+           line_quads=None) -> np.ndarray:
+    """Two triangles per glyph: rows of (pixel x, pixel y, u, v), y down from the top-left.
+    `line_quads`: what lays out one line (`line_layout`'s arguments), e.g. a cached one."""
+    line_quads = line_quads or line_layout
+    y = origin[1] + font.ascent * scale
+    rows = []
+    for line in text_lines:
+        rows.append(line_quads(line, font, float(origin[0]), y, scale))
+        y += font.line_height * scale
+    return np.concatenate(rows) if rows else np.zeros((0, 4), dtype=np.float32)
+
+
+def line_layout(line: str, font: FontMetrics, x: float, y: float, scale: float) -> np.ndarray:
+    """One line's glyph quads (see `layout`), its baseline at `y`, starting at `x`."""
     aw, ah = font.atlas_size
     quads = []
-    y = origin[1] + font.ascent * scale
-    for line in text_lines:
-        x = float(origin[0])
-        for char in line:
-            glyph = font.glyphs.get(char) or font.glyphs.get("?")
-            if glyph is None:
-                continue
-            if glyph.w and glyph.h:
-                x0, y0 = x + glyph.bearing_x * scale, y - glyph.bearing_y * scale
-                x1, y1 = x0 + glyph.w * scale, y0 + glyph.h * scale
-                u0, v0, u1, v1 = glyph.x / aw, glyph.y / ah, (glyph.x + glyph.w) / aw, (glyph.y + glyph.h) / ah
-                quads += [(x0, y0, u0, v0), (x1, y0, u1, v0), (x0, y1, u0, v1),
-                          (x1, y0, u1, v0), (x1, y1, u1, v1), (x0, y1, u0, v1)]
-            x += glyph.advance * scale
-        y += font.line_height * scale
+    for char in line:
+        glyph = font.glyphs.get(char) or font.glyphs.get("?")
+        if glyph is None:
+            continue
+        if glyph.w and glyph.h:
+            x0, y0 = x + glyph.bearing_x * scale, y - glyph.bearing_y * scale
+            x1, y1 = x0 + glyph.w * scale, y0 + glyph.h * scale
+            u0, v0, u1, v1 = glyph.x / aw, glyph.y / ah, (glyph.x + glyph.w) / aw, (glyph.y + glyph.h) / ah
+            quads += [(x0, y0, u0, v0), (x1, y0, u1, v0), (x0, y1, u0, v1),
+                      (x1, y0, u1, v0), (x1, y1, u1, v1), (x0, y1, u0, v1)]
+        x += glyph.advance * scale
     return np.array(quads, dtype=np.float32).reshape(-1, 4)
+
+
+class LayoutCache:
+    """`wrap` and `line_layout` remembered per argument set for one font. Most of the viewer's
+    HUD reads the same from frame to frame (only the FPS and the orbit time change), and laying
+    it out glyph by glyph in Python cost ~1.3 ms of every frame; the lines that did not change
+    now cost a lookup. Bounded: a HUD whose every line changes each frame only refills it.
+    What it answers is shared between calls: not to be changed in place."""
+
+    LIMIT = 256  # entries per table; the viewer's HUD holds about ten lines
+
+    def __init__(self, font: FontMetrics):
+        self.font = font
+        self._wrapped: dict = {}
+        self._quads: dict = {}
+
+    def wrap(self, text: str, font: FontMetrics, scale: float, max_width: float) -> list[str]:
+        assert font is self.font
+        return self._remember(self._wrapped, (text, scale, max_width), lambda: wrap(text, font, scale, max_width))
+
+    def line_layout(self, line: str, font: FontMetrics, x: float, y: float, scale: float) -> np.ndarray:
+        assert font is self.font
+        return self._remember(self._quads, (line, x, y, scale), lambda: line_layout(line, font, x, y, scale))
+
+    def _remember(self, table: dict, key, make):
+        value = table.get(key)
+        if value is None:
+            if len(table) >= self.LIMIT:
+                table.clear()
+            value = table[key] = make()
+        return value
 
 
 @dataclass(frozen=True)
@@ -177,11 +217,15 @@ def _fitting_prefix(text: str, font: FontMetrics, scale: float, max_width: float
     return len(text)
 
 
-def fit_hud(entries: list[HudLine], font: FontMetrics, scale: float, max_width: float, max_height: float) -> list[str]:
+def fit_hud(entries: list[HudLine], font: FontMetrics, scale: float, max_width: float, max_height: float,
+            wrap_text=None) -> list[str]:
     """The HUD's lines within max_width: each entry wrapped where it is too wide; while the HUD
-    is taller than max_height, the entry whose short form saves the most lines switches to it."""
-    full = [wrap(entry.text, font, scale, max_width) for entry in entries]
-    short = [wrap(entry.short, font, scale, max_width) if entry.short else lines for entry, lines in zip(entries, full)]
+    is taller than max_height, the entry whose short form saves the most lines switches to it.
+    `wrap_text`: what wraps one entry (`wrap`'s arguments), e.g. a cached one."""
+    wrap_text = wrap_text or wrap
+    full = [wrap_text(entry.text, font, scale, max_width) for entry in entries]
+    short = [wrap_text(entry.short, font, scale, max_width) if entry.short else lines
+             for entry, lines in zip(entries, full)]
     chosen = list(full)
     line_height = font.line_height * scale
     while sum(map(len, chosen)) * line_height > max_height:
@@ -211,6 +255,7 @@ class TextPass:
         self.programs = programs
         metrics_path = metrics_path or Path(atlas_path).with_suffix(".json")
         self.font = load_metrics(metrics_path)
+        self.layouts = LayoutCache(self.font)
         coverage = load_image(atlas_path, mipmaps=False).levels[0][..., 0]  # the red channel holds coverage
         height, width = coverage.shape
         self.atlas = self.ctx.texture((width, height), 1, np.ascontiguousarray(coverage).tobytes())
@@ -228,8 +273,11 @@ class TextPass:
         width, height = frame.size
         scale = text_scale(height)
         max_width = min(hud.get("max_width", width), width - 2 * MARGIN) - SHADOW_OFFSET[0]
-        entries = hud_lines(frame, hud, renderer_name, samples_of(self.ctx, fbo))
-        vertices = layout(fit_hud(entries, self.font, scale, max_width, height * MAX_HEIGHT_SHARE), self.font, scale=scale)
+        # The viewer says what its 3D target's MSAA was; asking GL costs a query and two binds.
+        samples = None if "samples_used" in hud else samples_of(self.ctx, fbo)
+        entries = hud_lines(frame, hud, renderer_name, samples)
+        lines = fit_hud(entries, self.font, scale, max_width, height * MAX_HEIGHT_SHARE, self.layouts.wrap)
+        vertices = layout(lines, self.font, scale=scale, line_quads=self.layouts.line_layout)
         if len(vertices) == 0:
             return None
         data = vertices.tobytes()

@@ -54,6 +54,11 @@ FIXED_STEP_S = 1.0 / 60.0  # simulated time per frame in --frames runs
 MAX_STEP_S = 1.0
 MINIMISED_WAIT_S = 0.1
 REDRAW_AFTER_INPUT = 2  # imgui answers a press in the frame after it (hover, release, focus)
+# A cpu-finish timer (software rasterizers) ends every pass with glFinish: llvmpipe then cannot
+# rasterize one pass while Python queues the next, and each pass drawn into the window stores
+# and reloads its tiles. The viewer times one frame in this many with it (the panel says so);
+# the others draw untimed. A GPU timer's queries stall nothing: it times every frame.
+CPU_FINISH_TIMED_EVERY = 4
 DEFAULT_SIZE = (1280, 720)
 
 
@@ -136,7 +141,7 @@ class Viewer:
         self._look = [0.0, 0.0]
         from tessera.viewer.panel import Panel
 
-        self.panel = Panel(window.handle)
+        self.panel = Panel(window)
         self.key_table = keys.glfw_table(self.glfw)
         self._install_callbacks()
         self._previous_sigterm = signal.signal(signal.SIGTERM, self._on_sigterm)
@@ -233,6 +238,7 @@ class Viewer:
             self._note(self.render_scale.describe(self.window.framebuffer_size()))
         if state.resize_to is not None:
             self.glfw.set_window_size(self.window.handle, *state.resize_to)
+            self.window.refresh_sizes()  # this frame draws at the new size, as before its event arrives
             state.resize_to = None
         if state.reload_requested or state.reload_poll_due:
             manual = state.reload_requested
@@ -410,7 +416,7 @@ class Viewer:
         hud = self._hud(size) | {"max_width": plan.hud_max_width}
         # The camera of the window's shape, whatever the 3D passes' rounded size makes of it.
         view = self._camera_view(size) or self.renderer.camera_at(camera.orbit.t, size)
-        self.renderer.render(self.scene_target.fbo, scene_size, camera.orbit.t, timer=self.timer, hud=hud,
+        self.renderer.render(self.scene_target.fbo, scene_size, camera.orbit.t, timer=self._frame_timer(), hud=hud,
                              camera=view, present=self._present(size))
         if self.log_frames:  # the scene alone, before the panel or an error banner covers part of it
             self._scene_crc = zlib.crc32(self._window_image().tobytes())
@@ -425,7 +431,7 @@ class Viewer:
 
     def _ui_scale(self, size: tuple[int, int]) -> float:
         """Framebuffer pixels per imgui unit (window coordinates): 2 on a HiDPI screen, else 1."""
-        window_width = self.glfw.get_window_size(self.window.handle)[0]
+        window_width = self.window.window_size()[0]
         return size[0] / window_width if window_width > 0 else 1.0
 
     def _layout_report(self, size, hud_rect, ui_scale: float) -> dict:
@@ -465,7 +471,16 @@ class Viewer:
         errors = self.shader_errors + ([f"cannot switch: {self.settings_error}"] if self.settings_error else [])
         off = {name: reason for name in self.state.settings.techniques if (reason := self.renderer.off_reason(name, self.state.settings))}
         return {"renderer": caps.renderer, "software": caps.software, "errors": errors, "off": off,
+                "timed_every": self._timed_every(),
                 "render_scale": self.render_scale.describe(self.window_size)}
+
+    def _timed_every(self) -> int:
+        """One frame in how many is timed (see CPU_FINISH_TIMED_EVERY)."""
+        return CPU_FINISH_TIMED_EVERY if self.timer is not None and self.timer.method == "cpu-finish" else 1
+
+    def _frame_timer(self):
+        """The timer for this frame, or None for an untimed one."""
+        return self.timer if self.stats.frames % self._timed_every() == 0 else None
 
     def _collect_timer(self) -> None:
         if self.timer is None:

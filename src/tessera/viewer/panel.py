@@ -46,15 +46,14 @@ TITLE = "tessera ({panel} hides, {help} keys)"
 class Panel:
     """Owns the imgui + implot contexts and the GL backend; `draw()` once per frame."""
 
-    def __init__(self, window_handle):
+    def __init__(self, window):
         from imgui_bundle import imgui, implot
-        from imgui_bundle.python_backends.glfw_backend import GlfwRenderer
 
         self.imgui, self.implot = imgui, implot
         self.context = imgui.create_context()
         self.plot_context = implot.create_context()
         imgui.get_io().set_ini_filename("")  # no imgui.ini dropped in the user's folder
-        self.backend = GlfwRenderer(window_handle, attach_callbacks=False)
+        self.backend = _backend(window)
         self._needed: float | None = None  # the widest row of the last frame, window padding excluded
         self._placed: Rect | None = None  # where the panel was last put (the user may move it since)
         self._title_need = 0.0
@@ -227,7 +226,8 @@ class Panel:
         passes = stats.pass_means()
         if passes:
             label = _timing_label(stats.pass_method, info.get("software", False))
-            ui.text(f"per pass ({label}):")
+            every = info.get("timed_every", 1)
+            ui.text(f"per pass ({label}{f', 1 frame in {every}' if every > 1 else ''}):")
             for name, value in passes.items():
                 ui.text(f"  {name:<8} {value:7.2f} ms")
         else:
@@ -317,6 +317,24 @@ class Panel:
         self.backend.shutdown()
         self.implot.destroy_context(self.plot_context)
         self.imgui.destroy_context(self.context)
+
+
+def _backend(window):
+    """imgui_bundle's GLFW backend, fed the window's remembered sizes: its own per-frame input
+    step asks GLFW for the window and framebuffer sizes, two X server round trips a frame."""
+    from imgui_bundle import imgui
+    from imgui_bundle.python_backends.glfw_backend import GlfwRenderer
+
+    class Backend(GlfwRenderer):
+        def process_inputs(self) -> None:
+            io = self.io
+            io.display_size = imgui.ImVec2(*window.window_size())
+            io.display_framebuffer_scale = imgui.ImVec2(*window.framebuffer_scale())
+            now = window.glfw.get_time()  # a clock read, no round trip
+            io.delta_time = max(now - self._gui_time, 1e-3) if self._gui_time else 1.0 / 60.0
+            self._gui_time = now
+
+    return Backend(window.handle, attach_callbacks=False)
 
 
 class PanelUI:
