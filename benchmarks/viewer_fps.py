@@ -2,12 +2,14 @@
 
 `--log-frames` reads the window image twice a frame (its CRCs), which costs a software renderer
 several milliseconds a frame; this counts swaps instead. It runs the viewer in this process with
-`tessera demo`'s arguments (every technique), starts it at the render scale's bottom rung (or at
-`--scale`), lets `--settle` seconds pass and then counts frames over `--seconds` of wall clock,
-the process' CPU time per frame (all its threads, llvmpipe's included: on a busy machine the
+`tessera demo`'s arguments (every technique), starts it at 25 % with MSAA off (or at `--scale`;
+`--msaa` keeps MSAA on there), the render scale free to move from there (`--pin`: it stays),
+lets `--settle` seconds pass and then counts frames over `--seconds` of wall clock, the
+process' CPU time per frame (all its threads, llvmpipe's included: on a busy machine the
 steadier cost), the main thread's alone (Python, GL calls, llvmpipe's vertex stages and
-binning; the rest is llvmpipe's rasterizer threads), the load average at the end, and the
-`present` pass' times (the timer the panel shows: cpu-finish on llvmpipe) over the same frames. One JSON line on stdout. Needs a display (Xvfb).
+binning; the rest is llvmpipe's rasterizer threads), the load average at the end, the
+(scale, multisampled) states drawn, and the `present` pass' times (the timer the panel shows:
+cpu-finish on llvmpipe) over the same frames. One JSON line on stdout. Needs a display (Xvfb).
 
     xvfb-run -s '-screen 0 1280x720x24' python benchmarks/viewer_fps.py --seconds 15
 """
@@ -25,7 +27,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=15.0, help="wall clock counted (default 15)")
     parser.add_argument("--settle", type=float, default=8.0, help="wall clock before counting (JIT, targets; default 8)")
-    parser.add_argument("--scale", type=float, default=None, help="start scale (default: the bottom rung, MSAA off)")
+    parser.add_argument("--scale", type=float, default=0.25, help="start scale (default 0.25)")
+    parser.add_argument("--msaa", action="store_true", help="MSAA on at the start scale (default off)")
+    parser.add_argument("--pin", action="store_true", help="the render scale stays at the start scale")
     parser.add_argument("--size", default="1280x720")
     options = parser.parse_args()
 
@@ -65,8 +69,9 @@ def main() -> None:
 
     def render_scale(*a, **k):  # the viewer's, started at the rung asked for
         scale = original_scale(*a, **k)
-        scale.scale = options.scale or scale.min_scale
-        scale.multisample = options.scale is not None
+        scale.scale, scale.multisample = options.scale, options.msaa
+        if options.pin:
+            scale.add_frame = lambda frame_ms: False
         return scale
 
     Window.swap_and_poll, app.FrameStats.add_passes = swap_and_poll, add_passes

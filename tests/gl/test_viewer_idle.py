@@ -15,6 +15,8 @@ import numpy as np
 import pytest
 from test_viewer_window import FAST, LineLog, frame_fields, load, private_xvfb
 
+from tessera.viewer.render_scale import MIN_SCALE
+
 QUIET_S = 1.0  # no frame for this long: the viewer has settled (its first frames, window events)
 MEASURE_S = 1.0
 
@@ -91,8 +93,9 @@ def test_the_render_scale_drops_to_hold_the_target_and_the_hud_names_it(xvfb_env
     # 1000 FPS cannot be held: after its first decision (4 frames) the scale goes to its floor.
     fields, layouts, (full, scaled) = scripted_run(xvfb_env, tmp_path, "1000", 10, shots=[1, 10])
     assert (fields[0]["render_scale"], fields[0]["scene_size"]) == ("100%", "320x180")
-    assert (fields[-1]["render_scale"], fields[-1]["scene_size"]) == ("25%", "80x45"), fields[-1]
-    # The 3D passes really drew at 80x45: upscaled, neighbouring pixels differ far less.
+    floor = (f"{MIN_SCALE * 100:.0f}%", f"{round(320 * MIN_SCALE)}x{round(180 * MIN_SCALE)}")  # no MSAA: no MSAA rung
+    assert (fields[-1]["render_scale"], fields[-1]["scene_size"]) == floor, fields[-1]
+    # The 3D passes really drew at the floor's size: upscaled, neighbouring pixels differ far less.
     assert detail(scaled) < 0.6 * detail(full), (detail(scaled), detail(full))
     # The HUD has a line for the scale that it has not with --target-fps 0 (the same frame else).
     off_fields, off_layouts, _ = scripted_run(xvfb_env, tmp_path, "0", 10, shots=[])

@@ -5,7 +5,7 @@ import random
 
 import pytest
 
-from tessera.viewer.render_scale import MIN_SCALE, RenderScale, default_target_fps
+from tessera.viewer.render_scale import MIN_SCALE, MSAA_FLOOR, RenderScale, default_target_fps
 
 
 MSAA_SHARE = 0.6  # of a frame's scaling part with 4x MSAA: what it costs without (llvmpipe)
@@ -108,10 +108,10 @@ def test_default_target_fps():
     assert default_target_fps(30.0, software=False, scripted=True) == 30.0
 
 
-def test_msaa_goes_off_only_below_the_smallest_scale_and_comes_back_first():
+def test_msaa_goes_off_only_at_its_floor_and_comes_back_first():
     controller = RenderScale(target_fps=20.0)
-    run(controller, 100, 900.0)  # 4x the budget even at 25 %: MSAA off as the last rung
-    assert controller.state == (MIN_SCALE, False)
+    run(controller, 100, 900.0)  # 4x the budget even at 25 %: MSAA off there is enough
+    assert controller.state == (MSAA_FLOOR, False)
     assert "MSAA off" in controller.describe((1280, 720))
     run(controller, 100, 300.0)  # cheaper: MSAA back (the model rises to MSAA before any larger scale)
     assert controller.state[1] is True
@@ -120,7 +120,34 @@ def test_msaa_goes_off_only_below_the_smallest_scale_and_comes_back_first():
     for _ in range(200):
         states.append(controller.state)
         controller.add_frame(frame_cost(controller.scale, 900.0, 8.0, controller.state[1]))
-    assert all(scale == MIN_SCALE for scale, multisample in states if not multisample)
+    assert all(scale == MSAA_FLOOR for scale, multisample in states if not multisample)
+
+
+def test_below_the_msaa_floor_only_without_msaa_down_to_the_smallest_scale():
+    """A frame that MSAA off at 25 % cannot bring inside the budget (llvmpipe's lit pass under
+    load) goes on down without MSAA, never below MIN_SCALE; cheaper again, MSAA comes back only
+    at the MSAA floor or above."""
+    controller = RenderScale(target_fps=20.0)
+    states = []
+    for full_ms in (3000.0, 20000.0):
+        for _ in range(100):
+            states.append(controller.state)
+            controller.add_frame(frame_cost(controller.scale, full_ms, 8.0, controller.state[1]))
+    assert MIN_SCALE < MSAA_FLOOR
+    assert controller.state == (MIN_SCALE, False)
+    assert all(multisample for scale, multisample in states if scale > MSAA_FLOOR)
+    assert not any(multisample for scale, multisample in states if scale < MSAA_FLOOR)
+    assert min(scale for scale, _ in states) == MIN_SCALE
+    run(controller, 200, 300.0)
+    assert controller.state[1] is True and controller.scale >= MSAA_FLOOR
+
+
+def test_msaa_turned_on_below_its_floor_does_not_multisample_there():
+    controller = RenderScale(target_fps=20.0, msaa_rung=False)
+    run(controller, 100, 20000.0)
+    assert controller.scale == MIN_SCALE
+    controller.msaa_rung = True  # the user turns the window's MSAA on
+    assert controller.state == (MIN_SCALE, False)
 
 
 def test_without_msaa_there_is_no_msaa_rung():

@@ -11,10 +11,13 @@ does not scale with it. That error is what keeps the controller from oscillating
 - well under budget (below the hysteresis band), it rises only as far as the model says stays
   inside the budget, and the real frame costs less than that: a rise never overshoots.
 
-Below the smallest scale, one rung more: multisampling off (llvmpipe, every technique at
-320x180: 71-76 ms without MSAA against 125 ms with 4x). Its model says MSAA doubles a frame --
-more than it does, for the same reason: a rise back to MSAA never overshoots. The HUD then says
-`MSAA off (asked 4x)`.
+Below the smallest multisampled scale (MSAA_FLOOR), one rung more: multisampling off (llvmpipe,
+every technique at 320x180: 71-76 ms without MSAA against 125 ms with 4x). Its model says MSAA
+doubles a frame -- more than it does, for the same reason: a rise back to MSAA never overshoots.
+The HUD then says `MSAA off (asked 4x)`. Below that, without MSAA, the scale goes on down to
+MIN_SCALE: at 25 % with MSAA off the lit pass' fragments are still ~60 % of llvmpipe's frame
+(every technique, 1280x720 window: lit pass 36.7 ms of process CPU at 320x180, 27.3 at
+256x144, 17.9 at 192x108), so a busy machine could not hold the target there.
 
 Scales are multiples of `step`, so noise of a few per cent does not make a new target every
 frame, and each decision takes the median of `window` frames (a stray slow frame -- a shader
@@ -28,7 +31,10 @@ import statistics
 from dataclasses import dataclass, field
 
 SOFTWARE_TARGET_FPS = 20.0  # `--target-fps` on a software rasterizer when not given (hardware: off)
-MIN_SCALE = 0.25  # a quarter of the window's width and height: below it the image is mush
+MSAA_FLOOR = 0.25  # the smallest scale drawn with the window's MSAA
+# The smallest of all, without MSAA: 192x108 for a 1280x720 window. Blurred, but the scene and
+# its lighting still read; the HUD and the panel are drawn at the window's size whatever it is.
+MIN_SCALE = 0.15
 SCALE_STEP = 0.05
 HYSTERESIS = 0.25  # rise only when frames take less than (1 - this) of the budget
 # Drop only when frames take more than (1 + this) of the budget: a scale that settled just under
@@ -45,6 +51,7 @@ class RenderScale:
 
     target_fps: float | None
     min_scale: float = MIN_SCALE
+    msaa_floor: float = MSAA_FLOOR
     max_scale: float = 1.0
     step: float = SCALE_STEP
     hysteresis: float = HYSTERESIS
@@ -85,9 +92,13 @@ class RenderScale:
         return values + ([self.min_scale] if values[-1] > self.min_scale + 1e-9 else [])
 
     def _ladder(self) -> list[tuple[float, bool]]:
-        """Every (scale, multisample) state, dearest first."""
-        states = [(scale, True) for scale in self._grid()]
-        return states + ([(self.min_scale, False)] if self.msaa_rung else [])
+        """Every (scale, multisample) state, dearest first: MSAA goes off at the MSAA floor, and
+        only then does the scale drop below it."""
+        if not self.msaa_rung:
+            return [(scale, True) for scale in self._grid()]
+        floor = max(self.msaa_floor, self.min_scale)
+        return [(scale, True) for scale in self._grid() if scale >= floor - 1e-9] + \
+            [(scale, False) for scale in self._grid() if scale <= floor + 1e-9]
 
     @staticmethod
     def _cost(state: tuple[float, bool]) -> float:
@@ -96,7 +107,10 @@ class RenderScale:
 
     @property
     def state(self) -> tuple[float, bool]:
-        return self.scale, self.multisample or not self.msaa_rung
+        # Below the MSAA floor never multisampled, even where the rung appeared (MSAA turned on)
+        # after the scale went down without it.
+        below_floor = self.scale < self.msaa_floor - 1e-9
+        return self.scale, (self.multisample and not below_floor) or not self.msaa_rung
 
     def pixels(self, size: tuple[int, int]) -> tuple[int, int]:
         """The 3D passes' size for a window of `size` at the current scale."""
