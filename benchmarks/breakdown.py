@@ -89,25 +89,6 @@ SPECULAR_MAP_OFF = {"specular/specular.glsl": [("vec4 map = sample_map(u_specula
 SPECULAR_RESPONSE_OFF = {"specular/specular.glsl": [("    return blinn_phong(s.normal, to_light, s.to_eye, radiance);",
                                                      "    return vec3(0.0 * g_shininess) * g_specular_color;")]}
 
-# The point lights' 3x3 PCF before 2026-12-22 (issue 16): nine filtered cube lookups (each a
-# hardware 2x2 compare) one texel apart across the face the vector hits.
-POINT_PCF_NINE = {"pointlights/pointlights.glsl": [("    return point_pcf_3x3(slot, d, shadow.w, depth);\n", """    vec3 axis_u = a.x >= a.y && a.x >= a.z ? vec3(0, 1, 0) : vec3(1, 0, 0);
-    vec3 axis_v = a.z >= a.x && a.z >= a.y ? vec3(0, 1, 0) : vec3(0, 0, 1);
-    float step_size = 2.0 * major / shadow.w;
-    float sum = 0.0;
-    for (int y = -1; y <= 1; ++y) {
-        for (int x = -1; x <= 1; ++x) {
-            vec3 v = d + (axis_u * float(x) + axis_v * float(y)) * step_size;
-            sum += point_shadow_lookup(slot, vec4(v, depth));
-        }
-    }
-    return sum / 9.0;
-""")]}
-# Both maps looked up and one chosen per slot, whatever the count in use (as before POINT_SHADOW_MAPS).
-POINT_EITHER_MAP = {"pointlights/pointlights.glsl": [("#if POINT_SHADOW_MAPS < 2", "#if 0")]}
-POINT_PCF_OLD = {"pointlights/pointlights.glsl": POINT_EITHER_MAP["pointlights/pointlights.glsl"]
-                 + POINT_PCF_NINE["pointlights/pointlights.glsl"]}
-
 # Both spot maps looked up and one chosen per tap, nine taps (before SPOT_SHADOW_MAPS); the
 # nine taps from the one map alone.
 SPOT_EITHER_MAP = {"spotlights/spotlights.glsl": [("#if SPOT_SHADOW_MAPS < 2", "#if 0")]}
@@ -227,13 +208,11 @@ def variant_sets() -> dict[str, list[Variant]]:
             Variant("+ specular, map lookup -> white", FOUR + ("specular",), edits=SPECULAR_MAP_OFF),
             Variant("+ specular, no response (map still read)", FOUR + ("specular",), edits=SPECULAR_RESPONSE_OFF),
         ],
-        # the point lights' cube PCF: four gathers on the face (pointlights.glsl) against the
-        # nine filtered cube lookups one texel apart it replaced
+        # the point lights' shadows: the 3x3 kernel gathered on the face's layer (pointlights.glsl),
+        # against none (what the lights' own arithmetic costs)
         "points": [
             Variant("the four", FOUR),
-            Variant("+ pointlights, 9 cube lookups, either map (old)", FOUR + ("pointlights",), edits=POINT_PCF_OLD),
-            Variant("+ pointlights, 4 gathers, either map", FOUR + ("pointlights",), edits=POINT_EITHER_MAP),
-            Variant("+ pointlights, 4 gathers, the one map in use (new)", FOUR + ("pointlights",)),
+            Variant("+ pointlights", FOUR + ("pointlights",)),
             Variant("+ pointlights, no shadow lookups", FOUR + ("pointlights",),
                     edits={"pointlights/pointlights.glsl": [("visibility = point_visibility(i, slot, world_position, normal, to_light);", "")]}),
         ],

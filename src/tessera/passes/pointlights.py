@@ -6,13 +6,15 @@ zero; `attenuation` is the falloff (the same formula as attenuation.glsl). Up to
 MAX_POINT_LIGHTS per scene go to the lit pass in a std140 uniform block; the first
 MAX_SHADOWED_POINTS lights with `casts_shadows` get a cube shadow map when shadows are on.
 
-Cube shadows: moderngl cannot attach one face of a cube texture to a framebuffer (its
-`framebuffer()` accepts only whole 2D textures and renderbuffers: "invalid depth attachment"),
-so each face's framebuffer is made with a placeholder depth texture and then pointed at its
-cube face with one raw `glFramebufferTexture2D` call. That keeps a real depth cube map with
-hardware compare (samplerCubeShadow, 2x2 PCF by linear filtering), and six ordinary depth
-renders through the shared `shadow.render_depth`, each culled to its face's frustum, rather
-than a layered geometry shader that would multiply every tessellated triangle by six.
+Cube shadows: the six faces of every shadowed light are the layers of one depth 2D-array
+texture (PointShadowMaps: layer slot x 6 + face), each rendered as an ordinary depth pass
+through the shared `shadow.render_depth`, culled to its face's frustum, rather than by a layered
+geometry shader that would multiply every tessellated triangle by six. The lit pass picks the
+face the light-to-fragment vector hits as GL would for a cube map and reads that layer
+(sampler2DArrayShadow, hardware compare): one sampler for every light, where a cube map per
+light made each lookup choose between maps (llvmpipe pays for both sides), and no face selection
+inside each of the 3x3 kernel's four gathers (+ pointlights 0.88x, benchmarks/README.md).
+moderngl has neither depth array textures nor layer attachments: both are raw GL here.
 """
 
 from __future__ import annotations
@@ -26,24 +28,22 @@ from tessera.gl.debug import label
 from tessera.gl.targets import unbind_framebuffers
 from tessera.gl.uniforms import UniformBlock
 from tessera.passes.displacement import LodView
-from tessera.passes.shadow import LightView, compile_depth, render_depth, set_depth_filter, shadow_slots
+from tessera.passes.shadow import LightView, compile_depth, render_depth, shadow_slots
 from tessera.passes.local_lights import LocalLights
 from tessera.passes.technique import Setting
 from tessera.scene.scene import MAX_POINT_LIGHTS, MAX_SHADOWED_POINT_LIGHTS as MAX_SHADOWED_POINTS  # the scene format's limits
 
 POINT_LIGHT_BINDING = 1  # uniform block binding of PointLightBlock
-POINT_SHADOW_UNITS = (6, 7)
+POINT_SHADOW_UNIT = 6  # every shadowed light's faces, one 2D-array texture
 SHADOW_NEAR = 0.05  # near plane of every face, in world units
 MIN_MAP_SIZE = 16  # smaller requests are raised to this
-GL_TEXTURE_CUBE_MAP_POSITIVE_X = 0x8515
+GL_TEXTURE_2D_ARRAY = 0x8C1A
 GL_FRAMEBUFFER = 0x8D40
 GL_DEPTH_ATTACHMENT = 0x8D00
 # OpenGL's cube-face order (+X, -X, +Y, -Y, +Z, -Z) and the up vector that lines a face's
 # render up with the face's own (s, t) axes.
 CUBE_FACES = (((1, 0, 0), (0, -1, 0)), ((-1, 0, 0), (0, -1, 0)), ((0, 1, 0), (0, 0, 1)),
               ((0, -1, 0), (0, 0, -1)), ((0, 0, 1), (0, -1, 0)), ((0, 0, -1), (0, -1, 0)))
-
-assert len(POINT_SHADOW_UNITS) == MAX_SHADOWED_POINTS == 2  # one sampler per slot in the shader
 
 
 def attenuation(distance: float, light_range: float) -> float:
@@ -56,7 +56,7 @@ def attenuation(distance: float, light_range: float) -> float:
 def defines() -> dict:
     return {"MAX_POINT_LIGHTS": MAX_POINT_LIGHTS,
             "MAX_SHADOWED_POINTS": MAX_SHADOWED_POINTS, "POINT_LIGHT_BINDING": POINT_LIGHT_BINDING,
-            "POINT_SHADOW_UNIT0": POINT_SHADOW_UNITS[0], "POINT_SHADOW_UNIT1": POINT_SHADOW_UNITS[1]}
+            "POINT_SHADOW_UNIT": POINT_SHADOW_UNIT}
 
 
 def pack_block(lights, slots, map_size: int) -> bytes:
@@ -77,33 +77,56 @@ def face_views(position, light_range: float, map_size: int) -> list[LightView]:
             for i, (axis, up) in enumerate(CUBE_FACES)]
 
 
-class CubeShadowMap:
-    """One depth cube map and a framebuffer per face (see the module docstring for why)."""
+class PointShadowMaps:
+    """The shadowed lights' cube faces as the layers of one depth 2D-array texture (layer =
+    slot x 6 + face, in GL's face order), a framebuffer per layer. The lit pass picks the face
+    itself (pointlights.glsl cube_face) and reads the layer with sampler2DArrayShadow: one
+    sampler whatever the light, where a cube map per slot made every lookup choose between
+    two (llvmpipe runs both), and no cube face selection inside each of the kernel's gathers.
+    moderngl has no depth array textures: the texture is raw GL, owned and released here."""
 
-    def __init__(self, glcontext, size: int, name: str):
+    def __init__(self, glcontext, size: int, count: int):
+        GL = glcontext.GL
         ctx = glcontext.ctx
-        self.ctx = ctx
-        self.size = size
-        self.cube = ctx.depth_texture_cube((size, size))
-        self.cube.compare_func = "<="
-        label(self.cube, f"{name} {size}^2 x6")
-        placeholder = ctx.depth_texture((size, size))
-        self.faces = []
-        for face in range(6):
-            fbo = ctx.framebuffer(depth_attachment=placeholder)
-            fbo.use()
-            glcontext.GL.glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_CUBE_MAP_POSITIVE_X + face,
-                                                self.cube.glo, 0)
-            label(fbo, f"{name} face {face}")
-            self.faces.append(fbo)
+        self.GL, self.ctx, self.size = GL, ctx, size
+        self.texture = int(GL.glGenTextures(1))
+        GL.glBindTexture(GL_TEXTURE_2D_ARRAY, self.texture)
+        GL.glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, GL.GL_DEPTH_COMPONENT24, size, size, 6 * count, 0,
+                        GL.GL_DEPTH_COMPONENT, GL.GL_FLOAT, None)
+        for name, value in ((GL.GL_TEXTURE_COMPARE_MODE, GL.GL_COMPARE_REF_TO_TEXTURE),
+                            (GL.GL_TEXTURE_COMPARE_FUNC, GL.GL_LEQUAL),
+                            (GL.GL_TEXTURE_WRAP_S, GL.GL_CLAMP_TO_EDGE), (GL.GL_TEXTURE_WRAP_T, GL.GL_CLAMP_TO_EDGE)):
+            GL.glTexParameteri(GL_TEXTURE_2D_ARRAY, name, value)
+        GL.glBindTexture(GL_TEXTURE_2D_ARRAY, 0)
+        placeholder = ctx.depth_texture((size, size))  # moderngl needs an attachment to make one
+        self.faces: list[list] = []  # per slot, its six faces' framebuffers
+        for slot in range(count):
+            faces = []
+            for face in range(6):
+                fbo = ctx.framebuffer(depth_attachment=placeholder)
+                fbo.use()
+                GL.glFramebufferTextureLayer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, self.texture, 0, slot * 6 + face)
+                label(fbo, f"point light {slot} shadow face {face}")
+                faces.append(fbo)
+            self.faces.append(faces)
         unbind_framebuffers(ctx)
         placeholder.release()
 
+    def use(self, unit: int, pcf: bool) -> None:
+        """Bind on `unit`, filtered as every shadow map is (shadow.set_depth_filter's rule)."""
+        GL = self.GL
+        GL.glActiveTexture(GL.GL_TEXTURE0 + unit)
+        GL.glBindTexture(GL_TEXTURE_2D_ARRAY, self.texture)
+        filtering = GL.GL_LINEAR if pcf else GL.GL_NEAREST
+        GL.glTexParameteri(GL_TEXTURE_2D_ARRAY, GL.GL_TEXTURE_MIN_FILTER, filtering)
+        GL.glTexParameteri(GL_TEXTURE_2D_ARRAY, GL.GL_TEXTURE_MAG_FILTER, filtering)
+
     def release(self) -> None:
         unbind_framebuffers(self.ctx)
-        for fbo in self.faces:
-            fbo.release()
-        self.cube.release()
+        for faces in self.faces:
+            for fbo in faces:
+                fbo.release()
+        self.GL.glDeleteTextures([self.texture])
 
 
 class PointLights:
@@ -115,7 +138,8 @@ class PointLights:
         self.programs = programs
         self.scene = scene  # lights are read live, so an edit (the viewer's panel) shows next frame
         self.block = UniformBlock(self.ctx, len(pack_block([], [], 1)), POINT_LIGHT_BINDING, "point lights")
-        self.maps: list[CubeShadowMap] = []
+        self.maps: PointShadowMaps | None = None
+        self.map_count = 0
         self.map_size = 0
 
     @property
@@ -128,11 +152,11 @@ class PointLights:
 
     def _ensure_maps(self, size: int) -> None:
         wanted = sum(1 for s in self.slots if s >= 0)
-        if size == self.map_size and len(self.maps) == wanted:
+        if size == self.map_size and self.map_count == wanted:
             return
         self._release_maps()
-        self.map_size = size
-        self.maps = [CubeShadowMap(self.glcontext, size, f"point light {i} shadow") for i in range(wanted)]
+        self.map_size, self.map_count = size, wanted
+        self.maps = PointShadowMaps(self.glcontext, size, wanted) if wanted else None
 
     def render_shadows(self, frame, gpu_scene) -> None:
         """Six depth renders per shadowed light (only when shadows are on)."""
@@ -141,7 +165,7 @@ class PointLights:
         for light, slot in zip(self.lights, self.slots):
             if slot < 0:
                 continue
-            for fbo, view in zip(self.maps[slot].faces, face_views(light.position, light.range, size)):
+            for fbo, view in zip(self.maps.faces[slot], face_views(light.position, light.range, size)):
                 render_depth(self.ctx, self.programs, frame, gpu_scene, fbo, size, view)
 
     def compile(self, frame, gpu_scene) -> None:
@@ -153,17 +177,15 @@ class PointLights:
         """Upload the block, bind it and the cube maps; returns the lit pass' uniforms."""
         data = pack_block(self.lights, self.slots if with_shadows else [-1] * len(self.lights), self.map_size or 1)
         self.block.upload_and_bind(data)
-        if with_shadows:
-            for cube_map, unit in zip(self.maps, POINT_SHADOW_UNITS):
-                set_depth_filter(cube_map.cube, frame.settings.pcf)
-                cube_map.cube.use(unit)
+        if with_shadows and self.maps is not None:
+            self.maps.use(POINT_SHADOW_UNIT, frame.settings.pcf)
         return {}  # the samplers carry their units (layout binding)
 
     def _release_maps(self) -> None:
-        for cube_map in self.maps:
-            cube_map.release()
-        self.maps = []
-        self.map_size = 0
+        if self.maps is not None:
+            self.maps.release()
+        self.maps = None
+        self.map_size = self.map_count = 0
 
     def release(self) -> None:
         self._release_maps()
@@ -177,7 +199,7 @@ class PointLightsTechnique(LocalLights):
     title = "Point lights"
     summary = f"up to {MAX_POINT_LIGHTS} point lights, I/(1+d^2) to their range; the first {MAX_SHADOWED_POINTS} casters get cube shadow maps"
     short = "Pt"
-    gl_limits = {"GL_MAX_TEXTURE_IMAGE_UNITS": max(POINT_SHADOW_UNITS) + 1}
+    gl_limits = {"GL_MAX_TEXTURE_IMAGE_UNITS": POINT_SHADOW_UNIT + 1}
     settings = (Setting("point_shadow_map_size", None, "cube shadow map size per face", kind="size",
                         label="point map / face"),)
     scene_key, most = "point_light", MAX_POINT_LIGHTS

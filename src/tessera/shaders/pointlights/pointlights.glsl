@@ -1,10 +1,10 @@
 // Point lights ("like a bulb"): position, colour x intensity, a range where they reach zero.
 // Up to MAX_POINT_LIGHTS (tessera.passes.pointlights); the first MAX_SHADOWED_POINTS that cast
-// shadows do so with an omnidirectional cube shadow map: six 90-degree perspective depth
-// renders, looked up with the light-to-fragment vector (samplerCubeShadow: with PCF on, the
-// sun's 3x3 kernel on the face from four compare gathers; off, one nearest compare).
-// POINT_SHADOW_MAPS (passes/local_lights.py): how many maps are in use, a constant so that one
-// map is read without choosing between two, and none is not read at all.
+// shadows do so with an omnidirectional shadow map: six 90-degree perspective depth renders,
+// the faces of a cube stored as layers of one 2D-array texture and looked up on the face the
+// light-to-fragment vector hits (with PCF on, the sun's 3x3 kernel from four compare gathers;
+// off, one nearest compare). POINT_SHADOW_MAPS (passes/local_lights.py): how many maps are in
+// use, a constant so that none is not read at all.
 #include "pointlights/attenuation.glsl"
 
 struct PointLightData {
@@ -25,83 +25,48 @@ layout(std140, binding = POINT_LIGHT_BINDING) uniform PointLightBlock {
 #ifdef SHADOWS
 #include "shadow/local.glsl"
 #include "shadow/pcf.glsl"
-// One sampler per slot (MAX_SHADOWED_POINTS = 2), each bound to its unit in the shader:
-// moderngl 5.13 sets neither sampler arrays nor samplerCubeShadow uniforms (it reads back garbage).
-layout(binding = POINT_SHADOW_UNIT0) uniform samplerCubeShadow u_point_shadow_map0;
-layout(binding = POINT_SHADOW_UNIT1) uniform samplerCubeShadow u_point_shadow_map1;
+// Every shadowed light's six faces, layer slot * 6 + face (passes/pointlights.py PointShadowMaps):
+// one sampler, so no lookup chooses between maps (llvmpipe runs both sides of a choice).
+layout(binding = POINT_SHADOW_UNIT) uniform sampler2DArrayShadow u_point_shadow_maps;
 
-// The slot's map. llvmpipe runs both sides of a choice, so with one map in use only it is read
-// (the frame of + pointlights 0.79x at 640x360: benchmarks/README.md).
-float point_shadow_lookup(int slot, vec4 coord) {
-#if POINT_SHADOW_MAPS < 2
-    return texture(u_point_shadow_map0, coord);
-#else
-    return slot == 0 ? texture(u_point_shadow_map0, coord) : texture(u_point_shadow_map1, coord);
-#endif
-}
-
-vec4 point_shadow_gather(int slot, vec3 direction, float depth) {
-#if POINT_SHADOW_MAPS < 2
-    return textureGather(u_point_shadow_map0, direction, depth);
-#else
-    return slot == 0 ? textureGather(u_point_shadow_map0, direction, depth)
-                     : textureGather(u_point_shadow_map1, direction, depth);
-#endif
-}
-
-// The cube face a direction hits, as GL picks it (the major axis), and that face's texture
-// axes: a direction major + s_axis * sc + t_axis * tc (sc, tc in [-1, 1]) reads the face at
-// ((sc + 1) / 2, (tc + 1) / 2) -- the OpenGL specification's cube-map table, inverted.
-void cube_face(vec3 d, out vec3 major, out vec3 s_axis, out vec3 t_axis) {
+// The cube face a direction hits, as GL picks it (the major axis; its index in GL's face order
+// +X, -X, +Y, -Y, +Z, -Z), and that face's texture axes: the direction reads the face at
+// s = (dot(d, s_axis) / m + 1) / 2, t likewise, m = dot(d, major) -- the OpenGL specification's
+// cube-map table, so the faces rendered for a cube (face_views) read as a cube map would.
+int cube_face(vec3 d, out vec3 major, out vec3 s_axis, out vec3 t_axis) {
     vec3 a = abs(d);
     if (a.x >= a.y && a.x >= a.z) {
         major = vec3(sign(d.x), 0.0, 0.0);
         s_axis = vec3(0.0, 0.0, -sign(d.x));
         t_axis = vec3(0.0, -1.0, 0.0);
-    } else if (a.y >= a.z) {
+        return d.x > 0.0 ? 0 : 1;
+    }
+    if (a.y >= a.z) {
         major = vec3(0.0, sign(d.y), 0.0);
         s_axis = vec3(1.0, 0.0, 0.0);
         t_axis = vec3(0.0, 0.0, sign(d.y));
-    } else {
-        major = vec3(0.0, 0.0, sign(d.z));
-        s_axis = vec3(sign(d.z), 0.0, 0.0);
-        t_axis = vec3(0.0, -1.0, 0.0);
+        return d.y > 0.0 ? 2 : 3;
     }
-}
-
-// The sun's 3x3 PCF kernel (shadow/pcf.glsl pcf_3x3: a 3-texel box over the compares) on
-// the face the direction hits, from four compare gathers at texel corners instead of nine
-// filtered cube lookups one texel apart (llvmpipe pays per lookup: benchmarks/README.md). The
-// corners stay a quarter texel inside the face so each gather reads that face: at a face's
-// edge the block is clamped to it where the nine lookups stepped onto the next face.
-float point_pcf_3x3(int slot, vec3 d, float size, float depth) {
-    vec3 major, s_axis, t_axis;
-    cube_face(d, major, s_axis, t_axis);
-    float m = dot(d, major);
-    vec2 face = vec2(dot(d, s_axis), dot(d, t_axis)) / m;   // in [-1, 1]
-    vec2 t = (face * 0.5 + 0.5) * size - 0.5;               // texel-centre coordinates
-    vec2 i = floor(t);
-    vec2 f = t - i;
-    vec2 low = clamp(i, 0.25, size - 0.25) * (2.0 / size) - 1.0;         // corner between texels i-1, i
-    vec2 high = clamp(i + 2.0, 0.25, size - 0.25) * (2.0 / size) - 1.0;  // between i+1, i+2
-    vec4 low_low = point_shadow_gather(slot, major + s_axis * low.x + t_axis * low.y, depth);
-    vec4 high_low = point_shadow_gather(slot, major + s_axis * high.x + t_axis * low.y, depth);
-    vec4 low_high = point_shadow_gather(slot, major + s_axis * low.x + t_axis * high.y, depth);
-    vec4 high_high = point_shadow_gather(slot, major + s_axis * high.x + t_axis * high.y, depth);
-    return pcf_3x3_weighted(low_low, high_low, low_high, high_high, f);
+    major = vec3(0.0, 0.0, sign(d.z));
+    s_axis = vec3(sign(d.z), 0.0, 0.0);
+    t_axis = vec3(0.0, -1.0, 0.0);
+    return d.z > 0.0 ? 4 : 5;
 }
 
 float point_visibility(int i, int slot, vec3 world_position, vec3 normal, vec3 to_light) {
     world_position += shadow_receiver_lift;  // shadow/params.glsl
     vec4 shadow = u_points[i].shadow;
     vec3 d = world_position - u_points[i].position_range.xyz;
-    vec3 a = abs(d);
-    float major = max(a.x, max(a.y, a.z));  // the cube face's view depth
-    float depth = perspective_depth01(biased_distance(major, normal, to_light), shadow.y, shadow.z);
+    vec3 major, s_axis, t_axis;
+    float layer = float(slot * 6 + cube_face(d, major, s_axis, t_axis));
+    float m = dot(d, major);  // the cube face's view depth
+    vec2 st = vec2(dot(d, s_axis), dot(d, t_axis)) / m * 0.5 + 0.5;
+    float depth = perspective_depth01(biased_distance(m, normal, to_light), shadow.y, shadow.z);
     if (u_pcf_taps <= 1) {
-        return point_shadow_lookup(slot, vec4(d, depth));
+        return texture(u_point_shadow_maps, vec4(st, layer, depth));
     }
-    return point_pcf_3x3(slot, d, shadow.w, depth);
+    // The sun's 3x3 kernel on the face; at its edges the block is clamped to the face.
+    return pcf_3x3_layer(u_point_shadow_maps, st, layer, depth);
 }
 #endif
 

@@ -1,4 +1,4 @@
-// Percentage-closer filtering shared by the sun, the spot lights and (the weights) the point lights.
+// Percentage-closer filtering shared by the sun, the spot lights and the point lights.
 // The 3x3 PCF kernel: the mean of a 3x3 grid of hardware 2x2 compares one texel apart, i.e.
 // each of the 4x4 texels around the point weighted (1-fx, 1, 1, fx) x (1-fy, 1, 1, fy) / 9,
 // (fx, fy) the point's position between texel centres -- a 3-texel box over the compare
@@ -32,5 +32,18 @@ float pcf_3x3(sampler2DShadow map, vec2 uv, float depth) {
     vec4 high_low = textureGather(map, (i + vec2(2.0, 0.0)) / size, depth);
     vec4 low_high = textureGather(map, (i + vec2(0.0, 2.0)) / size, depth);
     vec4 high_high = textureGather(map, (i + vec2(2.0, 2.0)) / size, depth);
+    return pcf_3x3_weighted(low_low, high_low, low_high, high_high, f);
+}
+
+// The same kernel on one layer of a 2D-array map (the point lights' cube faces).
+float pcf_3x3_layer(sampler2DArrayShadow map, vec2 uv, float layer, float depth) {
+    vec2 size = vec2(textureSize(map, 0).xy);
+    vec2 t = uv * size - 0.5;
+    vec2 i = floor(t);
+    vec2 f = t - i;
+    vec4 low_low = textureGather(map, vec3((i + vec2(0.0, 0.0)) / size, layer), depth);
+    vec4 high_low = textureGather(map, vec3((i + vec2(2.0, 0.0)) / size, layer), depth);
+    vec4 low_high = textureGather(map, vec3((i + vec2(0.0, 2.0)) / size, layer), depth);
+    vec4 high_high = textureGather(map, vec3((i + vec2(2.0, 2.0)) / size, layer), depth);
     return pcf_3x3_weighted(low_low, high_low, low_high, high_high, f);
 }
