@@ -18,7 +18,7 @@ import argparse
 import statistics
 import sys
 
-from tessera.bench.quality import QUALITY_TECHNIQUES, TRUTH_LOD, ViewRenderer, measure_setting, time_views
+from tessera.bench.quality import QualityRig, ViewRenderer, measure_setting, render_truths, time_views
 
 VARIANTS = (  # label, settings changes
     ("parallax, shell casters (default)", {"lod": "parallax", "shadow_casters": "shell"}),
@@ -31,11 +31,7 @@ VARIANTS = (  # label, settings changes
 
 
 def main(argv=None) -> int:
-    from tessera.commands.args import scene_from_args
-    from tessera.gl.context import create_headless
-    from tessera.gl.targets import OffscreenTarget
-    from tessera.gl.timing import choose_timer
-    from tessera.renderer import Renderer, RenderSettings
+    from tessera.renderer import Renderer
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scene", default=None, help="scene file (default: the baked default scene)")
@@ -44,18 +40,9 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--rounds", type=int, default=3, help="timing rounds over every variant (median of round means)")
     args = parser.parse_args(argv)
-    size = tuple(int(v) for v in args.size.split("x"))
-    scene = scene_from_args(argparse.Namespace(file=None, scene=args.scene))
-    settings = RenderSettings(techniques=QUALITY_TECHNIQUES)
-    times = [scene.camera.period_s * i / args.views for i in range(args.views)]
-    glcontext = create_headless()
-    target = OffscreenTarget(glcontext.ctx, size, settings.msaa, srgb=scene.color_pipeline == "linear")
-    timer = choose_timer(glcontext, "auto")
-    truth = Renderer(glcontext, scene, settings.with_changes(lod=TRUTH_LOD, shadow_lod=None, normals="gs"), mesh_subdivision=2)
-    truth_view = ViewRenderer(glcontext, truth, target, timer)
-    truths = [truth_view.image(t, timed=False) for t in times]
-    truth.release()
-    timer.drain()
+    rig = QualityRig.open(args.scene, args.size, args.views)
+    scene, settings, times, glcontext, target, timer = rig.scene, rig.settings, rig.times, rig.glcontext, rig.target, rig.timer
+    truths = render_truths(glcontext, scene, settings, target, timer, times)
     print(f"{args.size}, {args.views} views, {args.repeats} timed frames each, {args.rounds} rounds, MSAA {target.samples_used}, "
           f"{glcontext.caps.renderer}, timing {timer.method}")
     print("| variant | PSNR dB | SSIM | frame ms, cache on | frame ms, cache off |")
@@ -77,9 +64,7 @@ def main(argv=None) -> int:
         print(f"| {label} | {scores[label]['psnr_db']:.2f} | {scores[label]['ssim']:.4f} | "
               f"{statistics.median(cached[label]):.1f} | {statistics.median(redrawn[label]):.1f} |", flush=True)
     renderer.release()
-    timer.release()
-    target.release()
-    glcontext.release()
+    rig.release()
     return 0
 
 

@@ -169,6 +169,63 @@ def measure_rounds(view: ViewRenderer, renderer, settings, plan: "QualityPlan", 
     return [results[lod] for lod in plan.lods]
 
 
+@dataclass
+class QualityRig:
+    """What a benchmark script comparing settings against the truth holds (benchmarks/
+    shadow_casters.py, lod_sweep.py): the scene with the thesis' four techniques, its view times
+    along the orbit, a headless context, an offscreen target of `size` and the renderer's timer."""
+
+    scene: object
+    settings: object
+    times: list
+    glcontext: object
+    target: object
+    timer: object
+
+    @staticmethod
+    def open(scene_file: str | None, size: str, views: int) -> "QualityRig":
+        import argparse
+
+        from tessera.commands.args import scene_from_args
+        from tessera.gl.context import create_headless
+        from tessera.gl.targets import OffscreenTarget
+        from tessera.gl.timing import choose_timer
+        from tessera.renderer import RenderSettings
+
+        scene = scene_from_args(argparse.Namespace(file=None, scene=scene_file))
+        settings = RenderSettings(techniques=QUALITY_TECHNIQUES)
+        times = [scene.camera.period_s * i / views for i in range(views)]
+        glcontext = create_headless()
+        target = OffscreenTarget(glcontext.ctx, tuple(int(v) for v in size.split("x")), settings.msaa,
+                                 srgb=scene.color_pipeline == "linear")
+        return QualityRig(scene, settings, times, glcontext, target, choose_timer(glcontext, "auto"))
+
+    def release(self) -> None:
+        self.timer.release()
+        self.target.release()
+        self.glcontext.release()
+
+
+def render_truths(glcontext, scene, settings, target, timer, times: list[float], subdivision: int = QualityPlan.truth_subdivision,
+                  progress=None) -> list[np.ndarray]:
+    """The ground truth's image of each view time (TRUTH_LOD on meshes subdivided `subdivision`
+    times). Geometry-shader face normals of sub-pixel triangles are the displaced surface's own
+    normals, so the truth is the same whichever normals path the settings compare."""
+    from tessera.renderer import Renderer
+
+    truth_renderer = Renderer(glcontext, scene, settings.with_changes(lod=TRUTH_LOD, shadow_lod=None, normals="gs"),
+                              mesh_subdivision=subdivision)
+    truth_view = ViewRenderer(glcontext, truth_renderer, target, timer)
+    truths = []
+    for i, t in enumerate(times):
+        truths.append(truth_view.image(t, timed=False))
+        if progress:
+            progress("ground truth", (i + 1) / len(times))
+    truth_renderer.release()
+    timer.drain()
+    return truths
+
+
 def run_quality(args, plan: QualityPlan, progress=None) -> dict:
     """Render truth and every LOD setting for the plan's views; return the tessera.quality/1 document."""
     from datetime import datetime, timezone
@@ -192,18 +249,7 @@ def run_quality(args, plan: QualityPlan, progress=None) -> dict:
     try:
         target = OffscreenTarget(glcontext.ctx, args.size, settings.msaa, srgb=scene.color_pipeline == "linear")
         timer = choose_timer(glcontext, getattr(args, "timing", "auto"))
-        # Geometry-shader face normals of sub-pixel triangles are the displaced surface's own
-        # normals, so the truth is the same whichever normals path the settings compare.
-        truth_renderer = Renderer(glcontext, scene, settings.with_changes(lod=TRUTH_LOD, shadow_lod=None, normals="gs"),
-                                  mesh_subdivision=plan.truth_subdivision)
-        truth_view = ViewRenderer(glcontext, truth_renderer, target, timer)
-        truths = []
-        for i, t in enumerate(times):
-            truths.append(truth_view.image(t, timed=False))
-            if progress:
-                progress("ground truth", (i + 1) / len(times))
-        truth_renderer.release()
-        timer.drain()
+        truths = render_truths(glcontext, scene, settings, target, timer, times, plan.truth_subdivision, progress)
         renderer = Renderer(glcontext, scene, settings)
         view = ViewRenderer(glcontext, renderer, target, timer)
         results = measure_rounds(view, renderer, settings, plan, times, truths, progress)
