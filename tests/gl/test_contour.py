@@ -108,6 +108,17 @@ def test_the_edge_on_check_tells_the_parallax_shell_from_the_geometry(gl, no_gl_
     assert error.max() > 3.0, f"parallax within {error.max():.2f} px"
 
 
+def test_coarse_contour_settings_move_the_silhouette_most_of_the_way_to_the_geometry(gl, no_gl_errors, tmp_path):
+    """What `--lod auto` picks on llvmpipe is contour at 32-64 px per edge (passes/lod_table.json):
+    its silhouette is the displaced geometry's sampled every PX pixels, not exact, but on this
+    box (a 64 px edge is a quarter of the picture) it must still be far nearer the displaced
+    outline than the shell's: measured median error 2.0 / 2.8 / 3.3 px against parallax's 6.8."""
+    shell = np.median(silhouette_error(gl, tmp_path, "parallax"))
+    for lod in ("contour:32", "contour:48", "contour:64"):
+        error = silhouette_error(gl, tmp_path, lod)
+        assert np.median(error) <= 0.6 * shell, f"{lod}: median {np.median(error):.2f} px, the shell's {shell:.2f}"
+
+
 # --- seams between the two methods ---------------------------------------------------------------
 
 def test_no_crack_opens_between_tessellated_and_marched_patches(gl, no_gl_errors, tmp_path):
@@ -123,7 +134,7 @@ def test_no_crack_opens_between_tessellated_and_marched_patches(gl, no_gl_errors
         SceneObject("ball", primitive="sphere", primitive_args={"radius": 0.8, "segments": 24, "rings": 12},
                     material=material, transform=Transform(rotation_deg=(20.0, 35.0, 0.0)))])
     size = (240, 160)
-    for lod in ("contour", "contour:8", "parallax", "fixed:8"):
+    for lod in ("contour", "contour:8", "contour:48", "parallax", "fixed:8"):
         mask = covered(render(gl, scene, RenderSettings(techniques=UNLIT, lod=lod, msaa=0), size=size))
         rows = np.nonzero(mask.sum(axis=1) > 0.5 * mask.sum(axis=1).max())[0]  # the sphere's wide middle band
         holes = 0

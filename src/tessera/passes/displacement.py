@@ -42,11 +42,13 @@ PARALLAX_MAX_STEPS = 32
 # tessellated at PX pixels per edge and displaced; the rest drawn flat at the parallax shell;
 # every pixel marches from wherever its rasterized point lies in the slab.
 DEFAULT_CONTOUR_PIXELS = 2.0
-# |cos| of the view angle: fully displaced below the first (81 degrees from the normal), flat
+# |cos| of the view angle: fully displaced below the first (84 degrees from the normal), flat
 # above the second (66 degrees). Measured (640x360, 2 views, against the sub-pixel truth, over
 # parallax): 0.06..0.18 +0.0 dB, 0.10..0.20 +0.03 dB, 0.12..0.30 +0.5 dB, 0.15..0.40 +0.7 dB,
-# each wider band at more tessellation (benchmarks/README.md).
-CONTOUR_GRAZING = (0.15, 0.40)
+# each wider band at more tessellation; then (8 views, contour:64, benchmarks/lod_sweep.py)
+# 0.10..0.40 +0.05 dB (640x360) and +0.08 dB (1280x720) over 0.15..0.40 at the same process
+# CPU time, 0.05..0.40 no better, 0.20..0.50 and 0.15..0.55 worse (benchmarks/README.md).
+CONTOUR_GRAZING = (0.10, 0.40)
 NORMAL_PATHS = ("gs", "height")  # the thesis' geometry-shader face normals, or height-map derivatives
 LOD_KINDS = ("auto", "parallax", "contour", "screen", "seed", "fixed")  # the order the viewer's L key cycles through
 SHADOW_CASTERS = ("shell", "displaced")  # RenderSettings.shadow_casters
