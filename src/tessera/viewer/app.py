@@ -14,6 +14,9 @@ renderer, off on hardware and in `--frames` runs): the 3D passes are drawn at a 
 window's size so that llvmpipe still answers at an interactive rate; the HUD and the panel say
 at what scale. `render` and `bench` always draw the size asked for.
 
+The panel is rebuilt by imgui on input, when what it shows changes and twice a second for its
+figures; the frames between draw its last image (viewer/panel_image.py, PANEL_REFRESH_S).
+
 Nothing changes, nothing is drawn: with the orbit paused, no input, no reload and no message,
 the loop waits in glfwWaitEventsTimeout (woken by any input, or for the next shader-file poll)
 instead of redrawing the same image, so an idle viewer costs ~0 % CPU; any event draws the
@@ -40,6 +43,7 @@ from tessera.io import check_writable
 from tessera.passes.text import text_scale
 from tessera.viewer import keys, layout, screenshot
 from tessera.viewer.camera import CameraController
+from tessera.viewer.panel_image import PanelRebuilds
 from tessera.viewer.render_scale import RenderScale, default_target_fps
 from tessera.viewer.script import ScriptPlayer, load_script
 from tessera.viewer.state import ViewerState, apply_action
@@ -59,6 +63,12 @@ REDRAW_AFTER_INPUT = 2  # imgui answers a press in the frame after it (hover, re
 # and reloads its tiles. The viewer times one frame in this many with it (the panel says so);
 # the others draw untimed. A GPU timer's queries stall nothing: it times every frame.
 CPU_FINISH_TIMED_EVERY = 4
+# Between inputs the panel is rebuilt this often (its FPS, plot and pass times change), and its
+# last image drawn again in the frames between (viewer/panel_image.py; on llvmpipe a rebuild
+# costs ~10 ms, drawing the image again ~1.8, the panel drawn every frame ~8.4). Any input, and
+# any change to what it shows, rebuilds it in the next frame. `--frames` runs build it every
+# frame, so a scripted frame does not depend on the wall clock.
+PANEL_REFRESH_S = 0.5
 DEFAULT_SIZE = (1280, 720)
 
 
@@ -141,7 +151,8 @@ class Viewer:
         self._look = [0.0, 0.0]
         from tessera.viewer.panel import Panel
 
-        self.panel = Panel(window)
+        self.panel = Panel(window, keep_image=getattr(args, "frames", None) is None)
+        self.panel_rebuilds = PanelRebuilds(PANEL_REFRESH_S, REDRAW_AFTER_INPUT)
         self.key_table = keys.glfw_table(self.glfw)
         self._install_callbacks()
         self._previous_sigterm = signal.signal(signal.SIGTERM, self._on_sigterm)
@@ -167,8 +178,10 @@ class Viewer:
         glfw.set_window_focus_callback(handle, lambda w, focused: self._input())
 
     def _input(self) -> None:
-        """Something happened: draw the next frames even with the orbit paused."""
+        """Something happened: draw the next frames even with the orbit paused (and rebuild the
+        panel in them: imgui answers an event in the frame it sees it)."""
         self._redraw = REDRAW_AFTER_INPUT
+        self.panel_rebuilds.input()
 
     def _on_char(self, window, char) -> None:
         self._input()
@@ -425,8 +438,11 @@ class Viewer:
         extent = self.renderer.overlay_extent
         hud_rect = layout.Rect(*extent) if extent else None
         panel, banner = layout.place_panel(plan, hud_rect), layout.place_banner(size, hud_rect)
-        self.panel.draw(self.state, self.stats, self._panel_info(), panel.scaled(1 / ui_scale),
-                        banner.scaled(1 / ui_scale))
+        panel, banner = panel.scaled(1 / ui_scale), banner.scaled(1 / ui_scale)
+        showing = (self._showing(size), panel, banner)
+        reuse = self.panel.image is not None and not self.panel_rebuilds.needed(time.perf_counter(), showing)
+        info = None if reuse else self._panel_info()
+        self.panel.draw(self.state, self.stats, info, panel, banner, size, reuse=reuse)
         self._layout = self._layout_report(size, hud_rect, ui_scale)
 
     def _ui_scale(self, size: tuple[int, int]) -> float:

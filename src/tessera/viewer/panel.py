@@ -46,10 +46,14 @@ TITLE = "tessera ({panel} hides, {help} keys)"
 class Panel:
     """Owns the imgui + implot contexts and the GL backend; `draw()` once per frame."""
 
-    def __init__(self, window):
+    def __init__(self, window, keep_image: bool = False):
         from imgui_bundle import imgui, implot
 
+        from tessera.viewer.panel_image import PanelImage
+
         self.imgui, self.implot = imgui, implot
+        # keep_image: imgui renders into a PanelImage, which draw(reuse=True) draws again
+        self.image = PanelImage(window.context.ctx) if keep_image else None
         self.context = imgui.create_context()
         self.plot_context = implot.create_context()
         imgui.get_io().set_ini_filename("")  # no imgui.ini dropped in the user's folder
@@ -75,9 +79,23 @@ class Panel:
         style = self.imgui.get_style()
         return math.ceil(self._needed + 2 * style.window_padding.x + style.scrollbar_size)
 
-    def draw(self, state: ViewerState, stats: FrameStats, info: dict, panel: Rect, banner: Rect) -> None:
-        """Build this frame's UI and render it into the currently bound framebuffer. `panel` and
-        `banner`: where the settings window and the error banner go (imgui units)."""
+    def draw(self, state: ViewerState, stats: FrameStats, info: dict, panel: Rect, banner: Rect,
+             size: tuple[int, int], reuse: bool = False) -> None:
+        """Build this frame's UI and render it into the currently bound framebuffer (`size`
+        pixels). `panel` and `banner`: where the settings window and the error banner go (imgui
+        units). `reuse` (with keep_image): draw the last image again instead, where it fits."""
+        if reuse and self.image is not None and self.image.size == size:
+            self.image.composite()
+            return
+        self._build(state, stats, info, panel, banner)
+        if self.image is None:
+            self.backend.render(self.imgui.get_draw_data())
+            return
+        self.image.capture(self.backend, self.imgui.get_draw_data(), size)
+        self.image.composite()
+
+    def _build(self, state: ViewerState, stats: FrameStats, info: dict, panel: Rect, banner: Rect) -> None:
+        """This frame's imgui windows, up to imgui's draw data."""
         imgui = self.imgui
         self.backend.process_inputs()
         imgui.new_frame()
@@ -91,7 +109,6 @@ class Panel:
         else:
             self._help_appearing = True
         imgui.render()
-        self.backend.render(imgui.get_draw_data())
 
     # --- windows -----------------------------------------------------------------------------
 
@@ -314,6 +331,8 @@ class Panel:
             state.screenshot_requested = True
 
     def release(self) -> None:
+        if self.image is not None:
+            self.image.release()
         self.backend.shutdown()
         self.implot.destroy_context(self.plot_context)
         self.imgui.destroy_context(self.context)
