@@ -78,6 +78,8 @@ FOUR_LINEAR_LOOKUPS = """    vec2 size = vec2(textureSize(u_shadow_map, 0));
               + texture(u_shadow_map, vec3(high.x, high.y, depth)) * w_high.x * w_high.y;
     return sum / 9.0;
 """
+RELIEF_STEPS = ("        steps = clamp(int(ceil(texels / u_parallax_texels_per_step)), 1, u_parallax_max_steps);",
+                "        steps = clamp(int(ceil(texels / (STEP))), 1, u_parallax_max_steps);")  # the relief ray's, not the march's
 SUN_PCF_CALL = "    return pcf_3x3(u_shadow_map, p.xy, depth);\n"
 PCF_NINE_EARLY_OUT = {"shadow/lookup.glsl": [(SUN_PCF_CALL, NINE_LOOKUPS.replace("EARLY_OUT", "true"))]}
 PCF_NO_EARLY_OUT = {"shadow/lookup.glsl": [(SUN_PCF_CALL, NINE_LOOKUPS.replace("EARLY_OUT", "false"))]}
@@ -192,6 +194,21 @@ def variant_sets() -> dict[str, list[Variant]]:
             Variant("the four, 9 lookups + corner early-out (old)", FOUR, edits=PCF_NINE_EARLY_OUT),
             Variant("  the four, 4 gathers (new)", FOUR, ref=5),
             Variant("  the four, 4 linear lookups", FOUR, edits=PCF_FOUR_LINEAR, ref=5),
+        ],
+        # relief shadows, each against the line without them above it
+        "relief": [
+            Variant("the four", FOUR),
+            Variant("  the four + relief shadows", FOUR, settings={"relief_shadows": True}, ref=0),
+            Variant("lighting+shadows+normalmap", LSN),
+            Variant("  lighting+shadows+normalmap + relief shadows", LSN, settings={"relief_shadows": True}, ref=2),
+            Variant("the four, no shadow cache", FOUR, settings={"shadow_cache": False}),
+            Variant("  the four, no shadow cache + relief shadows", FOUR, settings={"shadow_cache": False, "relief_shadows": True}, ref=4),
+            Variant("  the four + relief shadows, rays to the slab's top (not the field's)", FOUR, settings={"relief_shadows": True},
+                    edits={"displacement/parallax.glsl": [("float rise = u_parallax_top - height;", "float rise = 1.0 - height;")]}),
+            Variant("  the four + relief shadows, no sample (the ray's set-up alone)", FOUR, settings={"relief_shadows": True},
+                    edits={"displacement/parallax.glsl": [("for (int i = 1; i < steps; ++i) {", "for (int i = 1; i < 0; ++i) {")]}),
+            Variant("  the four + relief shadows, 2 texels per step", FOUR, settings={"relief_shadows": True},
+                    edits={"displacement/parallax.glsl": [(RELIEF_STEPS[0], RELIEF_STEPS[1].replace("STEP", "2.0 * u_parallax_texels_per_step"))]}),
         ],
         "future": [
             Variant("the four", FOUR),
@@ -349,6 +366,7 @@ def main(argv=None) -> int:
                         help="wall: the CPU clock around render + glFinish (cpu-finish); cpu: the process' CPU time "
                              "(every llvmpipe thread), which a busy machine disturbs far less")
     parser.add_argument("--only", default=None, help="comma-separated variant indices to run (0 is the reference)")
+    parser.add_argument("--scene", default=None, help="scene file (default: the baked default scene)")
     args = parser.parse_args(argv)
     size = tuple(int(v) for v in args.size.split("x"))
 
@@ -362,7 +380,7 @@ def main(argv=None) -> int:
         variants = [replace(variants[i], ref=chosen.index(variants[i].ref) if variants[i].ref in chosen else 0)
                     for i in chosen]
     glcontext = create_headless()
-    scene = load_scene(default_scene_path())
+    scene = load_scene(args.scene or default_scene_path())
     period = scene.camera.period_s
     times = [period * i / args.views for i in range(args.views)]
     print(f"breakdown '{args.set}' on {glcontext.caps.renderer}, {size[0]}x{size[1]}, {args.views} views x "

@@ -711,10 +711,10 @@ class _PassState:
             displacement = material.surface.displacement * draw.displacement_scale
             set_uniforms(program, part_uniforms(part, displacement))
             if draw.marched or not draw.patches:
-                slope_map, mean_height = self.gpu_scene.slope_maps.get(material.height)
+                slope_map, heights = self.gpu_scene.slope_maps.get(material.height)
                 material.height.use(PARALLAX_HEIGHT_UNIT)
                 slope_map.use(PARALLAX_SLOPE_UNIT)
-                set_uniforms(program, parallax_shell_uniforms(mean_height, displacement))
+                set_uniforms(program, parallax_shell_uniforms(heights, displacement))
             self.material_of[id(program)] = None  # it holds this part's displacement now
             self.bound_material = None
         vao = batch.geometry.vertex_array(item.shader, self.gpu_scene.instances.buffer)
@@ -817,12 +817,15 @@ class _DoubleSided:
             self.mirrored = False
 
 
-def parallax_shell_uniforms(mean_height: float, displacement: float) -> dict:
-    """Where the parallax shell lies: in world units along the normal (the vertex shaders), and
-    as a height in the slab measured from its bottom (the march: with a negative displacement
-    height 1 is the lowest point, so the march reads 1 - height)."""
-    return {"u_parallax_shell_offset": displacement * mean_height,
-            "u_parallax_shell": mean_height if displacement >= 0.0 else 1.0 - mean_height}
+def parallax_shell_uniforms(heights, displacement: float) -> dict:
+    """Where the parallax shell lies (`heights`: the map's passes.parallax.HeightRange): in world
+    units along the normal (the vertex shaders), and as a height in the slab measured from its
+    bottom (the march: with a negative displacement height 1 is the lowest point, so the march
+    reads 1 - height); and the field's highest point in the slab, where relief shadows' rays end."""
+    positive = displacement >= 0.0
+    return {"u_parallax_shell_offset": displacement * heights.mean,
+            "u_parallax_shell": heights.mean if positive else 1.0 - heights.mean,
+            "u_parallax_top": heights.high if positive else 1.0 - heights.low}
 
 
 def part_uniforms(part: GpuPart, displacement: float) -> dict:

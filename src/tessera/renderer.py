@@ -59,6 +59,10 @@ class RenderSettings:
     # Shells stay the default: displaced casters measured +0.01..0.07 dB and over-shadow narrow
     # grooves (benchmarks/README.md, "Shadows from displaced geometry").
     shadow_casters: str = "shell"
+    # Under the marching LODs, the sun's shadows of the relief on itself (passes/shadow.py
+    # relief_defines): a short ray from the march's hit towards the sun through the height map,
+    # beside the shells' cached map.
+    relief_shadows: bool = False
     # The thesis' geometry-shader face normals: at 2 px per edge they measured 0.5 dB better
     # than height-derivative normals at no more cost; height normals win by 0.9-1.5 dB at
     # coarser targets (3 px and more) but cost up to 1.9x in the lit pass on llvmpipe, so the

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -71,3 +72,53 @@ def render(gl, scene: Scene, settings: RenderSettings, size=(160, 90), t: float 
     finally:
         target.release()
         renderer.release()
+
+
+# Relief-shadow scenes (tests/gl/test_relief_shadows.py, benchmarks/relief_shadows.py): a 2x2
+# floor seen from straight above, its height field in stripes along u, under a sun travelling
+# along -x (it is at +x) at a chosen elevation, so where the field shadows itself is known.
+RELIEF_STEP = 0.1  # the field's full height, world units
+RELIEF_TILE = 1.0  # world units per texture tile
+RELIEF_CAMERA = Camera(mode="fixed", position=(0.0, 6.0, 0.01), target=(0.0, 0.0, 0.0), fov_deg=25.0)
+
+
+def step_height(size: int = 128) -> np.ndarray:
+    """Height 1 on the first half of each row of texels, 0 on the second: a tile's step."""
+    height = np.zeros((size, size))
+    height[:, : size // 2] = 1.0
+    return height
+
+
+def wave_height(size: int = 128) -> np.ndarray:
+    """A sine along u: its steepest slope atan(pi RELIEF_STEP / RELIEF_TILE), 17 degrees."""
+    u = np.arange(size) / size
+    return np.tile(0.5 + 0.5 * np.sin(2.0 * math.pi * u), (size, 1))
+
+
+def groove_height(size: int = 512, slope_deg: float = 50.0) -> np.ndarray:
+    """A V-groove across each tile's middle (along v), its walls at `slope_deg` on the floor
+    (RELIEF_STEP high), level at height 1 elsewhere: the brick map's head joints, sharpened."""
+    return np.tile(groove_profile((np.arange(size) + 0.5) / size, slope_deg), (size, 1))
+
+
+def groove_profile(u: np.ndarray, slope_deg: float = 50.0) -> np.ndarray:
+    """groove_height's field (0..1) at tile coordinates `u`."""
+    per_tile = math.tan(math.radians(slope_deg)) * RELIEF_TILE / RELIEF_STEP  # height units per tile
+    return np.clip(np.abs(u % 1.0 - 0.5) * per_tile, 0.0, 1.0)
+
+
+def relief_floor(folder: Path, height: np.ndarray, sun_elevation: float, camera: Camera = RELIEF_CAMERA) -> Scene:
+    """The floor with `height` (float 0..1) tiled across it under a sun at `sun_elevation`
+    (radians); the albedo a little brighter where the field is high (192 against 160 unlit),
+    so the unlit image tells high from low."""
+    folder.mkdir(parents=True, exist_ok=True)
+    albedo = np.repeat((200 + 40 * height)[..., None], 3, axis=2)
+    paths = folder / "relief-height.png", folder / "relief-albedo.png"
+    Image.fromarray((height * 255).round().astype(np.uint8)).save(paths[0])
+    Image.fromarray(albedo.round().astype(np.uint8)).save(paths[1])
+    floor = SceneObject("floor", primitive="plane", primitive_args={"size": 2.0, "divisions": 2},
+                        material=Material(albedo=paths[1], height=paths[0], displacement=RELIEF_STEP,
+                                          tiling=(2.0 / RELIEF_TILE, 2.0 / RELIEF_TILE)))
+    sun = (-math.cos(sun_elevation), -math.sin(sun_elevation), 0.0)
+    return Scene(path=None, camera=camera, ambient=Ambient(intensity=0.25), sun=DirectionalLight(direction=sun),
+                 objects=[floor])

@@ -17,6 +17,7 @@ from test_pbr import PBR_LIT, pbr_material, plane_scene, sun_towards
 from tessera.gl import subroutines
 from tessera.gl.targets import OffscreenTarget
 from tessera.passes import lighting, registry, user
+from tessera.passes.displacement import parse_lod
 from tessera.renderer import Renderer, RenderSettings
 from tessera.scene.scene import Material, PointLight, SceneObject, Transform
 
@@ -122,7 +123,8 @@ def test_every_subroutine_program_compiles(gl):
     class EverythingOn:  # what the builder reads of a frame: every technique on and taking part
         on = frozenset(registry.names())
         parts = available = [registry.get(name).__new__(registry.get(name)) for name in registry.names()]
-        settings = RenderSettings(dispatch="subroutines")
+        settings = RenderSettings(dispatch="subroutines", relief_shadows=True)  # the shadows' relief ray compiled in too
+        lod = parse_lod("parallax")
 
         def technique(self, name):
             return name in self.on

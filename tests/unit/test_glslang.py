@@ -28,15 +28,18 @@ class StubLights:
 class StubFrame:
     """What the lit-pass builder reads of a frame, for a set of techniques (no GL)."""
 
-    def __init__(self, on, view=None):
+    def __init__(self, on, view=None, **settings):
         from tessera.passes import registry
+        from tessera.passes.displacement import parse_lod
+        from tessera.renderer import RenderSettings
 
         self.on = frozenset(on)
         self.parts = [registry.get(name).__new__(registry.get(name)) for name in registry.names() if name in self.on]
         for part in self.parts:  # local lights count their shadow maps (LocalLights.lit_defines): one here
             part.lights = StubLights()
         self.view = view
-        self.settings = None  # the default dispatch (variants)
+        self.settings = RenderSettings(**settings)  # the default dispatch (variants)
+        self.lod = parse_lod("parallax")
 
     def technique(self, name):
         return name in self.on
@@ -57,6 +60,7 @@ def lit_variants():
     sets = [c for r in range(len(thesis) + 1) for c in itertools.combinations(thesis, r)]
     sets += [(name,) for name in added] + [thesis + (name,) for name in added] + [registry.names()]
     cases = [(StubFrame(on), "lit") for on in sets]
+    cases.append((StubFrame(thesis, relief_shadows=True), "lit"))  # shadows' relief defines
     everything = frozenset(registry.names())
     for view, owner in registry.views():
         if view.lit_hook:

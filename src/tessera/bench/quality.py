@@ -262,6 +262,7 @@ def run_quality(args, plan: QualityPlan, progress=None) -> dict:
                          "rounds": plan.rounds, "round_order": "rotated",
                          "techniques": sorted(QUALITY_TECHNIQUES), "normals": settings.normals, "msaa": target.samples_used,
                          "shadow_lod": settings.shadow_lod, "shadow_casters": settings.shadow_casters,
+                         "relief_shadows": settings.relief_shadows,
                          "shadow_map_size": settings.shadow_map_size,
                          "shadow_cache": settings.shadow_cache,
                          "truth": {"lod": TRUTH_LOD, "mesh_subdivision": plan.truth_subdivision},

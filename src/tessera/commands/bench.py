@@ -253,6 +253,7 @@ def measure(args, plan, *, progress: bool | None = None) -> dict:
             "warmup_s": plan.warmup_s, "vsync": False, "lod": str(base_settings.lod_policy(glcontext.caps.renderer, glcontext.caps.software)),
             "lod_chosen_by": base_settings.lod_policy(glcontext.caps.renderer, glcontext.caps.software).chosen_by or None,
             "shadow_lod": base_settings.shadow_lod or "camera", "shadow_casters": base_settings.shadow_casters,
+            "relief_shadows": base_settings.relief_shadows,
             "normals": base_settings.normals, "msaa": surface.samples, "view": base_settings.view,
             "dispatch": base_settings.dispatch, "shadow_map_size": base_settings.shadow_map_size, "pcf": base_settings.pcf,
             "shadow_cache": base_settings.shadow_cache, "timing": timer.method,

@@ -9,6 +9,8 @@ differences (wrapping, as the textures tile) of the height map's level of the sa
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import moderngl
 import numpy as np
 
@@ -46,21 +48,31 @@ def upload_slope_map(ctx, levels: list[np.ndarray]):
     return texture
 
 
+@dataclass(frozen=True)
+class HeightRange:
+    """A height map's mean (where the shell is drawn) and extremes, 0..1 as stored: the relief
+    shadows' ray stops at the highest point, as nothing of the surface lies above it."""
+
+    mean: float
+    low: float
+    high: float
+
+
 class SlopeMaps:
     """Per height texture, made on first use (parallax only pays for it): its slope map and its
-    mean height, where the shell is drawn."""
+    HeightRange."""
 
     def __init__(self, ctx):
         self.ctx = ctx
-        self._maps: dict[int, tuple[object, float]] = {}
+        self._maps: dict[int, tuple[object, HeightRange]] = {}
 
-    def get(self, height_texture) -> tuple[object, float]:
+    def get(self, height_texture) -> tuple[object, HeightRange]:
         key = height_texture.glo
         if key not in self._maps:
             height = read_red(height_texture)
             texture = upload_slope_map(self.ctx, slope_levels(height))
             label(texture, f"slope map of height texture {key}")
-            self._maps[key] = (texture, float(height.mean()))
+            self._maps[key] = (texture, HeightRange(float(height.mean()), float(height.min()), float(height.max())))
         return self._maps[key]
 
     def release(self) -> None:

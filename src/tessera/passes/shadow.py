@@ -173,6 +173,16 @@ def lifted_receivers(frame) -> bool:
     return coarse_casters(frame) and not displacement.displaced_casters(frame)
 
 
+def relief_defines(frame) -> dict:
+    """Relief shadows (RenderSettings.relief_shadows): under the marching LODs the shells cast
+    into the sun's map and every lookup is lifted onto them, so the relief never shadows itself
+    there; a short ray from the march's hit towards the sun through the height map does
+    (displacement/parallax.glsl parallax_sun_visibility). Only where the lit pass marches (the
+    tessellated LODs' casters are the displaced surface itself); compiled into displaced
+    materials only (shadow/lit.glsl tests PARALLAX too)."""
+    return {"RELIEF_SHADOWS": True} if frame.settings.relief_shadows and frame.lod.marches else {}
+
+
 def common_lookup_uniforms(frame) -> dict:
     """The controls shadow/params.glsl shares between the sun, spot and point lookups."""
     settings = frame.settings
@@ -318,6 +328,9 @@ class Shadows(Technique):
                 label="in shadow"),
         Setting("pcf", None, "3x3 PCF (a 3-texel box over the compares) instead of one nearest compare", kind="bool", label="PCF (sampler2DShadow)"),
         Setting("shadow_cache", None, "draw a static light's map once", kind="bool", label="shadow cache (static maps drawn once)"),
+        Setting("relief_shadows", None, "under --lod parallax/contour: the sun's shadows of the height-mapped relief on itself "
+                "(brick edges and mortar at a low sun), from a short ray through the height map beside the shells' cached map",
+                flag="--relief-shadows", kind="bool", label="relief shadows (height-map ray)"),
     )
     views = (View("shadowmap", "the sun's depth map, contrast-stretched", key="M", main="own", background=(0.0, 0.0, 0.0)),)
 
@@ -336,6 +349,7 @@ class Shadows(Technique):
         parser.add_argument("--no-pcf", action="store_true", help="single shadow-map lookup instead of PCF")
         parser.add_argument("--no-shadow-cache", action="store_true",
                             help="redraw every shadow map every frame (default: only when light, casters or settings change)")
+        super().add_arguments(parser, defaults)  # the declared settings with a flag: --relief-shadows
 
     @classmethod
     def settings_from_args(cls, args, scene) -> dict:
@@ -346,7 +360,7 @@ class Shadows(Technique):
         map_size = args.shadow_map_size or shadows.map_size  # both checked by one rule: SHADOW_MAP_SIZES
         return {"shadow_map_size": map_size, "shadow_bias": shadows.depth_bias, "shadow_slope_bias": shadows.slope_bias,
                 "shadow_darkening": shadows.darkening, "pcf": shadows.pcf and not args.no_pcf,
-                "shadow_cache": not getattr(args, "no_shadow_cache", False)}
+                "shadow_cache": not getattr(args, "no_shadow_cache", False), **super().settings_from_args(args, scene)}
 
     def _view_shown(self, frame) -> bool:
         return frame.view is not None and frame.view.name == "shadowmap"
@@ -356,7 +370,9 @@ class Shadows(Technique):
         return glm.normalize(glm.vec3(*(sun.direction if sun else (0, -1, 0))))
 
     def lit_defines(self, frame, variant: str) -> dict:
-        return {"SHADOWS": True} if frame.technique(self.name) else {}
+        if not frame.technique(self.name):
+            return {}
+        return {"SHADOWS": True, **relief_defines(frame)}
 
     def prepare(self, frame) -> None:
         self.sun.fit(self.gpu.gpu_scene, self._sun_direction())

@@ -19,6 +19,8 @@ void displacement_surface(inout Surface s) {
     float mip;
     parallax_march(u_eye, s.normal, dpdu, dpdv, s.position, s.uv, s.height, mip, s.march_steps);
     parallax_normal_frame(s.uv, mip, dpdu, dpdv, s.normal, s.tangent, s.bitangent);
+    s.dpdu = dpdu;  // the base surface's frame, for the relief shadows' ray (shadow/lit.glsl)
+    s.dpdv = dpdv;
 #elif defined(HEIGHT_NORMALS)
     height_normal_frame(s.uv, s.dpdu, s.dpdv, s.normal, s.tangent, s.bitangent);
 #endif

@@ -12,6 +12,7 @@
 uniform sampler2D u_parallax_height;
 uniform sampler2D u_parallax_slope;  // (dh/du, dh/dv), mipmapped: tessera.passes.parallax
 uniform float u_parallax_shell;  // the shell's height above the slab's bottom, 0..1 (gpu_scene.parallax_shell_uniforms)
+uniform float u_parallax_top;    // the field's highest point in the slab, 0..1 (the same)
 uniform float u_parallax_texels_per_step;  // ray-march step, in height texels at the pixel's mip
 uniform int u_parallax_max_steps;
 uniform float u_parallax_pixels_per_unit;  // the camera's pixels per world unit at distance 1
@@ -98,4 +99,43 @@ void parallax_march(vec3 eye, vec3 normal, vec3 dpdu, vec3 dpdv, inout vec3 posi
 void parallax_normal_frame(vec2 uv, float mip, vec3 dpdu, vec3 dpdv, inout vec3 normal, out vec3 tangent, out vec3 bitangent) {
     vec2 slope = textureLod(u_parallax_slope, image_uv(uv), mip).rg;
     height_slope_frame(slope.x, slope.y, dpdu, dpdv, normal, tangent, bitangent);
+}
+
+const float RELIEF_TOLERANCE = 0.02;  // of the slab's height: see parallax_sun_visibility
+
+// Relief shadows (the shadows technique's, shadow/lit.glsl; passes/shadow.py relief_defines):
+// whether the height field itself lets the sun through to the march's hit (1) or not (0). The
+// parallax shells cast the large-scale shadows into the sun's map, and every lookup is lifted
+// onto them (shadow/params.glsl), so the map never sees the relief: a brick's lip never shadows
+// the mortar beside it. Here a second, short ray leaves the hit towards the sun (`to_sun`: unit,
+// world space) through the same height map at the same mip and step as the march, in the
+// surface's (u, v, h) coordinates, up to the field's highest point (nothing of this surface lies
+// above it: u_parallax_top), and is blocked where a sample lies under the field by more than
+// RELIEF_TOLERANCE of the slab. Hard: the sun is a point here; its real half-degree penumbra is
+// well under a pixel over a relief's few centimetres (a soft variant measured 0.3-1.0 dB worse:
+// benchmarks/README.md).
+//
+// `needed` false (the map already blocks the sun, a back face), the sun below the surface's plane
+// or the hit at the field's top: no sample. The loop is then empty, which llvmpipe skips for a
+// block of pixels none of which enters it, unlike an `if`'s body (benchmarks/README.md).
+float parallax_sun_visibility(bool needed, vec2 uv, float height, float mip, vec3 dpdu, vec3 dpdv, vec3 normal,
+                              vec3 to_sun) {
+    mat3 frame = mat3(dpdu, dpdv, normal * abs(u_displacement));
+    vec3 local = abs(determinant(frame)) < 1e-20 ? vec3(0.0) : inverse(frame) * to_sun;
+    int steps = 0;
+    float rise = u_parallax_top - height;  // in the slab's units
+    vec2 uv_span = vec2(0.0);  // UV travelled from the hit up to the field's top
+    if (needed && local.z > 1e-4 && rise > 0.0) {
+        uv_span = local.xy * (rise / local.z);
+        float texels = length(uv_span * vec2(textureSize(u_parallax_height, 0))) * exp2(-mip);
+        steps = clamp(int(ceil(texels / u_parallax_texels_per_step)), 1, u_parallax_max_steps);
+    }
+    float dt = 1.0 / float(max(steps, 1));
+    for (int i = 1; i < steps; ++i) {  // the last sample is at the field's top: never under it
+        float ti = float(i) * dt;
+        if (height + rise * ti - parallax_height(uv + uv_span * ti, mip) < -RELIEF_TOLERANCE) {
+            return 0.0;
+        }
+    }
+    return 1.0;
 }

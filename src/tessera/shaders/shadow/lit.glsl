@@ -27,5 +27,12 @@ void shadows_sun(inout Surface s) {
     bool sun_matters = true;  // unlit: the shadow darkens the texture itself
 #endif
     s.sun_visibility = sun_matters ? shadow_visibility(s.position, s.normal) : 0.0;
+#if defined(PARALLAX) && defined(RELIEF_SHADOWS)
+    // The relief's own shadows, which the shells' map cannot hold (parallax.glsl says why):
+    // the point sees the sun only where both let it through.
+    bool lit_so_far = gl_FrontFacing && s.sun_visibility > 0.0;
+    s.sun_visibility = min(s.sun_visibility, parallax_sun_visibility(lit_so_far, s.uv, s.height,
+        parallax_mip(s.position, u_eye), s.dpdu, s.dpdv, s.base_normal, -u_sun_direction));
+#endif
     s.sun_shadow = mix(u_shadow_darkening, 1.0, s.sun_visibility);
 }
