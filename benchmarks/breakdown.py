@@ -91,10 +91,8 @@ SPECULAR_MAP_OFF = {"specular/specular.glsl": [("vec4 map = sample_map(u_specula
 SPECULAR_RESPONSE_OFF = {"specular/specular.glsl": [("    return blinn_phong(s.normal, to_light, s.to_eye, radiance);",
                                                      "    return vec3(0.0 * g_shininess) * g_specular_color;")]}
 
-# Both spot maps looked up and one chosen per tap, nine taps (before SPOT_SHADOW_MAPS); the
-# nine taps from the one map alone.
+# Both spot maps looked up and one chosen per tap (before SPOT_SHADOW_MAPS).
 SPOT_EITHER_MAP = {"spotlights/spotlights.glsl": [("#if SPOT_SHADOW_MAPS < 2", "#if 0")]}
-SPOT_NINE_ONE_MAP = {"spotlights/spotlights.glsl": [("#if SPOT_SHADOW_MAPS < 2\n    return pcf_3x3(", "#if 0\n    return pcf_3x3(")]}
 
 PREPASS_PLAIN = {"ao/depth.frag": [("    techniques_surface(s);\n", "")]}
 
@@ -233,12 +231,12 @@ def variant_sets() -> dict[str, list[Variant]]:
             Variant("+ pointlights, no shadow lookups", FOUR + ("pointlights",),
                     edits={"pointlights/pointlights.glsl": [("visibility = point_visibility(i, slot, world_position, normal, to_light);", "")]}),
         ],
-        # the spot light's PCF: the sun's four gathers (shadow/pcf.glsl) from the one map in use
+        # the spot light's PCF: the nine lookups from the one map in use, against both maps
+        # looked up and one chosen per tap (the code before SPOT_SHADOW_MAPS) and no lookups
         "spots": [
             Variant("the four", FOUR),
-            Variant("+ spotlights, 9 lookups, either map (old)", FOUR + ("spotlights",), edits=SPOT_EITHER_MAP),
-            Variant("+ spotlights, 9 lookups, the one map", FOUR + ("spotlights",), edits=SPOT_NINE_ONE_MAP),
-            Variant("+ spotlights, 4 gathers, the one map (new)", FOUR + ("spotlights",)),
+            Variant("+ spotlights, either map (old)", FOUR + ("spotlights",), edits=SPOT_EITHER_MAP),
+            Variant("+ spotlights, the one map in use (new)", FOUR + ("spotlights",)),
             Variant("+ spotlights, no shadow lookups", FOUR + ("spotlights",),
                     edits={"spotlights/spotlights.glsl": [("visibility = spot_visibility(i, slot, world_position, normal, to_light);", "")]}),
         ],

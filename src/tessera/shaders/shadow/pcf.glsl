@@ -1,4 +1,4 @@
-// Percentage-closer filtering shared by the sun, the spot lights and the point lights.
+// Percentage-closer filtering shared by the sun and the point lights.
 // The 3x3 PCF kernel: the mean of a 3x3 grid of hardware 2x2 compares one texel apart, i.e.
 // each of the 4x4 texels around the point weighted (1-fx, 1, 1, fx) x (1-fy, 1, 1, fy) / 9,
 // (fx, fy) the point's position between texel centres -- a 3-texel box over the compare
@@ -6,7 +6,7 @@
 // four gathers (each compares a 2x2 block, no filtering) rather than nine filtered lookups:
 // llvmpipe pays per lookup, and a branch that skips some still costs about half of them
 // (benchmarks/README.md: the lit pass 0.84x at 1280x720, the image unchanged). The sun's
-// lookup (shadow/lookup.glsl) and a spot light's (spotlights.glsl) read their maps with it.
+// lookup (shadow/lookup.glsl) reads its map with it.
 // The kernel's sum from the four gathered 2x2 blocks (low/high: texels i-1, i / i+1, i+2 on
 // each axis, gather component order x (0,1), y (1,1), z (1,0), w (0,0)) and the point's
 // position f between texel centres. The cube lookup of the point lights shares it.

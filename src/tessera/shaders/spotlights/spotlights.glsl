@@ -1,10 +1,9 @@
 // Spot lights: a point light that shines one way. Radiance falls off with distance like a
 // point light's (attenuation.glsl) and across the cone with a smoothstep from the outer angle
 // (dark) to the inner angle (full). Up to MAX_SPOT_LIGHTS (tessera.passes.spotlights), the
-// first MAX_SHADOWED_SPOTS that cast shadows with a perspective shadow map each, filtered as
-// the sun's (shadow/pcf.glsl's 3x3 kernel). SPOT_SHADOW_MAPS (passes/local_lights.py): how many
-// maps are in use, a constant so that one map is read without choosing between two, and none
-// is not read at all.
+// first MAX_SHADOWED_SPOTS that cast shadows with a perspective shadow map each.
+// SPOT_SHADOW_MAPS (passes/local_lights.py): how many maps are in use, a constant so that one
+// map is read without choosing between two, and none is not read at all.
 #include "pointlights/attenuation.glsl"
 
 struct SpotLightData {
@@ -26,7 +25,6 @@ layout(std140, binding = SPOT_LIGHT_BINDING) uniform SpotLightBlock {
 
 #ifdef SHADOWS
 #include "shadow/local.glsl"
-#include "shadow/pcf.glsl"
 // One sampler per slot (MAX_SHADOWED_SPOTS = 2), each bound to its unit in the shader, as the
 // point lights' are (moderngl 5.13 sets sampler arrays wrongly).
 layout(binding = SPOT_SHADOW_UNIT0) uniform sampler2DShadow u_spot_shadow_map0;
@@ -37,24 +35,6 @@ float spot_shadow_lookup(int slot, vec3 coord) {
     return texture(u_spot_shadow_map0, coord);
 #else
     return slot == 0 ? texture(u_spot_shadow_map0, coord) : texture(u_spot_shadow_map1, coord);
-#endif
-}
-
-// The 3x3 kernel: with one map in use, from four gathers of it; with two, as nine filtered
-// lookups each choosing its map by the slot -- llvmpipe runs both sides of a choice, and two
-// gathered kernels cost more there than the eighteen lookups (benchmarks/README.md).
-float spot_pcf_3x3(int slot, vec2 uv, float depth, float map_size) {
-#if SPOT_SHADOW_MAPS < 2
-    return pcf_3x3(u_spot_shadow_map0, uv, depth);
-#else
-    vec2 texel = vec2(1.0 / map_size);
-    float sum = 0.0;
-    for (int y = -1; y <= 1; ++y) {
-        for (int x = -1; x <= 1; ++x) {
-            sum += spot_shadow_lookup(slot, vec3(uv + vec2(x, y) * texel, depth));
-        }
-    }
-    return sum / 9.0;
 #endif
 }
 
@@ -71,10 +51,18 @@ float spot_visibility(int i, int slot, vec3 world_position, vec3 normal, vec3 to
     vec4 shadow = u_spots[i].shadow;
     float z = dot(world_position - u_spots[i].position_range.xyz, u_spots[i].direction_cos_outer.xyz);
     float depth = perspective_depth01(biased_distance(z, normal, to_light), shadow.y, shadow.z);
-    if (u_pcf_taps <= 1) {
-        return spot_shadow_lookup(slot, vec3(uv, depth));
+    // A 3x3 grid of hardware 2x2 compares one texel apart (PCF on; one lookup off), in a loop
+    // bounded at run time: llvmpipe keeps it a loop, which measured cheaper than the sun's four
+    // gathers inlined here (+ spotlights 1.435x against 1.542x the four, benchmarks/README.md).
+    vec2 texel = vec2(1.0 / shadow.w);
+    int r = u_pcf_taps / 2;
+    float sum = 0.0;
+    for (int y = -r; y <= r; ++y) {
+        for (int x = -r; x <= r; ++x) {
+            sum += spot_shadow_lookup(slot, vec3(uv + vec2(x, y) * texel, depth));
+        }
     }
-    return spot_pcf_3x3(slot, uv, depth, shadow.w);
+    return sum / float((2 * r + 1) * (2 * r + 1));
 }
 #endif
 
