@@ -114,3 +114,20 @@ def test_quality_rounds_give_each_setting_a_frame_time_interval(tmp_path):
     rows = quality_chart([Series("llvmpipe", out, document, QUALITY)]).rows
     assert all(row[6].endswith("(75.0%)") for row in rows)  # min..max of 3 rounds, its real confidence said
     assert "95% CI" in done.stdout
+
+
+def test_quality_measures_auto_as_the_setting_it_picks_and_never_tables_it(gl, tmp_path):
+    """`--lods auto,...`: the default measured as what the shipped table picks here (the same
+    image, so the same PSNR, as that setting named outright), labelled with its choice, and
+    left out of the choice a --lod-table run makes (it would pick itself)."""
+    from tessera.passes.lod_choice import best_setting, choose
+
+    picked = choose(gl.caps.renderer, gl.caps.software).lod  # the bench's process sees the same renderer
+    out = tmp_path / "q.json"
+    done = bench("--quality", "--size", "64x36", "--views", "1", "--lods", f"auto,{picked},fixed:4", "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    results = {r["lod"]: r for r in json.loads(out.read_text())["results"]}
+    assert results["auto"]["auto_chose"] == picked
+    assert results["auto"]["psnr_db"] == results[picked]["psnr_db"]
+    assert f"auto ({picked})" in done.stdout
+    assert best_setting([{**results["auto"], "psnr_db": 99.0}, results["fixed:4"]]) == "fixed:4"

@@ -226,6 +226,24 @@ def render_truths(glcontext, scene, settings, target, timer, times: list[float],
     return truths
 
 
+def lod_label(result: dict) -> str:
+    """A quality row's setting as tables print it: `auto (contour:32)` for the default."""
+    chose = result.get("auto_chose")
+    return f"{result['lod']} ({chose})" if chose else result["lod"]
+
+
+def name_auto_choice(results: list[dict], caps) -> None:
+    """An `auto` row says which setting it measured (`auto_chose`, e.g. contour:32) and why (the
+    shipped table's row for this device class, or the conservative choice where none is measured)."""
+    from tessera.passes.lod_choice import AUTO, choose
+
+    choice = choose(caps.renderer, caps.software)
+    for result in results:
+        if result["lod"] == AUTO:
+            result["auto_chose"] = choice.lod
+            result["auto_reason"] = choice.describe()
+
+
 def run_quality(args, plan: QualityPlan, progress=None) -> dict:
     """Render truth and every LOD setting for the plan's views; return the tessera.quality/1 document."""
     from datetime import datetime, timezone
@@ -237,10 +255,12 @@ def run_quality(args, plan: QualityPlan, progress=None) -> dict:
     from tessera.gl.targets import OffscreenTarget
     from tessera.gl.timing import choose_timer
     from tessera.passes.displacement import parse_lod
+    from tessera.passes.lod_choice import AUTO
     from tessera.renderer import Renderer
 
     for lod in plan.lods:
-        parse_lod(lod, "--lods")  # refuse a bad list before minutes of rendering
+        if lod != AUTO:  # the default: measured as what it resolves to on this device
+            parse_lod(lod, "--lods")  # refuse a bad list before minutes of rendering
     scene = scene_from_args(args)
     settings = settings_from_args(args, scene).with_changes(techniques=QUALITY_TECHNIQUES)
     times = [scene.camera.period_s * i / plan.views for i in range(plan.views)]
@@ -254,6 +274,7 @@ def run_quality(args, plan: QualityPlan, progress=None) -> dict:
         view = ViewRenderer(glcontext, renderer, target, timer)
         results = measure_rounds(view, renderer, settings, plan, times, truths, progress)
         renderer.release()
+        name_auto_choice(results, glcontext.caps)
         return {
             "schema": QUALITY_SCHEMA, "tessera_version": __version__,
             "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),

@@ -99,7 +99,7 @@ def add_arguments(parser) -> None:
                         help="instead of timing configurations: PSNR/SSIM against a sub-pixel ground truth and the "
                              "frame time of each LOD setting (schema tessera.quality/1)")
     parser.add_argument("--lods", default=None, metavar="LIST",
-                        help="with --quality: comma-separated LOD settings (default seed, parallax, parallax:2, screen:2..32, fixed:4, fixed:16)")
+                        help="with --quality: comma-separated LOD settings, auto among them (measured as what it picks on this device; default seed, parallax, parallax:2, screen:2..32, fixed:4, fixed:16)")
     parser.add_argument("--views", type=_positive_int, default=8, metavar="N",
                         help="with --quality: camera positions along the orbit (default 8)")
     parser.add_argument("--lod-table", default=None, metavar="FILE.json",
@@ -182,6 +182,7 @@ def _print_quality_table(document: dict) -> None:
     from rich.console import Console
     from rich.table import Table
 
+    from tessera.bench.quality import lod_label
     from tessera.bench.stability import interval_text
 
     device, settings = document["device"], document["settings"]
@@ -192,7 +193,7 @@ def _print_quality_table(document: dict) -> None:
         table.add_column(column, justify="right")
     for r in document["results"]:
         ms, across = r["frame_ms"], r["across_rounds"]
-        table.add_row(r["lod"], f"{r['psnr_db']:.2f}", f"{r['ssim']:.4f}", str(r["primitives"]),
+        table.add_row(lod_label(r), f"{r['psnr_db']:.2f}", f"{r['ssim']:.4f}", str(r["primitives"]),
                       f"{across['median_ms']:.1f}", interval_text(across["ci_low_ms"], across["ci_high_ms"], across["ci_level"], 1),
                       f"{ms['p50']:.1f}", f"{ms['p95']:.1f}")
     table.caption = ("frame ms mean: median over the rounds of each round's mean frame time; 95% CI: its distribution-free "

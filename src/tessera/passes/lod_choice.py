@@ -77,7 +77,8 @@ def best_setting(results: list[dict]) -> str | None:
     the cheapest of all where none marches)."""
     from tessera.passes.displacement import parse_lod
 
-    timed = [r for r in results if math.isfinite(r.get("psnr_db", math.nan)) and r.get("frame_ms")]
+    # `auto` is a row only to show what the shipped table picks: never a candidate for the table.
+    timed = [r for r in results if r["lod"] != AUTO and math.isfinite(r.get("psnr_db", math.nan)) and r.get("frame_ms")]
     if not timed:
         return None
     marched = [r for r in timed if parse_lod(r["lod"]).marches] or timed
@@ -95,7 +96,7 @@ def table_row(document: dict) -> tuple[str, dict]:
         "lod": best_setting(results), "measured": True, "renderer": device.get("renderer"),
         "size": document["settings"]["size"], "views": document["settings"]["views"], "created": document["created"],
         "timing": document["settings"]["timing"], "rule": f"best PSNR within {CHOICE_BUDGET:g}x the cheapest marched setting's mean frame time",
-        "candidates": {r["lod"]: {"psnr_db": r["psnr_db"], "frame_ms_mean": r["frame_ms"]["mean"]} for r in results},
+        "candidates": {r["lod"]: {"psnr_db": r["psnr_db"], "frame_ms_mean": r["frame_ms"]["mean"]} for r in results if r["lod"] != AUTO},
     }
 
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from tessera.bench.quality import QUALITY_SCHEMA
+from tessera.bench.quality import QUALITY_SCHEMA, lod_label
 from tessera.errors import TesseraError
 from tessera.passes.displacement import lod_kind
 from tessera.report.charts import ERROR_STYLE, Chart, _figure, _png
@@ -100,9 +100,9 @@ def quality_figure(series: list[Series]):
             below, above = x.error()
             if x.low is not None:  # one round: no interval (a zero-length bar would still draw its caps)
                 axes.errorbar([x.value], [y], xerr=[[below], [above]], fmt="none", **ERROR_STYLE)
-            axes.annotate(r["lod"], (x.value, y), textcoords="offset points", xytext=(4, 4), fontsize=8)
+            axes.annotate(lod_label(r), (x.value, y), textcoords="offset points", xytext=(4, 4), fontsize=8)
             extent += [x.value - below, x.value + above]
-            rows.append([s.label, r["lod"], f"{r['psnr_db']:.2f}", f"{r['ssim']:.4f}", f"{r['primitives']:,}",
+            rows.append([s.label, lod_label(r), f"{r['psnr_db']:.2f}", f"{r['ssim']:.4f}", f"{r['primitives']:,}",
                          f"{x.value:.1f}", x.ci_text(1), f"{r['frame_ms']['p50']:.1f}", f"{r['frame_ms']['p95']:.1f}",
                          r["timing"]])
     positive = [v for v in extent if math.isfinite(v) and v > 0]
