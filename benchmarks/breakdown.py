@@ -95,6 +95,12 @@ SPECULAR_RESPONSE_OFF = {"specular/specular.glsl": [("    return blinn_phong(s.n
 SPOT_EITHER_MAP = {"spotlights/spotlights.glsl": [("#if SPOT_SHADOW_MAPS < 2", "#if 0")]}
 
 PREPASS_PLAIN = {"ao/depth.frag": [("    techniques_surface(s);\n", "")]}
+# The local lights' shadow lookups dropped (what the lights' own arithmetic costs), and the spot's
+# kept under a per-pixel condition no pixel meets (what llvmpipe charges for a branch not taken).
+SPOT_NO_LOOKUPS = {"spotlights/spotlights.glsl": [("visibility = spot_visibility(i, slot, world_position, normal, to_light);", "")]}
+POINT_NO_LOOKUPS = {"pointlights/pointlights.glsl": [("visibility = point_visibility(i, slot, world_position, normal, to_light);", "")]}
+SPOT_LOOKUP_NEVER_TAKEN = {"spotlights/spotlights.glsl": [("        if (slot >= 0) {\n            visibility = spot_visibility",
+                                                          "        if (slot >= 0 && gl_FragCoord.x < -1.0) {\n            visibility = spot_visibility")]}
 
 
 def ao_downscale(factor: int):
@@ -229,7 +235,7 @@ def variant_sets() -> dict[str, list[Variant]]:
             Variant("the four", FOUR),
             Variant("+ pointlights", FOUR + ("pointlights",)),
             Variant("+ pointlights, no shadow lookups", FOUR + ("pointlights",),
-                    edits={"pointlights/pointlights.glsl": [("visibility = point_visibility(i, slot, world_position, normal, to_light);", "")]}),
+                    edits=POINT_NO_LOOKUPS),
         ],
         # the spot light's PCF: the nine lookups from the one map in use, against both maps
         # looked up and one chosen per tap (the code before SPOT_SHADOW_MAPS) and no lookups
@@ -238,7 +244,7 @@ def variant_sets() -> dict[str, list[Variant]]:
             Variant("+ spotlights, either map (old)", FOUR + ("spotlights",), edits=SPOT_EITHER_MAP),
             Variant("+ spotlights, the one map in use (new)", FOUR + ("spotlights",)),
             Variant("+ spotlights, no shadow lookups", FOUR + ("spotlights",),
-                    edits={"spotlights/spotlights.glsl": [("visibility = spot_visibility(i, slot, world_position, normal, to_light);", "")]}),
+                    edits=SPOT_NO_LOOKUPS),
         ],
         "ao": [
             Variant("the four", FOUR),
@@ -267,20 +273,20 @@ def variant_sets() -> dict[str, list[Variant]]:
             Variant("the four", FOUR),
             Variant("+ spotlights", FOUR + ("spotlights",)),
             Variant("+ spotlights, lookup under an always-false per-pixel branch", FOUR + ("spotlights",),
-                    edits={"spotlights/spotlights.glsl": [("        if (slot >= 0) {\n            visibility = spot_visibility", "        if (slot >= 0 && gl_FragCoord.x < -1.0) {\n            visibility = spot_visibility")]}),
+                    edits=SPOT_LOOKUP_NEVER_TAKEN),
             Variant("+ spotlights, no lookups", FOUR + ("spotlights",),
-                    edits={"spotlights/spotlights.glsl": [("visibility = spot_visibility(i, slot, world_position, normal, to_light);", "")]}),
+                    edits=SPOT_NO_LOOKUPS),
         ],
         # llvmpipe runs both sides of a per-pixel `if` (masked); a loop stops when no pixel of the
         # SIMD block is left in it. A lookup under an always-false condition, as an if and as a loop.
         "skip": [
             Variant("+ spotlights", FOUR + ("spotlights",)),
             Variant("+ spotlights, lookup under an always-false if", FOUR + ("spotlights",),
-                    edits={"spotlights/spotlights.glsl": [("        if (slot >= 0) {\n            visibility = spot_visibility", "        if (slot >= 0 && gl_FragCoord.x < -1.0) {\n            visibility = spot_visibility")]}),
+                    edits=SPOT_LOOKUP_NEVER_TAKEN),
             Variant("+ spotlights, lookup in an always-empty loop", FOUR + ("spotlights",),
                     edits={"spotlights/spotlights.glsl": [("        if (slot >= 0) {\n            visibility = spot_visibility", "        for (int once = (slot >= 0 && gl_FragCoord.x < -1.0) ? 0 : 1; once < 1; ++once) {\n            visibility = spot_visibility")]}),
             Variant("+ spotlights, no lookups", FOUR + ("spotlights",),
-                    edits={"spotlights/spotlights.glsl": [("visibility = spot_visibility(i, slot, world_position, normal, to_light);", "")]}),
+                    edits=SPOT_NO_LOOKUPS),
         ],
         "loop": [
             Variant("the four", FOUR),
@@ -292,10 +298,10 @@ def variant_sets() -> dict[str, list[Variant]]:
             Variant("the four", FOUR),
             Variant("+ pointlights", FOUR + ("pointlights",)),
             Variant("+ pointlights, no shadow lookups", FOUR + ("pointlights",),
-                    edits={"pointlights/pointlights.glsl": [("visibility = point_visibility(i, slot, world_position, normal, to_light);", "")]}),
+                    edits=POINT_NO_LOOKUPS),
             Variant("+ spotlights", FOUR + ("spotlights",)),
             Variant("+ spotlights, no shadow lookups", FOUR + ("spotlights",),
-                    edits={"spotlights/spotlights.glsl": [("visibility = spot_visibility(i, slot, world_position, normal, to_light);", "")]}),
+                    edits=SPOT_NO_LOOKUPS),
         ],
     }
 
