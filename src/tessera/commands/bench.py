@@ -249,10 +249,10 @@ def measure(args, plan, *, progress: bool | None = None) -> dict:
             usage_start = CpuUsage.now()
             results = run_benchmark(plan, hooks, timer)
             busy = CpuUsage.now().busy_since(usage_start)
+        lod = base_settings.lod_policy(glcontext.caps.renderer, glcontext.caps.software)  # `auto` resolved here
         settings = {
             "size": list(surface.size), "duration_s": plan.duration_s, "frames": plan.frames,
-            "warmup_s": plan.warmup_s, "vsync": False, "lod": str(base_settings.lod_policy(glcontext.caps.renderer, glcontext.caps.software)),
-            "lod_chosen_by": base_settings.lod_policy(glcontext.caps.renderer, glcontext.caps.software).chosen_by or None,
+            "warmup_s": plan.warmup_s, "vsync": False, "lod": str(lod), "lod_chosen_by": lod.chosen_by or None,
             "shadow_lod": base_settings.shadow_lod or "camera", "shadow_casters": base_settings.shadow_casters,
             "relief_shadows": base_settings.relief_shadows,
             "normals": base_settings.normals, "msaa": surface.samples, "view": base_settings.view,
