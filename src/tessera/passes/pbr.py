@@ -34,8 +34,8 @@ from tessera.passes.technique import Technique
 DIELECTRIC_F0 = 0.04
 MIN_ALPHA = 0.002
 # The maps it binds per part, besides the core ones (gpu_materials.MAP_UNITS), on its own units.
-MAP_UNITS = {"occlusion": 11, "emissive": 12, "metallic_roughness": 13}
-SHADED_MAPS = ("metallic_roughness", "occlusion", "emissive")
+MAP_UNITS = {"metallic_roughness": 13, "occlusion": 11, "emissive": 12}
+SHADED_MAPS = tuple(MAP_UNITS)
 
 
 def brdf(base, metallic: float, roughness: float, normal, to_light, to_eye) -> np.ndarray:
