@@ -212,5 +212,4 @@ class PointLightsTechnique(LocalLights):
         return PointLights(gpu.glcontext, gpu.programs, gpu.scene)
 
 
-
 TECHNIQUE = PointLightsTechnique

@@ -162,5 +162,4 @@ class SpotLightsTechnique(LocalLights):
         return SpotLights(gpu.glcontext, gpu.programs, gpu.scene)
 
 
-
 TECHNIQUE = SpotLightsTechnique
