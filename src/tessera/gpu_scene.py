@@ -585,6 +585,12 @@ class DrawPass:
     subroutines: dict = field(default_factory=dict)
     _programs: dict = field(default_factory=dict, repr=False)
 
+    @property
+    def parallax_maps(self) -> bool:
+        """Whether its displaced draws read the parallax height and slope maps and the shell's
+        uniforms: fragments that march, or parallax shells drawn as triangles."""
+        return self.tessellated is not None and (self.marched or not self.patches)
+
     def programs(self, variant: MaterialVariant) -> tuple:
         if self.programs_for is None:
             return self.plain, self.tessellated
@@ -620,8 +626,7 @@ def draw_scene(gpu_scene: GpuScene, draw: DrawPass) -> None:
     blended = [d for d in draws if blending and d.batch.material.surface.alpha_mode == "blend"]
     opaque.sort(key=_first_seen_order(opaque))
     blended.sort(key=lambda d: -d.distance)
-    parallax = draw.tessellated is not None and (draw.marched or not draw.patches)
-    if parallax:
+    if draw.parallax_maps:
         gpu_scene.parallax_sampler.use(PARALLAX_HEIGHT_UNIT)
     state = _PassState(gpu_scene, draw, base)
     for item in opaque:
@@ -710,7 +715,7 @@ class _PassState:
         if displaced:
             displacement = material.surface.displacement * draw.displacement_scale
             set_uniforms(program, part_uniforms(part, displacement))
-            if draw.marched or not draw.patches:
+            if draw.parallax_maps:
                 slope_map, heights = self.gpu_scene.slope_maps.get(material.height)
                 material.height.use(PARALLAX_HEIGHT_UNIT)
                 slope_map.use(PARALLAX_SLOPE_UNIT)
