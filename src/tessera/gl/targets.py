@@ -85,15 +85,14 @@ def unbind_framebuffers(ctx) -> None:
     ctx.detect_framebuffer(0).use()
 
 
-def blit(ctx, source, source_size: tuple[int, int], destination, destination_size: tuple[int, int],
-         linear: bool = True) -> None:
+def blit(ctx, source, source_size: tuple[int, int], destination, destination_size: tuple[int, int]) -> None:
     """Copy `source`'s colour into `destination` (framebuffers), scaled to its size with bilinear
-    filtering (`linear`), or a multisample resolve where the sizes agree (GL allows no scaling
-    from a multisampled source). moderngl's copy_framebuffer does not scale; this is glBlitFramebuffer."""
+    filtering, or a multisample resolve where the sizes agree (GL allows no scaling from a
+    multisampled source). moderngl's copy_framebuffer does not scale; this is glBlitFramebuffer."""
     from OpenGL import GL
 
     GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, source.glo)
     GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, destination.glo)
     GL.glBlitFramebuffer(0, 0, *source_size, 0, 0, *destination_size, GL.GL_COLOR_BUFFER_BIT,
-                         GL.GL_LINEAR if linear and source_size != destination_size else GL.GL_NEAREST)
+                         GL.GL_LINEAR if source_size != destination_size else GL.GL_NEAREST)
     destination.use()  # both bindings back to one framebuffer moderngl knows is bound
