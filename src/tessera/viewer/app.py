@@ -330,7 +330,7 @@ class Viewer:
         def run() -> None:
             source = scene.fbo
             if scene.samples:
-                blit(self.ctx, scene.fbo, scene.size, scene.resolve_fbo, scene.size)
+                scene.resolve()
                 source = scene.resolve_fbo
             blit(self.ctx, source, scene.size, screen, size)
 
