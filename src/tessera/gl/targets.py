@@ -47,14 +47,19 @@ class OffscreenTarget:
     def read_rgb(self) -> np.ndarray:
         """The resolved image, top row first, as an (H, W, 3) uint8 array."""
         self.resolve()
-        data = self.resolve_fbo.read(components=3, alignment=1)
-        image = np.frombuffer(data, dtype=np.uint8).reshape(self.size[1], self.size[0], 3)
-        return np.ascontiguousarray(image[::-1])
+        return rgb_top_row_first(self.resolve_fbo.read(components=3, alignment=1), self.size)
 
     def release(self) -> None:
         unbind_framebuffers(self.ctx)
         for obj in (self.fbo, self.resolve_fbo, self.color_rb, self.depth_rb, self.resolved):
             obj.release()
+
+
+def rgb_top_row_first(data: bytes, size: tuple[int, int]) -> np.ndarray:
+    """Tightly packed RGB rows as GL reads them (bottom row first) as an (H, W, 3) uint8 array, top row first."""
+    width, height = size
+    image = np.frombuffer(data, dtype=np.uint8).reshape(height, width, 3)
+    return np.ascontiguousarray(image[::-1])
 
 
 def samples_of(ctx, fbo) -> int:

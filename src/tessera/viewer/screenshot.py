@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from tessera.errors import TesseraError
+from tessera.gl.targets import rgb_top_row_first
 from tessera.io import check_writable, write_png
 
 
@@ -28,13 +29,7 @@ def read_back_buffer_rgb(ctx, size: tuple[int, int]) -> np.ndarray:
     GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
     data = GL.glReadPixels(0, 0, width, height, GL.GL_RGB, GL.GL_UNSIGNED_BYTE)
     ctx.screen.use()  # both bindings back to one framebuffer moderngl knows is bound
-    return _top_row_first(data, size)
-
-
-def _top_row_first(data: bytes, size: tuple[int, int]) -> np.ndarray:
-    width, height = size
-    image = np.frombuffer(data, dtype=np.uint8).reshape(height, width, 3)
-    return np.ascontiguousarray(image[::-1])
+    return rgb_top_row_first(data, size)
 
 
 def timestamped_path(folder: str | os.PathLike, now: datetime | None = None) -> Path:
