@@ -133,9 +133,8 @@ class HudLine:
 
 
 def hud_lines(frame, hud: dict, renderer_name: str, samples_used: int | None = None) -> list[HudLine]:
-    """The HUD's text. `samples_used`: the target's real MSAA (a driver may round the request);
-    `hud["samples_used"]` wins over it where the HUD draws into another target than the 3D passes
-    (the viewer's, after the resolve); `hud["render_scale"]` (and its short form) adds a line."""
+    """The HUD's text. `samples_used`: the 3D target's real MSAA (a driver may round the request);
+    `hud["render_scale"]` (and its short form) adds a line."""
     from tessera.gl.targets import msaa_text
 
     settings = frame.settings
@@ -150,7 +149,7 @@ def hud_lines(frame, hud: dict, renderer_name: str, samples_used: int | None = N
                              f"{hud['fps']:.1f} FPS {frame_ms:.1f} ms ({hud['timing']})"))
     lines.append(HudLine("+".join(on) or "none", "+".join(registry.short_name(t) for t in on) or "none"))
     used = settings.msaa if samples_used is None else samples_used
-    msaa = msaa_text(settings.msaa, hud.get("samples_used", used))
+    msaa = msaa_text(settings.msaa, used)
     lines.append(HudLine(f"view {settings.view}  lod {frame.lod.label}  normals {settings.normals}  {msaa}",
                          f"{settings.view} {frame.lod} {settings.normals} {msaa}"))
     if "render_scale" in hud:  # the viewer's dynamic render scale: at what size the 3D passes drew
@@ -273,8 +272,9 @@ class TextPass:
         width, height = frame.size
         scale = text_scale(height)
         max_width = min(hud.get("max_width", width), width - 2 * MARGIN) - SHADOW_OFFSET[0]
-        # The viewer says what its 3D target's MSAA was; asking GL costs a query and two binds.
-        samples = None if "samples_used" in hud else samples_of(self.ctx, fbo)
+        # Where the HUD draws into another target than the 3D passes (the viewer's window, after
+        # the resolve), the caller says what their MSAA was; asking GL costs a query and two binds.
+        samples = hud["samples_used"] if "samples_used" in hud else samples_of(self.ctx, fbo)
         entries = hud_lines(frame, hud, renderer_name, samples)
         lines = fit_hud(entries, self.font, scale, max_width, height * MAX_HEIGHT_SHARE, self.layouts.wrap)
         vertices = layout(lines, self.font, scale=scale, line_quads=self.layouts.line_layout)
