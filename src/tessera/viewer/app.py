@@ -423,7 +423,7 @@ class Viewer:
         scene_size = self.render_scale.pixels(size)
         self._ensure_targets(size, scene_size)
         camera = self.state.camera
-        ui_scale = self._ui_scale(size)
+        ui_scale = self.window.framebuffer_scale()[0]  # framebuffer pixels per imgui unit (HiDPI: 2)
         wanted = self.panel.wanted_width() * ui_scale if self.state.panel_visible else None
         plan = layout.plan_overlays(size, wanted, text_scale(size[1]))
         hud = self._hud(size) | {"max_width": plan.hud_max_width}
@@ -444,11 +444,6 @@ class Viewer:
         info = None if reuse else self._panel_info()
         self.panel.draw(self.state, self.stats, info, panel, banner, size, reuse=reuse)
         self._layout = self._layout_report(size, hud_rect, ui_scale)
-
-    def _ui_scale(self, size: tuple[int, int]) -> float:
-        """Framebuffer pixels per imgui unit (window coordinates): 2 on a HiDPI screen, else 1."""
-        window_width = self.window.window_size()[0]
-        return size[0] / window_width if window_width > 0 else 1.0
 
     def _layout_report(self, size, hud_rect, ui_scale: float) -> dict:
         """Where this frame's overlays went (framebuffer pixels) and what was clipped: the
