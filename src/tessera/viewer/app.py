@@ -383,8 +383,9 @@ class Viewer:
             self.window.swap_and_poll()
             frame += 1
             end = time.perf_counter()
-            self.stats.add_frame((end - last_time) * 1000.0)
-            if self.render_scale.add_frame((end - last_time) * 1000.0):
+            frame_ms = (end - last_time) * 1000.0
+            self.stats.add_frame(frame_ms)
+            if self.render_scale.add_frame(frame_ms):
                 self._input()  # show the new scale even if the orbit is paused meanwhile
             last_time = end
             self._collect_timer()
