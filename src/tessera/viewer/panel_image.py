@@ -21,14 +21,9 @@ from dataclasses import dataclass
 import moderngl
 
 from tessera.gl.debug import label
+from tessera.gl.programs import SHADER_ROOT
 from tessera.gl.targets import unbind_framebuffers
 
-VERTEX = """#version 430
-void main() {
-    vec2 corner = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2);
-    gl_Position = vec4(corner * 2.0 - 1.0, 0.0, 1.0);
-}
-"""
 FRAGMENT = """#version 430
 uniform sampler2D u_image;
 out vec4 color;
@@ -64,7 +59,8 @@ class PanelImage:
 
     def __init__(self, ctx):
         self.ctx = ctx
-        self.program = ctx.program(vertex_shader=VERTEX, fragment_shader=FRAGMENT)
+        vertex = (SHADER_ROOT / "debug" / "fullscreen.vert").read_text()  # the shared full-screen triangle
+        self.program = ctx.program(vertex_shader=vertex, fragment_shader=FRAGMENT)
         self.vao = ctx.vertex_array(self.program, [])
         self.texture = self.fbo = None
         self.size: tuple[int, int] | None = None
