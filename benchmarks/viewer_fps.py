@@ -80,16 +80,20 @@ def main() -> None:
     app.run_viewer(_viewer_args(args))
     swaps = counted["swaps"]
     fps = (len(swaps) - 1) / (swaps[-1] - swaps[0]) if len(swaps) > 1 else None
-    cpu = counted["cpu"]
-    cpu_ms = 1000.0 * (cpu[-1] - cpu[0]) / (len(cpu) - 1) if len(cpu) > 1 else None
-    main = counted["main"]
-    main_ms = 1000.0 * (main[-1] - main[0]) / (len(main) - 1) if len(main) > 1 else None
-    print(json.dumps({"code": tessera.__file__, "frames": len(swaps), "fps": fps, "cpu_ms_per_frame": cpu_ms,
-                      "main_thread_ms_per_frame": main_ms, "load_average": os.getloadavg()[0],
+    print(json.dumps({"code": tessera.__file__, "frames": len(swaps), "fps": fps,
+                      "cpu_ms_per_frame": _ms_per_frame(counted["cpu"]),
+                      "main_thread_ms_per_frame": _ms_per_frame(counted["main"]), "load_average": os.getloadavg()[0],
                       "present_ms_median": statistics.median(counted["present"]) if counted["present"] else None,
                       "present_ms_min": min(counted["present"]) if counted["present"] else None,
                       "present_timing": counted.get("method"),
                       "states": sorted(counted["scales"])}), flush=True)
+
+
+def _ms_per_frame(clock_at_swaps: list[float]) -> float | None:
+    """A clock's (seconds) advance per frame between the first and last counted swap, in ms."""
+    if len(clock_at_swaps) < 2:
+        return None
+    return 1000.0 * (clock_at_swaps[-1] - clock_at_swaps[0]) / (len(clock_at_swaps) - 1)
 
 
 if __name__ == "__main__":
