@@ -279,3 +279,23 @@ def test_render_refuses_font_metrics_with_absurd_numbers(damage, tmp_path):
     scene = _scene_with(tmp_path, "font.json", FONT_DAMAGE[damage], '[font]\natlas = "font.png"\nmetrics = "font.json"\n')
     line = one_line(tessera("render", "--scene", str(scene), *SMALL, "--out", str(tmp_path / "x.png")))
     assert "font.json" in line
+
+
+# --------------------------------------------------------------------------------------------
+# A frame larger than the driver can hold
+
+
+@pytest.mark.parametrize("command", ["render", "bench"])
+def test_a_frame_the_driver_refuses_is_one_line_naming_the_size(command, tmp_path, box_scene):
+    # 16384 is within llvmpipe's GL limits, but 16384x16384 with MSAA 4 is ~8 GiB, which it refuses
+    # (an incomplete framebuffer, which used to be a moderngl traceback).
+    out = tmp_path / ("x.png" if command == "render" else "x.json")
+    args = ["--scene", str(box_scene), "--lod", "fixed:2", "--size", "16384x16384", "--msaa", "4", "--out", str(out)]
+    if command == "bench":
+        args += ["--configs", "base", "--frames", "2", "--warmup", "0", "--quiet"]
+    result = tessera(command, *args)
+    assert result.returncode == 2 and "Traceback" not in result.stderr, result.stderr[-2000:]
+    *logged, last = result.stderr.strip().splitlines()
+    assert all(line.startswith("tessera: WARNING: GL:") for line in logged), logged  # the driver's own log
+    assert last.startswith("tessera: --size: the renderer could not make a 16384x16384 frame, MSAA 4x"), last
+    assert not out.exists()

@@ -217,3 +217,17 @@ def test_inspect_notes_the_lights_that_get_no_shadow_map(tmp_path, capsys):
     notes = json.loads(capsys.readouterr().out)["notes"]
     assert notes == ["3 [[spot_light]] tables cast shadows; tessera gives the first 2 a shadow map, "
                      "so spot_light[2] casts none"]
+
+
+def test_a_size_past_the_renderers_limits_names_the_limit():
+    from types import SimpleNamespace
+
+    from tessera.errors import TesseraError
+    from tessera.gl.targets import check_target_size
+
+    ctx = SimpleNamespace(info={"GL_MAX_RENDERBUFFER_SIZE": 16384, "GL_MAX_TEXTURE_SIZE": 8192,
+                                "GL_MAX_VIEWPORT_DIMS": (16384, 16384)})
+    check_target_size(ctx, (8192, 100))
+    with pytest.raises(TesseraError) as caught:
+        check_target_size(ctx, (100, 8193))
+    assert caught.value.one_line() == "--size: 100x8193 is larger than this renderer allows (GL_MAX_TEXTURE_SIZE is 8192)"

@@ -113,7 +113,8 @@ def _as_text(message, length: int) -> str:
     raw = message if isinstance(message, bytes) else bytes(message)
     if length >= 0:
         raw = raw[:length]
-    return raw.decode("utf-8", "replace").rstrip("\x00")
+    # Drivers end some messages with a newline (Mesa's "FBO incomplete"): one log line each.
+    return raw.decode("utf-8", "replace").rstrip("\x00").strip()
 
 
 def label(gl_object, name: str) -> None:

@@ -6,8 +6,10 @@ images and window screenshots go through one code path.
 
 from __future__ import annotations
 
+import moderngl
 import numpy as np
 
+from tessera.errors import TesseraError
 from tessera.gl.debug import label
 
 
@@ -29,11 +31,11 @@ class OffscreenTarget:
         else:
             self.color_rb = ctx.renderbuffer(self.size, 4, samples=self.samples)
         self.depth_rb = ctx.depth_renderbuffer(self.size, samples=self.samples)
-        self.fbo = ctx.framebuffer(color_attachments=[self.color_rb], depth_attachment=self.depth_rb)
+        self.fbo = complete_framebuffer(ctx, self.size, self.samples, [self.color_rb], self.depth_rb)
         self.samples_used = samples_of(ctx, self.fbo)  # what the driver made of it (llvmpipe: 2 -> 4)
         # Single-sample resolve target that later passes (and readback) can sample.
         self.resolved = ctx.texture(self.size, 4, internal_format=GL_SRGB8_ALPHA8 if srgb else None)
-        self.resolve_fbo = ctx.framebuffer(color_attachments=[self.resolved])
+        self.resolve_fbo = complete_framebuffer(ctx, self.size, 0, [self.resolved])
         label(self.fbo, f"{name} target ({self.samples}x)")
         label(self.resolved, f"{name} resolved")
 
@@ -53,6 +55,32 @@ class OffscreenTarget:
         unbind_framebuffers(self.ctx)
         for obj in (self.fbo, self.resolve_fbo, self.color_rb, self.depth_rb, self.resolved):
             obj.release()
+
+
+def check_target_size(ctx, size: tuple[int, int]) -> None:
+    """A frame of `size` must fit the driver's largest renderbuffer, texture and viewport: past
+    them GL fails later and less clearly (an incomplete framebuffer, a clipped viewport)."""
+    limits = {"GL_MAX_RENDERBUFFER_SIZE": ctx.info["GL_MAX_RENDERBUFFER_SIZE"],
+              "GL_MAX_TEXTURE_SIZE": ctx.info["GL_MAX_TEXTURE_SIZE"],
+              "GL_MAX_VIEWPORT_DIMS": min(ctx.info["GL_MAX_VIEWPORT_DIMS"])}
+    name, limit = min(limits.items(), key=lambda item: item[1])
+    if max(size) > limit:
+        raise TesseraError("--size", f"{size[0]}x{size[1]} is larger than this renderer allows ({name} is {limit})")
+
+
+def complete_framebuffer(ctx, size: tuple[int, int], samples: int, colors: list, depth=None):
+    """A framebuffer of the attachments, or a one-line error saying the frame is too large for the
+    driver: within the GL limits a driver may still refuse the memory (llvmpipe: one resource
+    must stay under a few GiB, so 16384x16384 with MSAA 4 is refused)."""
+    check_target_size(ctx, size)
+    try:
+        return ctx.framebuffer(color_attachments=colors, depth_attachment=depth)
+    except moderngl.Error as exc:
+        per_pixel = (4 + (4 if depth is not None else 0)) * max(samples, 1)
+        gib = size[0] * size[1] * per_pixel / 2**30
+        msaa = f", MSAA {samples}x" if samples > 1 else ""
+        raise TesseraError("--size", f"the renderer could not make a {size[0]}x{size[1]} frame{msaa} "
+                                     f"(~{gib:.1f} GiB: {exc}); use a smaller --size or --msaa 0") from None
 
 
 def rgb_top_row_first(data: bytes, size: tuple[int, int]) -> np.ndarray:
