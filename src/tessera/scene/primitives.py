@@ -71,6 +71,10 @@ def sphere(radius: float = 0.5, segments: int = 32, rings: int = 16, name: str =
         for s in range(segments):
             a = r * (segments + 1) + s
             b = a + segments + 1
+            # At the poles one of the two has no area (its two pole corners are one point), and
+            # it is kept on purpose: those corners carry different u, so a height map displaces
+            # them apart and the sliver closes the gap between them (without it
+            # tests/gl/test_contour.py's crack test sees the sky through the pole).
             indices += [a, b, a + 1, a + 1, b, b + 1]
     return _mesh(name, positions, normals, uvs, indices)
 
