@@ -125,6 +125,7 @@ def test_every_subroutine_program_compiles(gl):
         parts = available = [registry.get(name).__new__(registry.get(name)) for name in registry.names()]
         settings = RenderSettings(dispatch="subroutines", relief_shadows=True)  # the shadows' relief ray compiled in too
         lod = parse_lod("parallax")
+        shadow_lod = None  # the shadow lookups' defines read it (passes/shadow.py lookup_defines)
 
         def technique(self, name):
             return name in self.on

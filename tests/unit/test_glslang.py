@@ -28,7 +28,7 @@ class StubLights:
 class StubFrame:
     """What the lit-pass builder reads of a frame, for a set of techniques (no GL)."""
 
-    def __init__(self, on, view=None, **settings):
+    def __init__(self, on, view=None, lod="parallax", **settings):
         from tessera.passes import registry
         from tessera.passes.displacement import parse_lod
         from tessera.renderer import RenderSettings
@@ -39,10 +39,20 @@ class StubFrame:
             part.lights = StubLights()
         self.view = view
         self.settings = RenderSettings(**settings)  # the default dispatch (variants)
-        self.lod = parse_lod("parallax")
+        self.lod = parse_lod(lod)
+        self.shadow_lod = None
 
     def technique(self, name):
         return name in self.on
+
+    def displaced_path(self, role):
+        """As much of displacement's answer as the shadow lookups' defines read (passes/shadow.py
+        lookup_defines): none without it; the tessellating LODs' own vertex stages (not mesh.vert)."""
+        from tessera.passes.displacement import DisplacedPath
+
+        if not self.technique("displacement"):
+            return None
+        return DisplacedPath("stub", {} if self.lod.tessellates else None, {}, self.lod.tessellates, None, {})
 
 
 def lit_variants():
@@ -61,6 +71,7 @@ def lit_variants():
     sets += [(name,) for name in added] + [thesis + (name,) for name in added] + [registry.names()]
     cases = [(StubFrame(on), "lit") for on in sets]
     cases.append((StubFrame(thesis, relief_shadows=True), "lit"))  # shadows' relief defines
+    cases.append((StubFrame(thesis, lod="contour"), "lit"))  # the sun's map point computed per pixel
     everything = frozenset(registry.names())
     for view, owner in registry.views():
         if view.lit_hook:

@@ -183,11 +183,33 @@ def relief_defines(frame) -> dict:
     return {"RELIEF_SHADOWS": True} if frame.settings.relief_shadows and frame.lod.marches else {}
 
 
+def lookup_defines(frame) -> dict:
+    """What the lit pass' lookups compile in (shadow/params.glsl, shadow/lookup.glsl).
+    SHADOW_RECEIVER_LIFT: the receiver lift, only where displaced surfaces are drawn and their
+    casters are coarser (elsewhere it is zero). SUN_LIGHT_VARYING: the sun's map coordinates from
+    the vertex stage, where every lit program of the frame starts at lighting/mesh.vert (plain
+    meshes and parallax shells; the tessellation stages do not write them). Under `--dispatch
+    subroutines` toggling displacement must compile nothing, so there both are decided as if
+    displaced surfaces were drawn."""
+    from tessera.passes.lighting import SUBROUTINES
+
+    if getattr(frame.settings, "dispatch", None) == SUBROUTINES:
+        displaced, vertex_stage_writes = True, not frame.lod.tessellates
+    else:
+        path = frame.displaced_path("lit")
+        displaced, vertex_stage_writes = path is not None, path is None or path.stages is None
+    defines = {}
+    if displaced and lifted_receivers(frame):
+        defines["SHADOW_RECEIVER_LIFT"] = True
+    if vertex_stage_writes:
+        defines["SUN_LIGHT_VARYING"] = True
+    return defines
+
+
 def common_lookup_uniforms(frame) -> dict:
     """The controls shadow/params.glsl shares between the sun, spot and point lookups."""
     settings = frame.settings
     return {
-        "u_shadow_coarse_casters": lifted_receivers(frame),
         "u_shadow_bias": settings.shadow_bias,
         "u_shadow_darkening": settings.shadow_darkening,
         "u_pcf_taps": PCF_TAPS if settings.pcf else 1,
@@ -372,7 +394,7 @@ class Shadows(Technique):
     def lit_defines(self, frame, variant: str) -> dict:
         if not frame.technique(self.name):
             return {}
-        return {"SHADOWS": True, **relief_defines(frame)}
+        return {"SHADOWS": True, **lookup_defines(frame), **relief_defines(frame)}
 
     def prepare(self, frame) -> None:
         self.sun.fit(self.gpu.gpu_scene, self._sun_direction())

@@ -33,7 +33,14 @@ struct Surface {
 // (Surface.uv_dx/uv_dy). A parallax hit's uv jumps between neighbouring pixels at every
 // occlusion edge of the height field (a brick's lip in front of the mortar); filtered by those
 // jumps, the texture blurred to its average colour along every edge (640x360 quality run,
-// albedo only: 36.2 -> 37.8 dB). On meshes drawn as they are it is plain texture().
+// albedo only: 36.2 -> 37.8 dB). Without a march the uv is the rasterized one, and plain texture()
+// filters it over that footprint: llvmpipe then picks the mip level once per 2x2 quad instead of
+// per pixel from explicit gradients (lighting+shadows+normalmap ~0.97x at 1280x720,
+// benchmarks/README.md).
 vec4 sample_map(sampler2D map, Surface s) {
+#ifdef PARALLAX
     return textureGrad(map, image_uv(s.uv), vec2(s.uv_dx.x, -s.uv_dx.y), vec2(s.uv_dy.x, -s.uv_dy.y));
+#else
+    return texture(map, image_uv(s.uv));
+#endif
 }

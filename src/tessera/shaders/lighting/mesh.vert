@@ -8,6 +8,10 @@ uniform float u_parallax_shell_offset;  // displacement x the height map's mean:
 uniform float u_parallax_shell;         // the same as a height in the slab, 0..1 (gpu_scene.parallax_shell_uniforms)
 #endif
 
+#ifdef SUN_LIGHT_VARYING
+uniform mat4 u_light_matrix;  // the sun's (shadow/lookup.glsl)
+#endif
+
 out Fragment {
 #include "fragment_fields.glsl"
 } frag;
@@ -19,6 +23,11 @@ void main() {
     world.xyz += frag.normal * u_parallax_shell_offset;
 #endif
     frag.position = world.xyz;
+#ifdef SUN_LIGHT_VARYING
+    // The sun's projection is orthographic, so its map coordinates are an affine function of the
+    // position and interpolate to exactly what the fragment would compute (shadow/lookup.glsl).
+    frag.sun_light = (u_light_matrix * world).xyz * 0.5 + 0.5;
+#endif
     frag.tangent = normalize(mat3(in_model) * in_tangent.xyz);
     frag.bitangent = cross(frag.normal, frag.tangent) * tangent_sign();
     frag.uv = material_uv();

@@ -8,7 +8,8 @@
 // receiver onto the casting surface (shadow/params.glsl says why): by the parallax hit's depth
 // below the shell (parallax and contour), or at most the object's displacement when tessellated.
 void shadows_surface(inout Surface s) {
-    if (u_shadow_coarse_casters && gl_FrontFacing) {
+#ifdef SHADOW_RECEIVER_LIFT
+    if (gl_FrontFacing) {
 #if defined(PARALLAX)
         float below_caster = max(u_parallax_shell - s.height, 0.0) * abs(u_displacement);  // the shell is this far up
 #else
@@ -16,6 +17,7 @@ void shadows_surface(inout Surface s) {
 #endif
         shadow_receiver_lift = s.base_normal * below_caster;
     }
+#endif
 }
 
 // The sun's visibility and the factor on its diffuse light.

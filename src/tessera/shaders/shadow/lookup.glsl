@@ -8,9 +8,26 @@ uniform mat4 u_light_matrix;
 #include "shadow/pcf.glsl"
 uniform vec3 u_shadow_light_dir;   // the way the light travels
 
-float shadow_visibility(vec3 world_position, vec3 normal) {
+// The point in the map's space (0..1 on each axis). With SUN_LIGHT_VARYING (passes/shadow.py:
+// every lit program of the frame starts at lighting/mesh.vert) the vertex stage transformed it,
+// unless a parallax march moved the point; the receiver lift is a direction, moved by the
+// matrix' linear part alone (the projection is orthographic). Per pixel, the transform cost
+// llvmpipe about 10 % of lighting+shadows+normalmap at 1280x720 (benchmarks/README.md).
+vec3 sun_map_point(vec3 world_position) {
+#if defined(SUN_LIGHT_VARYING) && !defined(PARALLAX)
+    vec3 p = frag.sun_light;
+#ifdef SHADOW_RECEIVER_LIFT
+    p += mat3(u_light_matrix) * shadow_receiver_lift * 0.5;
+#endif
+    return p;
+#else
     vec4 light = u_light_matrix * vec4(world_position + shadow_receiver_lift, 1.0);
-    vec3 p = light.xyz / light.w * 0.5 + 0.5;
+    return light.xyz / light.w * 0.5 + 0.5;
+#endif
+}
+
+float shadow_visibility(vec3 world_position, vec3 normal) {
+    vec3 p = sun_map_point(world_position);
     if (any(lessThan(p, vec3(0.0))) || any(greaterThan(p, vec3(1.0)))) {
         return 1.0;  // outside the map: nothing there casts
     }

@@ -8,6 +8,8 @@ uniform int u_pcf_taps;            // 1 = single lookup, 3 = 3x3 PCF (the sun: s
 // above the point a fragment shows. The lit pass then lifts every lookup's receiver point along
 // the base normal by that much (at most), onto the caster, so a surface never shadows itself
 // -- for the sun, spot and point lights alike, whatever their angle. Set once per fragment.
+// SHADOW_RECEIVER_LIFT (passes/shadow.py) compiles the lift in only where a frame draws displaced
+// surfaces with such casters: elsewhere it is zero, and llvmpipe would still pay for moving
+// every lookup by it.
 uniform float u_max_displacement;     // this object's, world units
-uniform bool u_shadow_coarse_casters;
 vec3 shadow_receiver_lift = vec3(0.0);
