@@ -186,7 +186,8 @@ def relief_defines(frame) -> dict:
 def lookup_defines(frame) -> dict:
     """What the lit pass' lookups compile in (shadow/params.glsl, shadow/lookup.glsl).
     SHADOW_RECEIVER_LIFT: the receiver lift, only where displaced surfaces are drawn and their
-    casters are coarser (elsewhere it is zero). SUN_LIGHT_VARYING: the sun's map coordinates from
+    casters are coarser (elsewhere it is zero). SUN_PCF: the sun's 3x3 PCF (else one nearest
+    compare). SUN_LIGHT_VARYING: the sun's map coordinates from
     the vertex stage, where every lit program of the frame starts at lighting/mesh.vert (plain
     meshes and parallax shells; the tessellation stages do not write them). Under `--dispatch
     subroutines` toggling displacement must compile nothing, so there both are decided as if
@@ -203,6 +204,8 @@ def lookup_defines(frame) -> dict:
         defines["SHADOW_RECEIVER_LIFT"] = True
     if vertex_stage_writes:
         defines["SUN_LIGHT_VARYING"] = True
+    if frame.settings.pcf:
+        defines["SUN_PCF"] = True
     return defines
 
 

@@ -2,7 +2,7 @@
 // one bias/darkening/PCF setting means the same for all (RenderSettings.shadow_*).
 uniform float u_shadow_bias;
 uniform float u_shadow_darkening;  // the seed's 0.25: share of diffuse light kept in shadow
-uniform int u_pcf_taps;            // 1 = single lookup, 3 = 3x3 PCF (the sun: shadow/lookup.glsl pcf_3x3)
+uniform int u_pcf_taps;            // 1 = single lookup, 3 = 3x3 PCF (the spot and point lights; the sun's is SUN_PCF)
 // When the shadow passes draw displaced surfaces coarser than the camera pass does (a shadow
 // LOD of their own, or parallax shells), the casting surface can lie up to one displacement
 // above the point a fragment shows. The lit pass then lifts every lookup's receiver point along
