@@ -80,6 +80,7 @@ FOUR_LINEAR_LOOKUPS = """    vec2 size = vec2(textureSize(u_shadow_map, 0));
 """
 RELIEF_STEPS = ("        steps = clamp(int(ceil(texels / u_parallax_texels_per_step)), 1, u_parallax_max_steps);",
                 "        steps = clamp(int(ceil(texels / (STEP))), 1, u_parallax_max_steps);")  # the relief ray's, not the march's
+RELIEF_RULE = "        if (relief_shadow_pixels(uv_span, rise, mip, uv_dx, uv_dy) < u_relief_min_pixels) {"
 SUN_PCF_CALL = "    return pcf_3x3(u_shadow_map, p.xy, depth);\n"
 PCF_NINE_EARLY_OUT = {"shadow/lookup.glsl": [(SUN_PCF_CALL, NINE_LOOKUPS.replace("EARLY_OUT", "true"))]}
 PCF_NO_EARLY_OUT = {"shadow/lookup.glsl": [(SUN_PCF_CALL, NINE_LOOKUPS.replace("EARLY_OUT", "false"))]}
@@ -202,16 +203,22 @@ def variant_sets() -> dict[str, list[Variant]]:
         # relief shadows, each against the line without them above it
         "relief": [
             Variant("the four", FOUR),
-            Variant("  the four + relief shadows", FOUR, settings={"relief_shadows": True}, ref=0),
+            Variant("  the four + relief shadows", FOUR, settings={"relief_shadows": "on"}, ref=0),
+            Variant("  the four + relief shadows auto (rays only where a shadow can show)", FOUR,
+                    settings={"relief_shadows": "auto"}, ref=0),
             Variant("lighting+shadows+normalmap", LSN),
-            Variant("  lighting+shadows+normalmap + relief shadows", LSN, settings={"relief_shadows": True}, ref=2),
+            Variant("  lighting+shadows+normalmap + relief shadows", LSN, settings={"relief_shadows": "on"}, ref=3),
             Variant("the four, no shadow cache", FOUR, settings={"shadow_cache": False}),
-            Variant("  the four, no shadow cache + relief shadows", FOUR, settings={"shadow_cache": False, "relief_shadows": True}, ref=4),
-            Variant("  the four + relief shadows, rays to the slab's top (not the field's)", FOUR, settings={"relief_shadows": True},
+            Variant("  the four, no shadow cache + relief shadows", FOUR, settings={"shadow_cache": False, "relief_shadows": "on"}, ref=5),
+            Variant("  the four + relief shadows, rays to the slab's top (not the field's)", FOUR, settings={"relief_shadows": "on"},
                     edits={"displacement/parallax.glsl": [("float rise = u_parallax_top - height;", "float rise = 1.0 - height;")]}),
-            Variant("  the four + relief shadows, no sample (the ray's set-up alone)", FOUR, settings={"relief_shadows": True},
+            # a constant count: Mesa folds the loop away and with it every instruction only the
+            # loop used (the set-up too); the count 0 at run time keeps them and one masked pass
+            Variant("  the four + relief shadows, loop folded away (no ray code left)", FOUR, settings={"relief_shadows": "on"},
                     edits={"displacement/parallax.glsl": [("for (int i = 1; i < steps; ++i) {", "for (int i = 1; i < 0; ++i) {")]}),
-            Variant("  the four + relief shadows, 2 texels per step", FOUR, settings={"relief_shadows": True},
+            Variant("  the four + relief shadows, no sample: count 0 at run time, no rule", FOUR, settings={"relief_shadows": "on"},
+                    edits={"displacement/parallax.glsl": [(RELIEF_RULE, "        if (u_relief_min_pixels < 1e5) {")]}),
+            Variant("  the four + relief shadows, 2 texels per step", FOUR, settings={"relief_shadows": "on"},
                     edits={"displacement/parallax.glsl": [(RELIEF_STEPS[0], RELIEF_STEPS[1].replace("STEP", "2.0 * u_parallax_texels_per_step"))]}),
         ],
         "future": [

@@ -39,9 +39,9 @@ from scenes import brick_height, relief_floor, render, step_height, write_textur
 
 FINE_TRUTH = {"shadow_map_size": 8192, "shadow_bias": 0.0003}
 VARIANTS = (  # label, settings
-    ("parallax, shells, no relief shadows", {"lod": "parallax", "relief_shadows": False}),
-    ("parallax, shells + relief shadows", {"lod": "parallax", "relief_shadows": True}),
-    ("parallax, displaced casters screen:16", {"lod": "parallax", "shadow_casters": "displaced", "relief_shadows": False}),
+    ("parallax, shells, no relief shadows", {"lod": "parallax", "relief_shadows": "off"}),
+    ("parallax, shells + relief shadows", {"lod": "parallax", "relief_shadows": "on"}),
+    ("parallax, displaced casters screen:16", {"lod": "parallax", "shadow_casters": "displaced", "relief_shadows": "off"}),
     ("screen:1, shadows as the camera sees (the truth's)", {"lod": "screen:1", "shadow_lod": None}),
     ("screen:1, the same, map 8192, bias 0.0003", {"lod": "screen:1", "shadow_lod": None, **FINE_TRUTH}),
 )

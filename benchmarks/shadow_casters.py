@@ -21,15 +21,15 @@ import sys
 from tessera.bench.quality import QualityRig, ViewRenderer, measure_setting, render_truths, time_views
 
 VARIANTS = (  # label, settings changes
-    ("parallax, shell casters", {"lod": "parallax", "shadow_casters": "shell", "relief_shadows": False}),
-    ("parallax, displaced casters screen:16", {"lod": "parallax", "shadow_casters": "displaced", "shadow_lod": "screen:16", "relief_shadows": False}),
-    ("parallax, displaced casters screen:4", {"lod": "parallax", "shadow_casters": "displaced", "shadow_lod": "screen:4", "relief_shadows": False}),
-    ("parallax, displaced casters fixed:16", {"lod": "parallax", "shadow_casters": "displaced", "shadow_lod": "fixed:16", "relief_shadows": False}),
-    ("contour:8, shell casters", {"lod": "contour:8", "shadow_casters": "shell", "relief_shadows": False}),
-    ("contour:8, displaced casters screen:16", {"lod": "contour:8", "shadow_casters": "displaced", "shadow_lod": "screen:16", "relief_shadows": False}),
+    ("parallax, shell casters", {"lod": "parallax", "shadow_casters": "shell", "relief_shadows": "off"}),
+    ("parallax, displaced casters screen:16", {"lod": "parallax", "shadow_casters": "displaced", "shadow_lod": "screen:16", "relief_shadows": "off"}),
+    ("parallax, displaced casters screen:4", {"lod": "parallax", "shadow_casters": "displaced", "shadow_lod": "screen:4", "relief_shadows": "off"}),
+    ("parallax, displaced casters fixed:16", {"lod": "parallax", "shadow_casters": "displaced", "shadow_lod": "fixed:16", "relief_shadows": "off"}),
+    ("contour:8, shell casters", {"lod": "contour:8", "shadow_casters": "shell", "relief_shadows": "off"}),
+    ("contour:8, displaced casters screen:16", {"lod": "contour:8", "shadow_casters": "displaced", "shadow_lod": "screen:16", "relief_shadows": "off"}),
     # relief shadows: the shells' map plus a ray through the height map
-    ("parallax, shells + relief shadows", {"lod": "parallax", "shadow_casters": "shell", "relief_shadows": True}),
-    ("contour:8, shells + relief shadows", {"lod": "contour:8", "shadow_casters": "shell", "relief_shadows": True}),
+    ("parallax, shells + relief shadows", {"lod": "parallax", "shadow_casters": "shell", "relief_shadows": "on"}),
+    ("contour:8, shells + relief shadows", {"lod": "contour:8", "shadow_casters": "shell", "relief_shadows": "on"}),
 )
 
 

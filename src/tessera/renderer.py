@@ -61,8 +61,11 @@ class RenderSettings:
     shadow_casters: str = "shell"
     # Under the marching LODs, the sun's shadows of the relief on itself (passes/shadow.py
     # relief_defines): a short ray from the march's hit towards the sun through the height map,
-    # beside the shells' cached map.
-    relief_shadows: bool = False
+    # beside the shells' cached map. "auto" casts it only where its shadow can show, "on" from
+    # every lit pixel (the reference), "off" never. Off by default: on llvmpipe any of it compiled
+    # in costs 6-7 % of the four's frame even where no ray takes a sample, and on the default
+    # orbit it changes 1 pixel (benchmarks/README.md, "Relief shadows").
+    relief_shadows: str = "off"
     # The thesis' geometry-shader face normals: at 2 px per edge they measured 0.5 dB better
     # than height-derivative normals at no more cost; height normals win by 0.9-1.5 dB at
     # coarser targets (3 px and more) but cost up to 1.9x in the lit pass on llvmpipe, so the

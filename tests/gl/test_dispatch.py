@@ -123,7 +123,7 @@ def test_every_subroutine_program_compiles(gl):
     class EverythingOn:  # what the builder reads of a frame: every technique on and taking part
         on = frozenset(registry.names())
         parts = available = [registry.get(name).__new__(registry.get(name)) for name in registry.names()]
-        settings = RenderSettings(dispatch="subroutines", relief_shadows=True)  # the shadows' relief ray compiled in too
+        settings = RenderSettings(dispatch="subroutines", relief_shadows="on")  # the shadows' relief ray compiled in too
         lod = parse_lod("parallax")
         shadow_lod = None  # the shadow lookups' defines read it (passes/shadow.py lookup_defines)
 

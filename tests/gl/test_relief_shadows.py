@@ -26,6 +26,9 @@ SIZE = (320, 180)
 SHADOW_LENGTH = 0.3  # world units: the step's sun is at atan(RELIEF_STEP / SHADOW_LENGTH), 18.4 degrees
 LIT = frozenset({"displacement", "lighting"})
 SHADOWED = LIT | {"shadows"}
+# auto (the default) casts the ray only where its shadow can show, on everywhere: both must keep
+# the physics (the scenes' suns are low enough for every shadow here to show).
+MODES = ("auto", "on")
 
 
 @pytest.fixture(scope="module")
@@ -109,12 +112,13 @@ def darkened(gl, scene, **settings) -> np.ndarray:
     return (draw(gl, scene, LIT) - draw(gl, scene, SHADOWED, **settings)).max(axis=2) > 8
 
 
-def test_relief_shadow_of_a_step_has_the_exact_length_and_place(gl, no_gl_errors, step_scene):
+@pytest.mark.parametrize("mode", MODES)
+def test_relief_shadow_of_a_step_has_the_exact_length_and_place(gl, no_gl_errors, step_scene, mode):
     stripes = low_stripes(gl, step_scene)
     assert len(stripes) >= 10, "the view should show whole low stripes"
     length, sun_side = expected_shadow_pixels()
     assert length > 15.0, "the shadow should span many pixels"
-    dark = darkened(gl, step_scene, relief_shadows=True)
+    dark = darkened(gl, step_scene, relief_shadows=mode)
     for row, start, end in stripes:
         shadowed = dark[row, start:end][::-sun_side]  # index 0: the stripe's end at the step on the sun's side
         assert end - start > length + 4, "the stripe should be wider than the shadow"
@@ -129,17 +133,19 @@ def test_relief_shadow_of_a_step_has_the_exact_length_and_place(gl, no_gl_errors
                                                f"the step casts {length:.1f} px"
 
 
-def test_relief_never_shadows_a_field_the_sun_rises_above(gl, no_gl_errors, waves_scene):
+@pytest.mark.parametrize("mode", MODES)
+def test_relief_never_shadows_a_field_the_sun_rises_above(gl, no_gl_errors, waves_scene, mode):
     """No acne: where the sun is steeper than every slope, the ray from any point stays above
     the field (the hit and the bilinear field disagree by a little on the slopes)."""
     red = draw(gl, waves_scene, frozenset({"displacement"}))[..., 0]
     plane = red > 150
     assert plane.mean() > 0.2
-    dark = darkened(gl, waves_scene, relief_shadows=True)
+    dark = darkened(gl, waves_scene, relief_shadows=mode)
     assert dark[plane].mean() == 0.0, f"{dark[plane].mean():.2%} of the waves shadowed (acne)"
 
 
-def test_relief_shadows_in_v_grooves_are_where_the_exact_field_casts_them(gl, no_gl_errors, groove_scene):
+@pytest.mark.parametrize("mode", MODES)
+def test_relief_shadows_in_v_grooves_are_where_the_exact_field_casts_them(gl, no_gl_errors, groove_scene, mode):
     row = SIZE[1] // 2
     columns = np.arange(SIZE[0]) + 0.5
     world_x = np.linspace(0.0, 1.0, 4001)
@@ -148,13 +154,34 @@ def test_relief_shadows_in_v_grooves_are_where_the_exact_field_casts_them(gl, no
     exact = exactly_shadowed(np.interp(columns, on_image[order], world_x[order]), GROOVE_SUN_DEG)
     expected = runs(exact)
     assert len(expected) == 1 and expected[0][1] - expected[0][0] >= 10, "the view should show a groove's shadow"
-    got = runs(darkened(gl, groove_scene, relief_shadows=True)[row])
+    got = runs(darkened(gl, groove_scene, relief_shadows=mode)[row])
     # Each groove's shadow where the exact field casts it, to a pixel at either end; nothing else.
     assert len(got) == len(expected), f"shadow runs {got}, the exact field casts {expected}"
     for (start, end), (exact_start, exact_end) in zip(got, expected):
         assert abs(start - exact_start) <= 1 and abs(end - exact_end) <= 1, f"shadow {start}..{end}, exact {exact_start}..{exact_end}"
 
 
+def lookups_view(gl, scene, mode) -> np.ndarray:
+    """The tesslevel view (height lookups per pixel, the march's and the relief ray's together)."""
+    return draw(gl, scene, SHADOWED, view="tesslevel", relief_shadows=mode)
+
+
+def test_auto_takes_no_ray_sample_where_the_sun_rises_above_the_field(gl, no_gl_errors, waves_scene):
+    """The rule: a sun steeper than every slope of the field (the waves', 17 degrees, under 35)
+    can cast no relief shadow, so auto's ray takes no sample there (its lookups in the tesslevel
+    view are the march's alone), where on samples the whole way up to the field's top."""
+    off, auto, on = (lookups_view(gl, waves_scene, mode) for mode in ("off", "auto", "on"))
+    assert (np.abs(on - off).max(axis=2) > 0).mean() > 0.1, "on: the relief ray's lookups should show in the view"
+    assert np.array_equal(auto, off), f"auto sampled on {(np.abs(auto - off).max(axis=2) > 0).mean():.1%} of the image"
+
+
+def test_auto_casts_the_ray_where_its_shadow_shows(gl, no_gl_errors, step_scene):
+    """Where the sun is low over a step, auto's ray takes the samples on's does."""
+    off, auto, on = (lookups_view(gl, step_scene, mode) for mode in ("off", "auto", "on"))
+    assert (np.abs(auto - off).max(axis=2) > 0).mean() > 0.1
+    assert np.array_equal(auto, on)
+
+
 def test_relief_shadows_off_leave_the_relief_unshadowed(gl, no_gl_errors, step_scene):
     """Off (and what the shells' map alone gives): no shadow on the plane at all."""
-    assert darkened(gl, step_scene, relief_shadows=False).mean() == 0.0
+    assert darkened(gl, step_scene, relief_shadows="off").mean() == 0.0

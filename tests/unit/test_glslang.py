@@ -70,7 +70,8 @@ def lit_variants():
     sets = [c for r in range(len(thesis) + 1) for c in itertools.combinations(thesis, r)]
     sets += [(name,) for name in added] + [thesis + (name,) for name in added] + [registry.names()]
     cases = [(StubFrame(on), "lit") for on in sets]
-    cases.append((StubFrame(thesis, relief_shadows=True), "lit"))  # shadows' relief defines
+    cases.append((StubFrame(thesis, relief_shadows="on"), "lit"))  # the shadows' relief ray, with and without
+    cases.append((StubFrame(thesis, relief_shadows="auto"), "lit"))  # its rule
     cases.append((StubFrame(thesis, lod="contour"), "lit"))  # the sun's map point computed per pixel
     everything = frozenset(registry.names())
     for view, owner in registry.views():

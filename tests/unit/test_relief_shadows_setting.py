@@ -1,26 +1,64 @@
 """--relief-shadows reaches the settings and the lit pass' defines only where the lit pass
-marches (no GL: tests/gl/test_relief_shadows.py renders it)."""
+marches, and its rule's threshold reaches the shader (no GL: tests/gl/test_relief_shadows.py
+renders it)."""
 
 import argparse
+from dataclasses import replace
 from types import SimpleNamespace
 
+import pytest
+
 from tessera.commands.args import add_render_arguments, settings_from_args
+from tessera.errors import TesseraError
 from tessera.passes.displacement import parse_lod
-from tessera.passes.shadow import relief_defines
+from tessera.passes.shadow import RELIEF_MIN_SHADOW_PIXELS, relief_defines, relief_hud_line, relief_uniforms
+from tessera.renderer import RenderSettings
 
 
-def test_the_flag_turns_relief_shadows_on_and_they_are_off_by_default():
+def parsed(argv):
     parser = argparse.ArgumentParser()
     add_render_arguments(parser)
-    assert settings_from_args(parser.parse_args([])).relief_shadows is False
-    assert settings_from_args(parser.parse_args(["--relief-shadows"])).relief_shadows is True
+    return settings_from_args(parser.parse_args(argv))
+
+
+def test_the_flag_picks_auto_on_or_off_and_off_is_the_default():
+    assert parsed([]).relief_shadows == "off"
+    assert parsed(["--relief-shadows", "auto"]).relief_shadows == "auto"
+    assert parsed(["--relief-shadows", "on"]).relief_shadows == "on"
+    assert parsed(["--relief-shadows", "off"]).relief_shadows == "off"
+
+
+def test_a_value_the_flag_does_not_know_is_refused(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        parsed(["--relief-shadows", "always"])
+    assert exit_info.value.code == 2
+    assert "--relief-shadows" in capsys.readouterr().err
+    with pytest.raises(TesseraError, match="--relief-shadows"):
+        RenderSettings.from_values(relief_shadows=True)
 
 
 def test_relief_shadows_compile_in_only_under_the_marching_lods():
-    def frame(lod, on):
-        return SimpleNamespace(lod=parse_lod(lod), settings=SimpleNamespace(relief_shadows=on))
+    def frame(lod, mode):
+        return SimpleNamespace(lod=parse_lod(lod), settings=SimpleNamespace(relief_shadows=mode))
 
-    assert relief_defines(frame("parallax", True)) == {"RELIEF_SHADOWS": True}
-    assert relief_defines(frame("contour", True)) == {"RELIEF_SHADOWS": True}
-    assert relief_defines(frame("screen:2", True)) == {}  # tessellated casters are the displaced surface itself
-    assert relief_defines(frame("parallax", False)) == {}
+    assert relief_defines(frame("parallax", "auto")) == {"RELIEF_SHADOWS": True, "RELIEF_AUTO": True}
+    assert relief_defines(frame("contour", "on")) == {"RELIEF_SHADOWS": True}
+    assert relief_defines(frame("screen:2", "auto")) == {}  # tessellated casters are the displaced surface itself
+    assert relief_defines(frame("parallax", "off")) == {}
+
+
+def test_auto_skips_shadows_under_its_pixel_threshold_and_on_has_no_rule():
+    def frame(mode):
+        return SimpleNamespace(settings=SimpleNamespace(relief_shadows=mode))
+
+    assert relief_uniforms(frame("auto")) == {"u_relief_min_pixels": RELIEF_MIN_SHADOW_PIXELS}
+    assert 0.0 < RELIEF_MIN_SHADOW_PIXELS <= 1.0  # a shadow shorter than a pixel at most
+    assert relief_uniforms(frame("on")) == {}  # the rule is not compiled in: every ray runs
+
+
+def test_the_hud_names_the_mode_where_relief_shadows_can_be_drawn():
+    auto = RenderSettings(relief_shadows="auto")  # every technique on (the default)
+    assert relief_hud_line(auto, parse_lod("parallax")) == "relief shadows auto (where they can show)"
+    assert relief_hud_line(RenderSettings(), parse_lod("contour:32")) == "relief shadows off"
+    assert relief_hud_line(auto, parse_lod("screen:2")) is None  # tessellated: the map holds the relief
+    assert relief_hud_line(replace(auto, techniques=frozenset({"displacement", "lighting"})), parse_lod("parallax")) is None

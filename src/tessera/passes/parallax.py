@@ -9,6 +9,7 @@ differences (wrapping, as the textures tile) of the height map's level of the sa
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import moderngl
@@ -35,6 +36,81 @@ def _central_slopes(height: np.ndarray) -> np.ndarray:
     dh_du = (np.roll(height, -1, axis=1) - np.roll(height, 1, axis=1)) * (0.5 * columns)
     dh_dv = -(np.roll(height, -1, axis=0) - np.roll(height, 1, axis=0)) * (0.5 * rows)
     return np.stack([dh_du, dh_dv], axis=2).astype(np.float32)
+
+
+# Relief shadows' climb table (shaders/displacement/parallax.glsl relief_shadow_pixels): per mip
+# level and per slope of the sun's ray, the most the field rises above that ray anywhere in the
+# map, in any direction. Rays rising 2^(j/2 - 5) slab heights per texel for j = 0.. (the last
+# value stands for all steeper ones; flatter rays are never skipped).
+RELIEF_LEVELS = 16
+RELIEF_DIRECTIONS = 16  # searched, not stored: the shader takes the worst
+RELIEF_SLOPES = 10
+RELIEF_RAY_SLOPES = 2.0 ** (np.arange(RELIEF_SLOPES) / 2.0 - 5.0)
+
+
+def relief_climbs(height: np.ndarray) -> np.ndarray:
+    """(RELIEF_LEVELS * RELIEF_SLOPES,) float32, row by level: for a sun ray leaving the field
+    at any point and rising RELIEF_RAY_SLOPES[j] slab heights per texel of level L, in any of
+    RELIEF_DIRECTIONS directions, the most the field rises above that ray: max over a < b along
+    any line of h(b) - h(a) - slope (b - a). A level receiver's shadow is no longer than that
+    over the slope (texels), and there is none where it is under the ray's tolerance. Row L
+    also covers level L + 1 (the shader indexes floor(mip), its sampler reads the nearest
+    level): the same ray there rises twice as much per texel, two slope steps on. Cached by
+    content (the default scene's maps are drawn by many renderers in one process); about a
+    second for a 512 x 512 map."""
+    height = np.ascontiguousarray(height, dtype=np.float32)
+    return _climbs(height.tobytes(), height.shape)
+
+
+@functools.lru_cache(maxsize=8)
+def _climbs(data: bytes, shape: tuple) -> np.ndarray:
+    levels = mip_chain(np.frombuffer(data, np.float32).reshape(shape))[:RELIEF_LEVELS]
+    climbs = [_level_climbs(level).max(axis=0) for level in levels]
+    climbs += [climbs[-1]] * (RELIEF_LEVELS + 1 - len(climbs))
+    table = np.empty((RELIEF_LEVELS, RELIEF_SLOPES), np.float32)
+    for level in range(RELIEF_LEVELS):
+        coarser = climbs[level + 1]
+        table[level] = np.maximum(climbs[level], np.concatenate([coarser[2:], np.repeat(coarser[-1:], 2)]))
+    table.flags.writeable = False
+    return table.reshape(-1)
+
+
+def _level_climbs(level: np.ndarray) -> np.ndarray:
+    """(RELIEF_DIRECTIONS, RELIEF_SLOPES) of one level: lines of its bilinear field one texel
+    apart in each direction, long enough to wrap the tile and reach as far as the flattest ray
+    can be overtopped (1 / its slope texels); a line read backwards is the opposite direction."""
+    climbs = np.empty((RELIEF_DIRECTIONS, RELIEF_SLOPES), np.float32)
+    reach = int(np.ceil(1.0 / RELIEF_RAY_SLOPES[0]))
+    for k in range(RELIEF_DIRECTIONS // 2):
+        heights, along = _line_profiles(level, 2.0 * np.pi * k / RELIEF_DIRECTIONS, reach)
+        climbs[k] = _climbs_over_rays(heights, along)
+        climbs[k + RELIEF_DIRECTIONS // 2] = _climbs_over_rays(heights[:, ::-1], along)
+    return climbs
+
+
+def _line_profiles(level: np.ndarray, angle: float, reach: int) -> tuple[np.ndarray, np.ndarray]:
+    rows, columns = level.shape
+    count = max(rows, columns)
+    along = np.arange(count + reach, dtype=np.float32)
+    across = np.arange(count, dtype=np.float32)[:, None]
+    x = -np.float32(np.sin(angle)) * across + np.float32(np.cos(angle)) * along  # columns
+    y = np.float32(np.cos(angle)) * across + np.float32(np.sin(angle)) * along  # rows
+    x0, y0 = np.floor(x), np.floor(y)
+    fx, fy = x - x0, y - y0
+    c0, r0 = x0.astype(np.int64) % columns, y0.astype(np.int64) % rows
+    c1, r1 = (c0 + 1) % columns, (r0 + 1) % rows
+    top = level[r0, c0] + (level[r0, c1] - level[r0, c0]) * fx
+    bottom = level[r1, c0] + (level[r1, c1] - level[r1, c0]) * fx
+    return top + (bottom - top) * fy, along
+
+
+def _climbs_over_rays(heights: np.ndarray, along: np.ndarray) -> np.ndarray:
+    climbs = np.empty(RELIEF_SLOPES, np.float32)
+    for j, slope in enumerate(RELIEF_RAY_SLOPES):
+        over_ray = heights - np.float32(slope) * along  # h(b) - slope b; minus its running minimum:
+        over_ray -= np.minimum.accumulate(over_ray, axis=1)  # the best a < b
+        climbs[j] = over_ray.max()
+    return climbs
 
 
 def upload_slope_map(ctx, levels: list[np.ndarray]):

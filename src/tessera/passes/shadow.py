@@ -26,9 +26,11 @@ from pyglm import glm
 
 from tessera.gl.debug import label, pass_group
 from tessera.gl.targets import unbind_framebuffers
+from tessera.gl.textures import read_red
 from tessera.gpu_scene import DrawPass, GpuScene, draw_scene
 from tessera.passes import displacement
 from tessera.passes.displacement import LodView
+from tessera.passes.parallax import relief_climbs
 from tessera.passes.technique import THESIS, Setting, Technique, View
 
 SHADOW_UNIT = 3
@@ -173,6 +175,14 @@ def lifted_receivers(frame) -> bool:
     return coarse_casters(frame) and not displacement.displaced_casters(frame)
 
 
+RELIEF_SHADOWS = ("auto", "on", "off")  # RenderSettings.relief_shadows
+# Under "auto" the relief ray takes no sample where every shadow its point could lie in is
+# shorter than this on screen (parallax.glsl relief_shadow_pixels): such a shadow covers less
+# than half of any pixel it crosses. 0.25, 0.5 and 1 px gave the same images on the default
+# orbit and at a low sun as "on" (benchmarks/README.md, "Relief shadows").
+RELIEF_MIN_SHADOW_PIXELS = 0.5
+
+
 def relief_defines(frame) -> dict:
     """Relief shadows (RenderSettings.relief_shadows): under the marching LODs the shells cast
     into the sun's map and every lookup is lifted onto them, so the relief never shadows itself
@@ -180,7 +190,29 @@ def relief_defines(frame) -> dict:
     (displacement/parallax.glsl parallax_sun_visibility). Only where the lit pass marches (the
     tessellated LODs' casters are the displaced surface itself); compiled into displaced
     materials only (shadow/lit.glsl tests PARALLAX too)."""
-    return {"RELIEF_SHADOWS": True} if frame.settings.relief_shadows and frame.lod.marches else {}
+    mode = frame.settings.relief_shadows
+    if mode == "off" or not frame.lod.marches:
+        return {}
+    return {"RELIEF_SHADOWS": True, "RELIEF_AUTO": True} if mode == "auto" else {"RELIEF_SHADOWS": True}
+
+
+def relief_uniforms(frame) -> dict:
+    """"auto" looks for the relief's shadows only where they can show (RELIEF_MIN_SHADOW_PIXELS;
+    its rule compiled in: RELIEF_AUTO); "on" marches every lit pixel's ray in full, without the
+    rule's own cost (the reference the rule is checked against)."""
+    return {"u_relief_min_pixels": RELIEF_MIN_SHADOW_PIXELS} if frame.settings.relief_shadows == "auto" else {}
+
+
+RELIEF_HUD = {"auto": "relief shadows auto (where they can show)", "on": "relief shadows on (every lit pixel)",
+              "off": "relief shadows off"}
+
+
+def relief_hud_line(settings, lod) -> str | None:
+    """The viewer's HUD line saying which relief shadows are drawn, where they can be drawn at
+    all: with shadows and displacement on, under a marching LOD (`lod`, resolved)."""
+    if not {"shadows", "displacement"} <= set(settings.techniques) or not lod.marches:
+        return None
+    return RELIEF_HUD[settings.relief_shadows]
 
 
 def lookup_defines(frame) -> dict:
@@ -354,14 +386,18 @@ class Shadows(Technique):
         Setting("pcf", None, "3x3 PCF (a 3-texel box over the compares) instead of one nearest compare", kind="bool", label="PCF (sampler2DShadow)"),
         Setting("shadow_cache", None, "draw a static light's map once", kind="bool", label="shadow cache (static maps drawn once)"),
         Setting("relief_shadows", None, "under --lod parallax/contour: the sun's shadows of the height-mapped relief on itself "
-                "(brick edges and mortar at a low sun), from a short ray through the height map beside the shells' cached map",
-                flag="--relief-shadows", kind="bool", label="relief shadows (height-map ray)"),
+                "(brick edges and mortar at a low sun), from a short ray through the height map beside the shells' cached map; "
+                "auto: only where such a shadow can be half a pixel long or more, on: every lit pixel's ray",
+                flag="--relief-shadows", kind="choice", choices=RELIEF_SHADOWS, label="relief shadows (height-map ray)",
+                metavar="auto|on|off"),
     )
     views = (View("shadowmap", "the sun's depth map, contrast-stretched", key="M", main="own", background=(0.0, 0.0, 0.0)),)
 
     def __init__(self, gpu):
         super().__init__(gpu)
         self.sun = ShadowPass(gpu.ctx, gpu.programs, gpu.settings.shadow_map_size)
+        self.relief = False  # whether this frame's lit pass casts relief shadows (bind)
+        self.climbs: dict[int, object] = {}  # per height texture: its relief_climbs
 
     def takes_part(self, frame) -> bool:
         return frame.technique(self.name) or self._view_shown(frame)
@@ -410,13 +446,24 @@ class Shadows(Technique):
     def bind(self, frame) -> dict:
         if self.gpu.scene.sun is not None:
             self.sun.bind(frame.settings.pcf)
-        return self.sun.lookup_uniforms(frame, self._sun_direction())
+        self.relief = frame.technique(self.name) and bool(relief_defines(frame))
+        return self.sun.lookup_uniforms(frame, self._sun_direction()) | relief_uniforms(frame)
+
+    def bind_object(self, obj, part) -> dict:
+        """Relief shadows' climb table of a displaced part's height map (their rule's data)."""
+        if not self.relief or not part.material.displaced:
+            return {}
+        height = part.material.height
+        if height.glo not in self.climbs:
+            self.climbs[height.glo] = relief_climbs(read_red(height))
+        return {"u_relief_climbs": self.climbs[height.glo]}
 
     def draw_view(self, fbo, frame, view) -> None:
         self.sun.show()
 
     def release(self) -> None:
         self.sun.release()
+        self.climbs.clear()
         if self.sun.empty_vao is not None:
             self.sun.empty_vao.release()
 

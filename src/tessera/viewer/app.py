@@ -40,6 +40,7 @@ from pathlib import Path
 from tessera.errors import TesseraError
 from tessera.gl.window import NO_DISPLAY_MESSAGE, Window, display_available
 from tessera.io import check_writable
+from tessera.passes.shadow import relief_hud_line
 from tessera.passes.text import text_scale
 from tessera.viewer import keys, layout, screenshot
 from tessera.viewer.camera import CameraController
@@ -469,6 +470,10 @@ class Viewer:
         fps, latest = self.stats.fps(), self.stats.latest_ms()
         hud = {"timing": WALL_CLOCK, "lines": [self.state.camera.describe()],
                "samples_used": self.scene_target.samples_used}
+        caps = self.window.context.caps
+        relief = relief_hud_line(self.state.settings, self.state.settings.lod_policy(caps.renderer, caps.software))
+        if relief is not None:
+            hud["lines"].append(relief)
         if self.render_scale.enabled:  # off, the 3D passes draw at the window's size, as always
             hud.update(render_scale=self.render_scale.describe(size),
                        render_scale_short=f"scale {self.render_scale.scale * 100:.0f}%")

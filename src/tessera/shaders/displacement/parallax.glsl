@@ -103,6 +103,49 @@ void parallax_normal_frame(vec2 uv, float mip, vec3 dpdu, vec3 dpdv, inout vec3 
 
 const float RELIEF_TOLERANCE = 0.02;  // of the slab's height: see parallax_sun_visibility
 
+// Relief shadows' rule (tessera.passes.parallax relief_climbs; the constants are its): per
+// mip level RELIEF_SLOPES values, one per slope of the sun's ray (2^(j/2 - 5) slab heights per
+// texel), the most the field rises above such a ray in any direction (a per-direction texture,
+// two texelFetch a pixel, measured no cheaper on llvmpipe: benchmarks/README.md).
+const int RELIEF_LEVELS = 16;
+const int RELIEF_SLOPES = 10;
+uniform float u_relief_climbs[RELIEF_LEVELS * RELIEF_SLOPES];
+uniform float u_relief_min_pixels;  // shorter shadows are not looked for (passes/shadow.py)
+
+// The most the field rises above a sun ray leaving it anywhere at `slope` slab heights per
+// texel of `level`: the table's value at or below `slope` (flatter rays climb over more); below
+// the table's flattest, no bound (the slab).
+float relief_climb(float slope, int level) {
+    float column = floor(2.0 * (log2(slope) + 5.0));
+    return column < 0.0 ? 1.0 : u_relief_climbs[level * RELIEF_SLOPES + min(int(column), RELIEF_SLOPES - 1)];
+}
+
+// The longest shadow on screen, in pixels, that the point the sun's ray leaves could lie in:
+// the ray runs `uv_span` (UV) up to the field's top, `rise` (slab heights) above the point. A
+// shadow is where the field stands above the ray by more than RELIEF_TOLERANCE; wherever the
+// field climbs at most `climb` above any ray of this slope (relief_climb), a
+// level receiver's shadow is at most (climb - tolerance) / slope texels long: nothing where the
+// sun rises faster than the field anywhere (waves under a high sun), a step's full
+// height / tan(elevation). Into pixels through the rasterized surface's UV per screen pixel
+// (`uv_dx`, `uv_dy`), which foreshortens it as the camera sees it.
+float relief_shadow_pixels(vec2 uv_span, float rise, float mip, vec2 uv_dx, vec2 uv_dy) {
+    int level = clamp(int(mip), 0, RELIEF_LEVELS - 1);
+    vec2 texels = uv_span * vec2(textureSize(u_parallax_height, 0)) * vec2(exp2(-float(level)), -exp2(-float(level)));
+    float run = length(texels);  // texels of that level up to the field's top (rows run down: image_uv.glsl)
+    float slope = rise / max(run, 1e-6);
+    float over = relief_climb(slope, level) - RELIEF_TOLERANCE;
+    float det = uv_dx.x * uv_dy.y - uv_dy.x * uv_dx.y;
+    if (over <= 0.0) {
+        return 0.0;
+    }
+    if (abs(det) < 1e-20) {
+        return 1e9;  // no footprint to measure by (edge-on): look
+    }
+    vec2 along = uv_span * (over / slope / max(run, 1e-6));  // UV
+    vec2 pixels = vec2(along.x * uv_dy.y - uv_dy.x * along.y, uv_dx.x * along.y - along.x * uv_dx.y) / det;
+    return length(pixels);
+}
+
 // Relief shadows (the shadows technique's, shadow/lit.glsl; passes/shadow.py relief_defines):
 // whether the height field itself lets the sun through to the march's hit (1) or not (0). The
 // parallax shells cast the large-scale shadows into the sun's map, and every lookup is lifted
@@ -113,13 +156,16 @@ const float RELIEF_TOLERANCE = 0.02;  // of the slab's height: see parallax_sun_
 // above it: u_parallax_top), and is blocked where a sample lies under the field by more than
 // RELIEF_TOLERANCE of the slab. Hard: the sun is a point here; its real half-degree penumbra is
 // well under a pixel over a relief's few centimetres (a soft variant measured 0.3-1.0 dB worse:
-// benchmarks/README.md).
+// benchmarks/README.md). `lookups` counts its height samples (the tesslevel view).
 //
-// `needed` false (the map already blocks the sun, a back face), the sun below the surface's plane
-// or the hit at the field's top: no sample. The loop is then empty, which llvmpipe skips for a
-// block of pixels none of which enters it, unlike an `if`'s body (benchmarks/README.md).
+// The ray takes no sample where it cannot find a shadow the image would show: `needed` false (the map already blocks the sun, a back face), the
+// sun below the surface's plane, the hit at the field's top, and where every shadow this point
+// could lie in is shorter than u_relief_min_pixels on screen (relief_shadow_pixels; with
+// RELIEF_AUTO, --relief-shadows auto). A block of pixels none of which takes a sample leaves
+// the loop after one pass; llvmpipe still makes that pass, masked, and never skips an `if`'s
+// body, so there the rule costs more than the samples it saves (benchmarks/README.md).
 float parallax_sun_visibility(bool needed, vec2 uv, float height, float mip, vec3 dpdu, vec3 dpdv, vec3 normal,
-                              vec3 to_sun) {
+                              vec3 to_sun, vec2 uv_dx, vec2 uv_dy, inout float lookups) {
     mat3 frame = mat3(dpdu, dpdv, normal * abs(u_displacement));
     vec3 local = abs(determinant(frame)) < 1e-20 ? vec3(0.0) : inverse(frame) * to_sun;
     int steps = 0;
@@ -129,10 +175,16 @@ float parallax_sun_visibility(bool needed, vec2 uv, float height, float mip, vec
         uv_span = local.xy * (rise / local.z);
         float texels = length(uv_span * vec2(textureSize(u_parallax_height, 0))) * exp2(-mip);
         steps = clamp(int(ceil(texels / u_parallax_texels_per_step)), 1, u_parallax_max_steps);
+#ifdef RELIEF_AUTO
+        if (relief_shadow_pixels(uv_span, rise, mip, uv_dx, uv_dy) < u_relief_min_pixels) {
+            steps = 0;
+        }
+#endif
     }
     float dt = 1.0 / float(max(steps, 1));
     for (int i = 1; i < steps; ++i) {  // the last sample is at the field's top: never under it
         float ti = float(i) * dt;
+        lookups += 1.0;
         if (height + rise * ti - parallax_height(uv + uv_span * ti, mip) < -RELIEF_TOLERANCE) {
             return 0.0;
         }
