@@ -96,12 +96,13 @@ SPECULAR_RESPONSE_OFF = {"specular/specular.glsl": [("    return blinn_phong(s.n
 SPOT_EITHER_MAP = {"spotlights/spotlights.glsl": [("#if SPOT_SHADOW_MAPS < 2", "#if 0")]}
 
 PREPASS_PLAIN = {"ao/depth.frag": [("    techniques_surface(s);\n", "")]}
-# The local lights' shadow lookups dropped (what the lights' own arithmetic costs), and the spot's
-# kept under a per-pixel condition no pixel meets (what llvmpipe charges for a branch not taken).
-SPOT_NO_LOOKUPS = {"spotlights/spotlights.glsl": [("visibility = spot_visibility(i, slot, world_position, normal, to_light);", "")]}
-POINT_NO_LOOKUPS = {"pointlights/pointlights.glsl": [("visibility = point_visibility(i, slot, world_position, normal, to_light);", "")]}
-SPOT_LOOKUP_NEVER_TAKEN = {"spotlights/spotlights.glsl": [("        if (slot >= 0) {\n            visibility = spot_visibility",
-                                                          "        if (slot >= 0 && gl_FragCoord.x < -1.0) {\n            visibility = spot_visibility")]}
+# The local lights' shadow lookups dropped (what the lights' own arithmetic costs), and their
+# light counts read at run time (as under --dispatch subroutines) instead of compiled in.
+SPOT_NO_LOOKUPS = {"spotlights/spotlights.glsl": [("            sum += spot_shadow_lookup(slot, vec3(uv + vec2(x, y) * texel, depth));",
+                                                   "            sum += 1.0;")]}
+POINT_NO_LOOKUPS = {"pointlights/pointlights.glsl": [("                visibility = point_visibility(light, slot, world_position, normal, to_light);", "")]}
+POINT_COUNT_AT_RUN_TIME = {"pointlights/pointlights.glsl": [("#ifdef POINT_LIGHTS\n", "#ifdef POINT_LIGHTS_NOT_USED\n")]}
+SPOT_COUNT_AT_RUN_TIME = {"spotlights/spotlights.glsl": [("#ifdef SPOT_LIGHTS\n", "#ifdef SPOT_LIGHTS_NOT_USED\n")]}
 
 
 def ao_downscale(factor: int):
@@ -276,31 +277,6 @@ def variant_sets() -> dict[str, list[Variant]]:
             Variant("+ ao at 1/4 x 1/4", FOUR + ("ao",), tweak=ao_downscale(4)),
             Variant("+ ao at 1/4 x 1/4, pre-pass without surface hooks", FOUR + ("ao",), edits=PREPASS_PLAIN, tweak=ao_downscale(4)),
         ],
-        "branch": [
-            Variant("the four", FOUR),
-            Variant("+ spotlights", FOUR + ("spotlights",)),
-            Variant("+ spotlights, lookup under an always-false per-pixel branch", FOUR + ("spotlights",),
-                    edits=SPOT_LOOKUP_NEVER_TAKEN),
-            Variant("+ spotlights, no lookups", FOUR + ("spotlights",),
-                    edits=SPOT_NO_LOOKUPS),
-        ],
-        # llvmpipe runs both sides of a per-pixel `if` (masked); a loop stops when no pixel of the
-        # SIMD block is left in it. A lookup under an always-false condition, as an if and as a loop.
-        "skip": [
-            Variant("+ spotlights", FOUR + ("spotlights",)),
-            Variant("+ spotlights, lookup under an always-false if", FOUR + ("spotlights",),
-                    edits=SPOT_LOOKUP_NEVER_TAKEN),
-            Variant("+ spotlights, lookup in an always-empty loop", FOUR + ("spotlights",),
-                    edits={"spotlights/spotlights.glsl": [("        if (slot >= 0) {\n            visibility = spot_visibility", "        for (int once = (slot >= 0 && gl_FragCoord.x < -1.0) ? 0 : 1; once < 1; ++once) {\n            visibility = spot_visibility")]}),
-            Variant("+ spotlights, no lookups", FOUR + ("spotlights",),
-                    edits=SPOT_NO_LOOKUPS),
-        ],
-        "loop": [
-            Variant("the four", FOUR),
-            Variant("+ pointlights", FOUR + ("pointlights",)),
-            Variant("+ pointlights, loop bound 0 at run time", FOUR + ("pointlights",),
-                    edits={"pointlights/pointlights.glsl": [("for (int i = 0; i < min(u_point_count.x, MAX_POINT_LIGHTS); ++i) {", "for (int i = 0; i < u_point_count.y; ++i) {")]}),
-        ],
         "lights": [
             Variant("the four", FOUR),
             Variant("+ pointlights", FOUR + ("pointlights",)),
@@ -309,6 +285,8 @@ def variant_sets() -> dict[str, list[Variant]]:
             Variant("+ spotlights", FOUR + ("spotlights",)),
             Variant("+ spotlights, no shadow lookups", FOUR + ("spotlights",),
                     edits=SPOT_NO_LOOKUPS),
+            Variant("+ pointlights, light count at run time", FOUR + ("pointlights",), edits=POINT_COUNT_AT_RUN_TIME),
+            Variant("+ spotlights, light count at run time", FOUR + ("spotlights",), edits=SPOT_COUNT_AT_RUN_TIME),
         ],
     }
 

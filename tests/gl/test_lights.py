@@ -353,3 +353,40 @@ def test_spot_with_equal_inner_and_outer_angles_has_a_hard_edge(gl, no_gl_errors
         y, x = pixel_of((r, 0.0, 0.0), SIZE)
         expected = floor_value(floor_point((y, x)), spot.position, spot.intensity, spot.range) if lit else 0.0
         assert abs(image[y, x] - expected) <= 1.0, (r, image[y, x], expected)
+
+
+def reaching_lights(kind):
+    """Three lights, red, green and blue, each reaching its own part of the floor, the green one
+    (index 1) none of the points the other two share; the blue one (index 2) casts shadows, so
+    its map slot (0) is not its index. The lit pass loops over the lights that reach a pixel
+    (pointlights.glsl, spotlights.glsl): each pixel must get exactly those, each its own."""
+    places = ((-1.0, 0.8, 0.0, 2.0), (0.0, 0.8, 1.6, 1.2), (1.0, 0.8, 0.0, 2.0))
+    lights = []
+    for (x, y, z, light_range), color in zip(places, ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))):
+        if kind == "point":
+            lights.append(PointLight(position=(x, y, z), color=color, intensity=2.0, range=light_range,
+                                     casts_shadows=color[2] > 0))
+        else:
+            lights.append(SpotLight(position=(x, y, z), direction=(0.0, -1.0, 0.0), color=color, intensity=2.0,
+                                    range=light_range, inner_deg=55.0, outer_deg=60.0, casts_shadows=color[2] > 0))
+    return lights
+
+
+@pytest.mark.parametrize("dispatch", ["variants", "subroutines"])  # counts compiled in / read at run time
+@pytest.mark.parametrize("kind", ["point", "spot"])
+def test_each_pixel_gets_the_lights_that_reach_it(gl, no_gl_errors, kind, dispatch):
+    lights = reaching_lights(kind)
+    image = render(gl, floor_scene(**{f"{kind}s": lights}),
+                   techniques(f"{kind}lights", "shadows", pcf=True, dispatch=dispatch), size=SIZE).astype(float)
+    # (0, 0): red and blue; (-1.5, 0): red; (1.5, 0): blue; (0, 1.6): green; (0, -1.8): none
+    for world in ((0.0, 0.0, 0.0), (-1.5, 0.0, 0.0), (1.5, 0.0, 0.0), (0.0, 0.0, 1.6), (0.0, 0.0, -1.8)):
+        y, x = pixel_of(world, SIZE)
+        at = floor_point((y, x))
+        for channel, light in enumerate(lights):
+            offset = glm.vec3(*light.position) - glm.vec3(*at)
+            cone = 1.0 if kind == "point" else cone_factor(offset.y / glm.length(offset), 55.0, 60.0)
+            expected = floor_value(at, light.position, light.intensity, light.range, cone)
+            assert abs(image[y, x, channel] - expected) <= 1.0, (world, channel, image[y, x], expected)
+    reached = [sum(floor_value((wx, 0.0, wz), l.position, 1.0, l.range) > 0 for l in lights)
+               for wx, wz in ((0.0, 0.0), (-1.5, 0.0), (0.0, 1.6), (0.0, -1.8))]
+    assert reached == [2, 1, 1, 0]  # the points above are the cases they are meant to be

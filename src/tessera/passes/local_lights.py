@@ -15,7 +15,9 @@ from tessera.passes.technique import Technique
 class LocalLights(Technique):
     scene_key = ""  # "point_light": the scene file's [[point_light]] tables, Scene.point_lights
     most = 0  # the lit pass' room for lights of this kind
+    lights_define = ""  # "POINT_LIGHTS": the lit pass' count of this kind's lights in use
     shadow_maps_define = ""  # "POINT_SHADOW_MAPS": the lit pass' count of this kind's shadow maps
+    pcf_define = ""  # "POINT_SHADOW_PCF": 1 or 0, PCF on (where the lookup would choose at run time)
 
     def __init__(self, gpu):
         super().__init__(gpu)
@@ -45,19 +47,28 @@ class LocalLights(Technique):
             self.lights.compile(frame, self.gpu.gpu_scene)
 
     def lit_defines(self, frame, variant: str) -> dict:
-        """How many of this kind's shadow maps are in use, compiled in. llvmpipe runs every
-        branch of a shader, masked (benchmarks/README.md), so a lookup choosing between two
-        maps by the light's slot pays for both, and a lookup under `slot >= 0` is paid by
-        lights without a map too: with the count a constant, one map is read without a choice
-        and none is not looked up at all. A light's shadow switched on or off (the viewer's
-        panel) compiles the program for the new count at the next frame. Not under
+        """What the lit pass' loops over this kind's lights need to know, compiled in. The
+        lights in use (`lights_define`): llvmpipe reads a uniform block at a run-time index
+        lane by lane, at a constant one once, so with the count known each light's fields are
+        read at their constant index. How many of this kind's shadow maps are in use: llvmpipe
+        runs every branch of a shader, masked (benchmarks/README.md), so a lookup choosing
+        between two maps by the light's slot pays for both, and a lookup under `slot >= 0` is
+        paid by lights without a map too: with the count a constant, one map is read without a
+        choice and none is not looked up at all. Whether PCF is on (`pcf_define`), so only one
+        of the two lookups is in the program. A light's shadow switched on or off, or PCF (the
+        viewer's panel), compiles the program for the new values at the next frame. Not under
         `--dispatch subroutines`, where switching the lights on must not need another program:
-        there the files read any count (their default)."""
+        there the files read any count at run time (their default)."""
         from tessera.passes.lighting import by_subroutines
 
-        if not frame.technique("shadows") or by_subroutines(frame, "lit"):
+        if by_subroutines(frame, "lit"):
             return {}
-        return {self.shadow_maps_define: sum(1 for slot in self.lights.slots if slot >= 0)}
+        defines = {self.lights_define: min(len(self.lights.lights), self.most)}
+        if frame.technique("shadows"):
+            defines[self.shadow_maps_define] = sum(1 for slot in self.lights.slots if slot >= 0)
+            if self.pcf_define:
+                defines[self.pcf_define] = int(bool(frame.settings.pcf))
+        return defines
 
     def render_maps(self, frame) -> None:
         if frame.technique("shadows") and frame.view.main != "own":

@@ -206,7 +206,7 @@ class PointLightsTechnique(LocalLights):
     lit_files = ("pointlights/pointlights.glsl",)
     hooks = {"light": "pointlights_light"}
     lit_constants = defines()
-    shadow_maps_define = "POINT_SHADOW_MAPS"
+    lights_define, shadow_maps_define, pcf_define = "POINT_LIGHTS", "POINT_SHADOW_MAPS", "POINT_SHADOW_PCF"
 
     def make_lights(self, gpu):
         return PointLights(gpu.glcontext, gpu.programs, gpu.scene)

@@ -156,7 +156,7 @@ class SpotLightsTechnique(LocalLights):
     lit_files = ("spotlights/spotlights.glsl",)
     hooks = {"light": "spotlights_light"}
     lit_constants = defines()
-    shadow_maps_define = "SPOT_SHADOW_MAPS"
+    lights_define, shadow_maps_define = "SPOT_LIGHTS", "SPOT_SHADOW_MAPS"
 
     def make_lights(self, gpu):
         return SpotLights(gpu.glcontext, gpu.programs, gpu.scene)

@@ -47,3 +47,26 @@ float pcf_3x3_layer(sampler2DArrayShadow map, vec2 uv, float layer, float depth)
     vec4 high_high = textureGather(map, vec3((i + vec2(2.0, 2.0)) / size, layer), depth);
     return pcf_3x3_weighted(low_low, high_low, low_high, high_high, f);
 }
+
+// pcf_3x3_layer as a loop over the four gathers, in the same order with the same weights (the
+// same sum, bit for bit). llvmpipe runs a loop until no lane of a SIMD group is left in it, and
+// a loop inside code that no lane of the group takes runs its body once, masked: there this
+// costs one gather instead of four. A do-while: a for loop pays one more masked pass after its
+// last iteration (benchmarks/README.md, "loops on llvmpipe").
+float pcf_3x3_layer_looped(sampler2DArrayShadow map, vec2 uv, float layer, float depth) {
+    vec2 size = vec2(textureSize(map, 0).xy);
+    vec2 t = uv * size - 0.5;
+    vec2 i = floor(t);
+    vec2 f = t - i;
+    vec2 lx = vec2(1.0 - f.x, 1.0), hx = vec2(1.0, f.x);  // pcf_3x3_weighted's per-axis weights
+    vec2 ly = vec2(1.0 - f.y, 1.0), hy = vec2(1.0, f.y);
+    float sum = 0.0;
+    int k = 0;  // gathers low_low, high_low, low_high, high_high
+    do {
+        bool high_x = (k & 1) != 0, high_y = (k & 2) != 0;
+        vec2 wx = high_x ? hx : lx, wy = high_y ? hy : ly;
+        vec4 block = textureGather(map, vec3((i + vec2(high_x ? 2.0 : 0.0, high_y ? 2.0 : 0.0)) / size, layer), depth);
+        sum += dot(block, vec4(wx.x * wy.y, wx.y * wy.y, wx.y * wy.x, wx.x * wy.x));
+    } while (++k < 4);
+    return sum / 9.0;
+}

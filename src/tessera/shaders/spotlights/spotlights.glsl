@@ -1,9 +1,10 @@
 // Spot lights: a point light that shines one way. Radiance falls off with distance like a
 // point light's (attenuation.glsl) and across the cone with a smoothstep from the outer angle
 // (dark) to the inner angle (full). Up to MAX_SPOT_LIGHTS (tessera.passes.spotlights), the
-// first MAX_SHADOWED_SPOTS that cast shadows with a perspective shadow map each.
-// SPOT_SHADOW_MAPS (passes/local_lights.py): how many maps are in use, a constant so that one
-// map is read without choosing between two, and none is not read at all.
+// first MAX_SHADOWED_SPOTS that cast shadows with a perspective shadow map each. Compiled in
+// where known (passes/local_lights.py): SPOT_LIGHTS, the lights in use (their fields read at
+// constant indices, see spot_light); SPOT_SHADOW_MAPS, how many maps are in use, so that one map
+// is read without choosing between two, and none is not read at all.
 #include "pointlights/attenuation.glsl"
 
 struct SpotLightData {
@@ -22,6 +23,27 @@ layout(std140, binding = SPOT_LIGHT_BINDING) uniform SpotLightBlock {
 #ifndef SPOT_SHADOW_MAPS
 #define SPOT_SHADOW_MAPS MAX_SHADOWED_SPOTS  // not told (a subroutine program's candidate): any
 #endif
+#ifdef SPOT_LIGHTS
+#define SPOT_LIGHT_COUNT SPOT_LIGHTS
+#else
+#define SPOT_LIGHT_COUNT min(u_spot_count.x, MAX_SPOT_LIGHTS)
+#endif
+
+// Light i's fields, as pointlights.glsl's point_light reads them: at constant indices where the
+// count is compiled in (llvmpipe reads a block at a run-time index lane by lane).
+SpotLightData spot_light(int i) {
+#ifdef SPOT_LIGHTS
+    SpotLightData light = u_spots[0];
+    for (int k = 1; k < SPOT_LIGHTS; ++k) {  // a constant count: unrolled, k constant
+        if (i == k) {
+            light = u_spots[k];
+        }
+    }
+    return light;
+#else
+    return u_spots[i];
+#endif
+}
 
 #ifdef SHADOWS
 #include "shadow/local.glsl"
@@ -38,69 +60,78 @@ float spot_shadow_lookup(int slot, vec3 coord) {
 #endif
 }
 
-float spot_visibility(int i, int slot, vec3 world_position, vec3 normal, vec3 to_light) {
+// `looked_up`: the light reaches the point and has a map. Its 3x3 grid of hardware 2x2 compares
+// one texel apart (PCF on; one lookup off) is one do-while loop of `taps` lookups, 0 where not
+// looked up or the point is outside the map: llvmpipe runs a loop until no lane of a SIMD group
+// is left in it, so a group the light misses pays one masked lookup instead of nine. A do-while,
+// not a for: a for loop runs its body once more, masked, after the last iteration (the exit
+// test is at its top), 16 lookups for 9 (benchmarks/README.md, "loops on llvmpipe"). The lookups
+// and their order are the grid's (rows from -r, columns from -r): the sum is bit-identical to
+// the nested loops it replaced.
+float spot_visibility(SpotLightData light, int slot, vec3 world_position, vec3 normal, vec3 to_light, bool looked_up) {
     world_position += shadow_receiver_lift;  // shadow/params.glsl
-    vec4 clip = u_spots[i].shadow_matrix * vec4(world_position, 1.0);
-    if (clip.w <= 0.0) {
-        return 1.0;
-    }
+    vec4 clip = light.shadow_matrix * vec4(world_position, 1.0);
     vec2 uv = clip.xy / clip.w * 0.5 + 0.5;
-    if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) {
-        return 1.0;  // outside the cone's map: the cone is dark there anyway
-    }
-    vec4 shadow = u_spots[i].shadow;
-    float z = dot(world_position - u_spots[i].position_range.xyz, u_spots[i].direction_cos_outer.xyz);
+    // outside the cone's map the cone is dark anyway (visibility 1)
+    bool in_map = clip.w > 0.0 && all(greaterThanEqual(uv, vec2(0.0))) && all(lessThanEqual(uv, vec2(1.0)));
+    vec4 shadow = light.shadow;
+    float z = dot(world_position - light.position_range.xyz, light.direction_cos_outer.xyz);
     float depth = perspective_depth01(biased_distance(z, normal, to_light), shadow.y, shadow.z);
-    // A 3x3 grid of hardware 2x2 compares one texel apart (PCF on; one lookup off), in a loop
-    // bounded at run time: llvmpipe keeps it a loop, which measured cheaper than the sun's four
-    // gathers inlined here (+ spotlights 1.435x against 1.542x the four, benchmarks/README.md).
     vec2 texel = vec2(1.0 / shadow.w);
     int r = u_pcf_taps / 2;
+    int side = 2 * r + 1;
+    int taps = looked_up && in_map ? side * side : 0;
     float sum = 0.0;
-    for (int y = -r; y <= r; ++y) {
-        for (int x = -r; x <= r; ++x) {
+    int x = -r, y = -r, k = 0;
+    if (taps > 0) {
+        do {
             sum += spot_shadow_lookup(slot, vec3(uv + vec2(x, y) * texel, depth));
-        }
+            if (++x > r) {
+                x = -r;
+                ++y;
+            }
+        } while (++k < taps);
     }
-    return sum / float((2 * r + 1) * (2 * r + 1));
+    return taps > 0 ? sum / float(side * side) : 1.0;  // no lookup: no shadow map, or nothing it covers
 }
 #endif
 
-// The light hook (tessera/passes/spotlights.py): every spot light through add_light. Fields are read from
-// the block one by one: copying the whole struct (mat4 included) per light and fragment made
-// llvmpipe load 128 bytes it mostly does not need.
+// The light hook (tessera/passes/spotlights.py): every spot light through add_light, in one
+// do-while loop (a for loop pays one more masked pass through the whole body, shadow lookups
+// included, after its last light). No `continue` where a light misses the point: llvmpipe runs
+// the rest of the body masked anyway, and the shadow loop is told instead (`reaches`). A pass
+// marking the reaching lights first, as pointlights_light has, measured no cheaper for the one
+// light of the default scene, and dearer with the count read at run time (benchmarks/README.md).
 vec3 spotlights_light(Surface s) {
     vec3 normal = s.normal;
     vec3 world_position = s.position;
     vec3 sum = vec3(0.0);
-    for (int i = 0; i < min(u_spot_count.x, MAX_SPOT_LIGHTS); ++i) {
-        vec4 position_range = u_spots[i].position_range;
-        vec3 offset = position_range.xyz - world_position;
-        float dist = length(offset);
-        if (dist >= position_range.w) {
-            continue;
-        }
-        vec3 to_light = offset / max(dist, 1e-6);
-        vec4 direction_cos_outer = u_spots[i].direction_cos_outer;
-        float cos_angle = dot(-to_light, direction_cos_outer.xyz);
-        if (cos_angle <= direction_cos_outer.w || dot(normal, to_light) <= 0.0) {
-            continue;  // outside the cone (where the smoothstep is 0) or facing away
-        }
-        vec4 radiance_cos_inner = u_spots[i].radiance_cos_inner;
-        // inner = outer is a hard edge (smoothstep is undefined for equal edges)
-        float cone = radiance_cos_inner.w > direction_cos_outer.w
-                   ? smoothstep(direction_cos_outer.w, radiance_cos_inner.w, cos_angle) : 1.0;
-        vec3 radiance = radiance_cos_inner.rgb * (cone * distance_attenuation(dist, position_range.w));
-        float visibility = 1.0;  // share of the light that arrives
-        float shadow = 1.0;      // the factor on its diffuse light
+    int count = SPOT_LIGHT_COUNT;
+    int i = 0;
+    if (count > 0) {
+        do {  // with the count compiled in: unrolled, every field read at a constant index
+            SpotLightData light = spot_light(i);
+            vec3 offset = light.position_range.xyz - world_position;
+            float dist = length(offset);
+            vec3 to_light = offset / max(dist, 1e-6);
+            float cos_angle = dot(-to_light, light.direction_cos_outer.xyz);
+            float cos_outer = light.direction_cos_outer.w, cos_inner = light.radiance_cos_inner.w;
+            // in range, inside the outer cone (where the smoothstep is not 0), facing the light
+            bool reaches = dist < light.position_range.w && cos_angle > cos_outer && dot(normal, to_light) > 0.0;
+            // inner = outer is a hard edge (smoothstep is undefined for equal edges)
+            float cone = cos_inner > cos_outer ? smoothstep(cos_outer, cos_inner, cos_angle) : 1.0;
+            vec3 radiance = light.radiance_cos_inner.rgb * (cone * distance_attenuation(dist, light.position_range.w));
+            float visibility = 1.0;  // share of the light that arrives
+            float shadow = 1.0;      // the factor on its diffuse light
 #if defined(SHADOWS) && SPOT_SHADOW_MAPS > 0
-        int slot = int(u_spots[i].shadow.x);
-        if (slot >= 0) {
-            visibility = spot_visibility(i, slot, world_position, normal, to_light);
-        }
-        shadow = mix(u_shadow_darkening, 1.0, visibility);
+            int slot = int(light.shadow.x);
+            visibility = spot_visibility(light, slot, world_position, normal, to_light, reaches && slot >= 0);
+            shadow = mix(u_shadow_darkening, 1.0, visibility);
 #endif
-        add_light(sum, s, to_light, radiance, shadow, visibility);
+            if (reaches) {
+                add_light(sum, s, to_light, radiance, shadow, visibility);
+            }
+        } while (++i < count);
     }
     return sum;
 }
