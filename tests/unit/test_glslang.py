@@ -22,6 +22,7 @@ GEOMETRY = ({}, {"PARALLAX": True}, {"HEIGHT_NORMALS": True})  # what displaceme
 
 
 class StubLights:
+    lights = [None, None]  # two lights in use (LocalLights.lit_defines compiles the count in)
     slots = [0, -1]  # one light with a shadow map, one without
 
 
@@ -35,7 +36,7 @@ class StubFrame:
 
         self.on = frozenset(on)
         self.parts = [registry.get(name).__new__(registry.get(name)) for name in registry.names() if name in self.on]
-        for part in self.parts:  # local lights count their shadow maps (LocalLights.lit_defines): one here
+        for part in self.parts:  # local lights count their lights and shadow maps (LocalLights.lit_defines)
             part.lights = StubLights()
         self.view = view
         self.settings = RenderSettings(**settings)  # the default dispatch (variants)
