@@ -33,7 +33,7 @@ from tessera.gl.debug import label
 from tessera.gl.uniforms import set_uniforms
 from tessera.gpu_materials import (MAP_UNITS, SHADING_MODEL_TERMS, DefaultTextures, GpuMaterial, SamplerCache,
                                    TextureCache, upload_material)
-from tessera.passes.parallax import SlopeMaps
+from tessera.passes.parallax import SlopeMaps, open_uv_domain, uv_domain_uniforms
 from tessera.scene.material import SurfaceMaterial, resolve_material
 from tessera.scene.mesh import (EXTRA_VERTEX_ATTRIBUTES, EXTRA_VERTEX_FORMAT, VERTEX_ATTRIBUTES, VERTEX_FORMAT,
                                 Mesh)
@@ -131,6 +131,9 @@ class GpuPart:
     model: glm.mat4
     height_texels_per_unit: float = 1.0
     instance: int = -1
+    # Its UV domain's open borders (umin, vmin, umax, vmax; infinite where closed), before the
+    # material's UV map: passes.parallax.open_uv_domain, where `silhouette` clips its march.
+    uv_domain: tuple = (-np.inf, -np.inf, np.inf, np.inf)
 
     @property
     def normal_matrix(self) -> glm.mat3:
@@ -303,11 +306,13 @@ class GpuScene:
             density = texels_per_unit(mesh, model, material.surface.tiling, material.height.size[0], sub.first, sub.count) \
                 if material.displaced else 1.0
             if shared is None:
-                parts.append(GpuPart(sub.first, sub.count, material, model, density))
+                domain = open_uv_domain(mesh, sub.first, sub.count) if material.displaced else GpuPart.uv_domain
+                parts.append(GpuPart(sub.first, sub.count, material, model, density, uv_domain=domain))
                 continue
             drawn = shared.mesh.submeshes[shared.submesh_of[number]]
             placement = glm.mat4(*np.asarray(shared.matrices[number], np.float64).T.ravel())  # glm takes columns
-            parts.append(GpuPart(drawn.first, drawn.count, material, model * placement, density))
+            domain = open_uv_domain(shared.mesh, drawn.first, drawn.count) if material.displaced else GpuPart.uv_domain
+            parts.append(GpuPart(drawn.first, drawn.count, material, model * placement, density, uv_domain=domain))
         margin = max((abs(p.material.surface.displacement) for p in parts if p.material.has_map["height"]), default=0.0)
         self._note_unshaded(obj, mesh, [m.surface for m in materials])
         return GpuObject(name=obj.name, mesh=mesh, geometry=geometry, model=model,
@@ -560,6 +565,7 @@ class DrawPass:
     uniforms: dict
     patches: bool = True  # displaced objects drawn as patches (tessellated), or as triangles (parallax)
     marched: bool = False  # their fragments ray-march the height field: the parallax maps bound (parallax, contour)
+    displaced_two_sided: bool = False  # displaced parts drawn unculled (DisplacedPath.two_sided: `silhouette`'s hulls)
     patches_per_draw: int | None = None
     shadow_casters_only: bool = False
     # Displaced parts culled by their bounds like the rest; not under the thesis' LOD rule
@@ -688,7 +694,7 @@ class _PassState:
         self.prepared: set[int] = set()
         self.material_of: dict[int, int] = {}  # program -> the material whose uniforms it holds
         self.bound_material = None
-        self.culling = _DoubleSided(gpu_scene)
+        self.culling = _DoubleSided(gpu_scene, draw.displaced_two_sided)
 
     def draw(self, item: _Draw) -> None:
         draw, batch = self.pass_, item.batch
@@ -723,7 +729,7 @@ class _PassState:
             self.material_of[id(program)] = None  # it holds this part's displacement now
             self.bound_material = None
         vao = batch.geometry.vertex_array(item.shader, self.gpu_scene.instances.buffer)
-        self.culling.set_for(material, batch.mirrored)
+        self.culling.set_for(material, batch.mirrored, displaced and draw.displaced_two_sided)
         first_row = self.base + item.base
         chosen = None
         if draw.subroutines:
@@ -791,21 +797,21 @@ class _DoubleSided:
     """Back-face culling off for double-sided materials' parts, and clockwise front faces for
     mirrored instances; back to the pass' state after."""
 
-    def __init__(self, gpu_scene: GpuScene):
+    def __init__(self, gpu_scene: GpuScene, two_sided_displaced: bool = False):
         self.ctx = None
         self.pass_culls = False
         self.culling = False
         self.mirrored = False
-        if any(b.material.surface.double_sided or b.mirrored for b in gpu_scene.batches):
+        if two_sided_displaced or any(b.material.surface.double_sided or b.mirrored for b in gpu_scene.batches):
             from OpenGL import GL
 
             self.ctx = gpu_scene.ctx
             self.pass_culls = self.culling = bool(GL.glIsEnabled(GL.GL_CULL_FACE))
 
-    def set_for(self, material: GpuMaterial, mirrored: bool = False) -> None:
+    def set_for(self, material: GpuMaterial, mirrored: bool = False, two_sided: bool = False) -> None:
         if self.ctx is None:
             return
-        wanted = self.pass_culls and not material.surface.double_sided
+        wanted = self.pass_culls and not (material.surface.double_sided or two_sided)
         if wanted != self.culling:
             (self.ctx.enable if wanted else self.ctx.disable)(moderngl.CULL_FACE)
             self.culling = wanted
@@ -845,4 +851,6 @@ def part_uniforms(part: GpuPart, displacement: float) -> dict:
         "u_parallax_height": PARALLAX_HEIGHT_UNIT,
         "u_parallax_slope": PARALLAX_SLOPE_UNIT,
     })
+    if displacement != 0.0:
+        uniforms.update(uv_domain_uniforms(part.uv_domain, part.material))
     return uniforms

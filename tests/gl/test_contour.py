@@ -1,6 +1,8 @@
 """The contour LOD (`--lod contour`): tessellated, displaced geometry where the camera sees the
-surface at a grazing angle, the parallax march from a flat shell elsewhere, in one draw. Its
-silhouettes must be the displaced geometry's, and the seams between its two methods closed."""
+surface at a grazing angle, the parallax march from a flat shell elsewhere, in one draw; and the
+silhouette LOD (`--lod silhouette`): the march from a hull at the field's top, clipped per pixel.
+Their silhouettes must be the displaced geometry's, the seams between their patches closed, and
+what the march draws must occlude and be occluded as the displaced surface would."""
 
 import math
 
@@ -119,6 +121,52 @@ def test_coarse_contour_settings_move_the_silhouette_most_of_the_way_to_the_geom
         assert np.median(error) <= 0.6 * shell, f"{lod}: median {np.median(error):.2f} px, the shell's {shell:.2f}"
 
 
+def test_the_silhouette_lod_draws_the_edge_on_box_to_the_pixel_from_the_march(gl, no_gl_errors, tmp_path):
+    """`silhouette` tessellates nothing: its silhouette is the march's, clipped where the ray
+    leaves the slab. The camera here is inside the top face's slab (0.01 above the face, the
+    crests 0.1 high), so every ray to the crests enters the slab through its side: the patch's
+    walls at the open border must catch them. Measured: median 0.52, max 0.99 px (contour at
+    2 px per edge: 0.52 / 0.99)."""
+    error = silhouette_error(gl, tmp_path, "silhouette")
+    assert error.max() <= 1.0, f"silhouette off by up to {error.max():.2f} px (median {np.median(error):.2f})"
+    assert np.median(error) <= 0.6, f"median {np.median(error):.2f} px"
+
+
+def test_the_silhouette_lod_leaves_no_hole_under_the_edge_on_silhouette(gl, no_gl_errors, tmp_path):
+    """Below the silhouette every column must stay covered down to the front face: a ray that
+    the march wrongly discards (passing between two faces' hulls at the box's edge) shows the
+    sky there, which the first-covered-pixel check above cannot see."""
+    image = render(gl, box_scene(tmp_path), RenderSettings(techniques=UNLIT, lod="silhouette", msaa=0), size=SIZE)
+    mask = covered(image)
+    expected = exact_top_silhouette(0.1)
+    columns = np.nonzero(np.isfinite(expected))[0][3:-3]
+    holes = sum(int((~mask[int(np.ceil(expected[c])) + 1:int(mask[:, c].nonzero()[0].max()), c]).sum()) for c in columns)
+    assert holes == 0, f"{holes} sky pixels below the silhouette"
+
+
+def test_the_silhouette_march_writes_the_depth_of_its_hit(gl, no_gl_errors, tmp_path):
+    """A plain green block stands on a displaced floor whose field is low everywhere but one
+    ridge: the floor's hull lies at the ridge's height, above the block's top, and the surface
+    beside the block at the slab's bottom. The block must show in full from above: were the
+    hull's depth kept, the floor would cover it."""
+    height = np.zeros((64, 64))
+    height[:, 60:] = 1.0  # one ridge along the floor's far edge: the field's top, where the hull lies
+    floor = write_maps(tmp_path, "ridge", height)
+    green = Material(albedo=tmp_path / "white.png", albedo_color=(0.0, 1.0, 0.0))
+    camera = Camera(mode="fixed", position=(0.0, 2.0, 1.2), target=(0.0, 0.0, 0.0), fov_deg=40.0)
+    scene = Scene(path=None, camera=camera, sun=None, objects=[
+        SceneObject("floor", primitive="plane", primitive_args={"size": 2.0}, material=floor),
+        SceneObject("block", primitive="box", primitive_args={"size": (0.4, 0.05, 0.4)}, material=green,
+                    transform=Transform(translation=(0.0, 0.025, 0.0)))])
+    size = (160, 120)
+    shown = {}
+    for name, techniques in (("flat", frozenset()), ("silhouette", UNLIT)):  # flat: no displacement, the reference
+        image = render(gl, scene, RenderSettings(techniques=techniques, lod="silhouette", msaa=0), size=size)
+        shown[name] = int(((image[..., 1] > 150) & (image[..., 0] < 60)).sum())
+    assert shown["flat"] > 500, shown
+    assert abs(shown["silhouette"] - shown["flat"]) <= 0.02 * shown["flat"], shown
+
+
 # --- seams between the two methods ---------------------------------------------------------------
 
 def test_no_crack_opens_between_tessellated_and_marched_patches(gl, no_gl_errors, tmp_path):
@@ -134,7 +182,7 @@ def test_no_crack_opens_between_tessellated_and_marched_patches(gl, no_gl_errors
         SceneObject("ball", primitive="sphere", primitive_args={"radius": 0.8, "segments": 24, "rings": 12},
                     material=material, transform=Transform(rotation_deg=(20.0, 35.0, 0.0)))])
     size = (240, 160)
-    for lod in ("contour", "contour:8", "contour:48", "parallax", "fixed:8"):
+    for lod in ("contour", "contour:8", "contour:48", "parallax", "silhouette", "fixed:8"):
         mask = covered(render(gl, scene, RenderSettings(techniques=UNLIT, lod=lod, msaa=0), size=size))
         rows = np.nonzero(mask.sum(axis=1) > 0.5 * mask.sum(axis=1).max())[0]  # the sphere's wide middle band
         holes = 0

@@ -16,12 +16,14 @@ from pyglm import glm
     ("screen:4", LodPolicy("screen", 4.0)),
     ("seed", LodPolicy("seed")),
     ("fixed:16", LodPolicy("fixed", 16.0)),
+    ("silhouette", LodPolicy("silhouette", DEFAULT_PARALLAX_TEXELS_PER_STEP)),
+    ("silhouette:0.5", LodPolicy("silhouette", 0.5)),
 ])
 def test_policies_parse(text, expected):
     assert parse_lod(text) == expected
 
 
-@pytest.mark.parametrize("text", ["parallax:0", "parallax:17", "parallax:x", "parallax:", "pom"])
+@pytest.mark.parametrize("text", ["parallax:0", "parallax:17", "parallax:x", "parallax:", "pom", "silhouette:0", "silhouette:20"])
 def test_bad_parallax_steps_are_refused_by_name(text):
     with pytest.raises(TesseraError) as error:
         parse_lod(text)
@@ -41,3 +43,14 @@ def test_parallax_draws_no_patches_and_needs_no_chunks():
 def test_the_default_is_auto_and_tessellation_stays_one_flag_away():
     assert RenderSettings().lod == "auto"
     assert RenderSettings(lod="screen:5").lod_policy().tessellates
+
+
+def test_silhouette_marches_from_level_one_patches_and_chunks_for_its_walls():
+    """`silhouette` draws patches (the hull, walls at open borders: inner level 3 at most) and
+    marches; every patch is one triangle unless walled, so the chunking must allow for 12
+    vertices a patch (level 3's), not 3."""
+    policy = parse_lod("silhouette")
+    assert policy.tessellates and policy.marches and policy.max_level(64) == 3.0
+    assert patches_per_draw(policy, 64, software=True) == 65_535 // 12
+    uniforms = lod_uniforms(policy, LodView(glm.vec3(0.0), 100.0), 64)
+    assert uniforms["u_lod_policy"] == 0 and uniforms["u_lod_fixed"] == 1.0 and uniforms["u_cull_patches"]

@@ -159,15 +159,15 @@ def test_technique_keys_toggle_one_technique():
 
 
 def test_lod_cycle_keeps_the_users_variant():
-    assert lod_cycle("fixed:4") == ["auto", "parallax", "contour", "screen", "seed", "fixed:4"]
-    assert lod_cycle("screen:12") == ["auto", "parallax", "contour", "screen:12", "seed", "fixed:8"]
-    assert lod_cycle("parallax:2") == ["auto", "parallax:2", "contour", "screen", "seed", "fixed:8"]
+    assert lod_cycle("fixed:4") == ["auto", "parallax", "silhouette", "contour", "screen", "seed", "fixed:4"]
+    assert lod_cycle("screen:12") == ["auto", "parallax", "silhouette", "contour", "screen:12", "seed", "fixed:8"]
+    assert lod_cycle("parallax:2") == ["auto", "parallax:2", "silhouette", "contour", "screen", "seed", "fixed:8"]
     state = make_state(lod="fixed:4")
     seen = []
-    for _ in range(6):
+    for _ in range(7):
         press(state, "L")
         seen.append(state.settings.lod)
-    assert seen == ["auto", "parallax", "contour", "screen", "seed", "fixed:4"]
+    assert seen == ["auto", "parallax", "silhouette", "contour", "screen", "seed", "fixed:4"]
 
 
 def test_msaa_cycle_respects_max_samples():

@@ -32,7 +32,8 @@ SEED_MAX_LEVEL = 50  # the seed rule's highest level (its Code 1)
 # its frame time (benchmarks/README.md, "LOD quality against cost"). 2 px gives ~37 dB at any
 # size, at about twice the seed rule's cost at 1280x720.
 DEFAULT_SCREEN_PIXELS = 5.0
-LOD_POLICY_IDS = {"fixed": 0, "seed": 1, "screen": 2, "contour": 3}  # matches LOD_* in tess_lod.glsl
+# matches LOD_* in tess_lod.glsl; `silhouette` draws every patch at level 1 (LOD_FIXED)
+LOD_POLICY_IDS = {"fixed": 0, "seed": 1, "screen": 2, "contour": 3, "silhouette": 0}
 # `parallax`: no tessellation; each pixel ray-marches the height field (shaders/displacement/
 # parallax.glsl). Its value is the march's step in height texels at the pixel's mip.
 DEFAULT_PARALLAX_TEXELS_PER_STEP = 1.0
@@ -49,8 +50,15 @@ DEFAULT_CONTOUR_PIXELS = 2.0
 # 0.10..0.40 +0.05 dB (640x360) and +0.08 dB (1280x720) over 0.15..0.40 at the same process
 # CPU time, 0.05..0.40 no better, 0.20..0.50 and 0.15..0.55 worse (benchmarks/README.md).
 CONTOUR_GRAZING = (0.10, 0.40)
+# `silhouette`: the march of `parallax`, from a hull at the height field's highest point instead
+# of the mean shell (one triangle per base triangle; at the part's open UV borders the patch's
+# slab closed by walls: 7 triangles, displacement.tese), clipped per pixel: a ray that leaves
+# the slab (or the part's UV domain at an open border) without meeting the field is discarded,
+# and each hit writes its own depth. Its silhouettes are the march's, per pixel, with no
+# subdivision; its value is the march's step in height texels, as parallax's.
+SILHOUETTE_MARCHES = ("parallax", "silhouette")
 NORMAL_PATHS = ("gs", "height")  # the thesis' geometry-shader face normals, or height-map derivatives
-LOD_KINDS = ("auto", "parallax", "contour", "screen", "seed", "fixed")  # the order the viewer's L key cycles through
+LOD_KINDS = ("auto", "parallax", "silhouette", "contour", "screen", "seed", "fixed")  # the order the viewer's L key cycles through
 SHADOW_CASTERS = ("shell", "displaced")  # RenderSettings.shadow_casters
 CASTER_SHADOW_LOD = "screen:16"  # displaced casters' shadow LOD where --shadow-lod is `camera`
 SHADOW_LODS = ("seed", "fixed:1", "fixed:4", "fixed:16")  # the panel's shadow-pass tessellations, to measure
@@ -58,7 +66,7 @@ SHADOW_LODS = ("seed", "fixed:1", "fixed:4", "fixed:16")  # the panel's shadow-p
 
 @dataclass(frozen=True)
 class LodPolicy:
-    kind: str  # "fixed" | "seed" | "screen" | "parallax" | "contour"
+    kind: str  # "fixed" | "seed" | "screen" | "parallax" | "contour" | "silhouette"
     value: float = 0.0  # the level (fixed), the pixels per edge (screen, contour), texels per step (parallax)
     chosen_by: str = field(default="", compare=False)  # `--lod auto`: how it was chosen (lod_choice.LodChoice.describe)
 
@@ -73,8 +81,8 @@ class LodPolicy:
 
     @property
     def marches(self) -> bool:
-        """Whether the lit pass ray-marches the height field (parallax, contour)."""
-        return self.kind in ("parallax", "contour")
+        """Whether the lit pass ray-marches the height field (parallax, contour, silhouette)."""
+        return self.kind in ("parallax", "contour", "silhouette")
 
     def __str__(self) -> str:
         if self.kind == "seed":
@@ -84,6 +92,8 @@ class LodPolicy:
     def max_level(self, gl_max_level: int) -> float:
         if self.kind == "parallax":
             return 1.0
+        if self.kind == "silhouette":
+            return 3.0  # a patch with walls: inner level 3 (displacement.tese)
         if self.kind == "fixed":
             return float(min(self.value, gl_max_level))
         if self.kind == "seed":
@@ -99,15 +109,16 @@ def lod_kind(lod: str) -> str:
 def parse_lod(text: str, flag: str = "--lod") -> LodPolicy:
     """`screen`, `screen:PX`, `seed`, `fixed:N`, `parallax`, `parallax:T` -> LodPolicy
     (TesseraError naming `flag` on anything else)."""
-    match = re.fullmatch(r"\s*(screen|seed|fixed|parallax|contour)(?::([0-9]*\.?[0-9]+))?\s*", text or "")
+    match = re.fullmatch(r"\s*(screen|seed|fixed|parallax|contour|silhouette)(?::([0-9]*\.?[0-9]+))?\s*", text or "")
     if not match:
-        raise TesseraError(flag, f"{text!r} is not one of screen[:PX], seed, fixed:N, parallax[:T], contour[:PX]")
+        raise TesseraError(flag, f"{text!r} is not one of screen[:PX], seed, fixed:N, parallax[:T], silhouette[:T], "
+                                 "contour[:PX]")
     kind, value = match.group(1), match.group(2)
-    if kind == "parallax":
+    if kind in SILHOUETTE_MARCHES:
         step = DEFAULT_PARALLAX_TEXELS_PER_STEP if value is None else float(value)
         if not 0.125 <= step <= 16.0:
-            raise TesseraError(flag, f"parallax step {step:g} texels is outside 0.125..16")
-        return LodPolicy("parallax", step)
+            raise TesseraError(flag, f"{kind} step {step:g} texels is outside 0.125..16")
+        return LodPolicy(kind, step)
     if kind == "seed":
         if value is not None:
             raise TesseraError(flag, "seed takes no value")
@@ -201,7 +212,7 @@ def lod_uniforms(policy: LodPolicy, lod_view: LodView, gl_max_level: int) -> dic
     draws everything for tests."""
     uniforms = {}
     if policy.marches:
-        uniforms.update({"u_parallax_texels_per_step": float(policy.value) if policy.kind == "parallax"
+        uniforms.update({"u_parallax_texels_per_step": float(policy.value) if policy.kind in SILHOUETTE_MARCHES
                          else DEFAULT_PARALLAX_TEXELS_PER_STEP,
                          "u_parallax_max_steps": PARALLAX_MAX_STEPS,
                          "u_parallax_pixels_per_unit": float(lod_view.pixels_per_unit)})
@@ -209,7 +220,7 @@ def lod_uniforms(policy: LodPolicy, lod_view: LodView, gl_max_level: int) -> dic
         return uniforms
     pixels = policy.kind in ("screen", "contour")
     uniforms.update({
-        "u_cull_patches": pixels,
+        "u_cull_patches": pixels or policy.kind == "silhouette",
         "u_lod_policy": LOD_POLICY_IDS[policy.kind],
         "u_lod_fixed": float(policy.value) if policy.kind == "fixed" else 1.0,
         "u_lod_pixels": float(policy.value) if pixels else DEFAULT_SCREEN_PIXELS,
@@ -263,6 +274,7 @@ class DisplacedPath:
     patches_per_draw: int | None
     uniforms: dict
     marched: bool = False
+    two_sided: bool = False  # drawn unculled: `silhouette`'s hulls are entered from inside the slab too
 
 
 def caster_lod(frame) -> LodPolicy:
@@ -285,9 +297,15 @@ def displaced_path(programs, frame, role: str) -> DisplacedPath:
     if role == "depth" and displaced_casters(frame):
         lod = caster_lod(frame)
     patches = lod.tessellates
-    if not lod.tessellates or (lod.kind == "contour" and role == "depth"):
-        # Contour's shadows are parallax's: cast by the shells, the receiver lifted onto them.
+    if not lod.tessellates or (lod.kind in ("contour", "silhouette") and role == "depth"):
+        # Contour's and silhouette's shadows are parallax's: cast by the shells, the receiver
+        # lifted onto them.
         label, stages, defines, patches = "parallax", None, {"PARALLAX": True}, False
+    elif lod.kind == "silhouette":
+        # The hull, unculled: an eye inside a face's slab (a box's top seen edge-on) sees the
+        # field through the hull's back, where its ray leaves the slab (parallax.glsl).
+        label, stages, defines = "silhouette", programs.stage_files("displacement", stages=("vert", "tesc", "tese")), \
+            {"PARALLAX": True, "SILHOUETTE": True}
     elif lod.kind == "contour":
         # One draw, both methods: no geometry shader (the march gives every pixel its normal).
         label, stages, defines = "contour", programs.stage_files("displacement", stages=("vert", "tesc", "tese")), \
@@ -303,7 +321,8 @@ def displaced_path(programs, frame, role: str) -> DisplacedPath:
         uniforms.update(lod_uniforms(lod, frame.lod_view, frame.gl_max_level))
         uniforms.update(cull_uniforms(camera.view_proj, camera.eye, True, 0.0))
     return DisplacedPath(label, stages, defines, patches,
-                         patches_per_draw(lod, frame.gl_max_level, frame.software) if patches else None, uniforms, marched)
+                         patches_per_draw(lod, frame.gl_max_level, frame.software) if patches else None, uniforms, marched,
+                         two_sided=marched and lod.kind == "silhouette")
 
 
 # The tesslevel view's one scale for both methods' work: triangles per patch (tessellation) and
@@ -356,6 +375,8 @@ class Displacement(Technique):
         parser.add_argument("--lod", type=lod_argument("--lod", also=("auto",)), default=defaults.lod, metavar="POLICY",
                             help="displacement detail: auto (default: the setting measured best for this kind of device, "
                                  "passes/lod_table.json), parallax[:T] (per-pixel ray march, T height texels per step), "
+                                 "silhouette[:T] (the march from a hull at the field's top, clipped per pixel: "
+                                 "exact silhouettes, no tessellation), "
                                  "contour[:PX] (tessellation at PX pixels per edge where the surface is seen at a grazing angle, "
                                  "the march elsewhere), or tessellation: screen[:PX] (PX pixels per triangle edge), "
                                  "seed (the thesis' rule), fixed:N")
@@ -389,9 +410,9 @@ class Displacement(Technique):
         if kind in ("screen", "contour"):
             moved, pixels = ui.slider("pixels per edge", float(parse_lod(lod).value), 1.0, 64.0, "%.0f")
             lod = f"{kind}:{pixels:.0f}" if moved else lod
-        elif kind == "parallax":
+        elif kind in SILHOUETTE_MARCHES:
             moved, step = ui.slider("texels per step", float(parse_lod(lod).value), 0.25, 8.0, "%.2f")
-            lod = f"parallax:{step:.2f}" if moved else lod
+            lod = f"{kind}:{step:.2f}" if moved else lod
         elif kind == "fixed":
             moved, level = ui.slider_int("fixed level", int(round(parse_lod(lod).value)), 1, 64)
             lod = f"fixed:{level}" if moved else lod

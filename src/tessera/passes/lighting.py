@@ -350,6 +350,7 @@ def draw_pass(programs, frame, variant: str = "lit", uniforms: dict | None = Non
     subroutines = by_subroutines(frame, variant, fragment)
     return DrawPass("main", plain, displaced, values, patches=path.patches if path else True,
                     marched=path.marched if path else False,
+                    displaced_two_sided=path.two_sided if path else False,
                     patches_per_draw=path.patches_per_draw if path else None,
                     displacement_scale=frame.settings.displacement_scale, object_binders=binders,
                     cull_displaced=frame.lod.kind != "seed",

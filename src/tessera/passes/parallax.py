@@ -155,3 +155,64 @@ class SlopeMaps:
         for texture, _ in self._maps.values():
             texture.release()
         self._maps.clear()
+
+
+# --- `silhouette`: where a part's surface ends ------------------------------------------------
+
+CLOSED = (-np.inf, -np.inf, np.inf, np.inf)
+
+
+def open_uv_domain(mesh, first: int, count: int) -> tuple[float, float, float, float]:
+    """The UV rectangle (umin, vmin, umax, vmax) of the triangles `first .. first + count`, with
+    each side that is not an open border of the surface made infinite.
+
+    `silhouette` discards a ray that leaves its part's slab through an open border without
+    meeting the field there (the far side of a box's face: the surface beyond is another face's,
+    marched by that face's own pixels). A side is open where most of its vertices end the
+    surface: no other vertex at their position (a plane's edge) or one with another normal (a
+    box's crease). A side whose vertices are twins with the same normal is a UV seam (a sphere's
+    or a column's u = 0 / 1, a pole) and the surface goes on across it: the textures tile, so
+    the march does too."""
+    indices = np.asarray(mesh.indices[first:first + count], np.int64)
+    if len(indices) == 0:
+        return CLOSED
+    used = np.unique(indices)
+    uv = np.asarray(mesh.uvs, np.float64)[used]
+    low, high = uv.min(axis=0), uv.max(axis=0)
+    span = float(max(high - low))
+    if span <= 0.0:
+        return CLOSED
+    positions = np.asarray(mesh.positions, np.float64)
+    grid = max(float(np.ptp(positions, axis=0).max()) * 1e-5, 1e-12)
+    _, group = np.unique(np.round(positions / grid).astype(np.int64), axis=0, return_inverse=True)
+    group = group.reshape(-1)
+    normals = np.asarray(mesh.normals, np.float64)
+    order = np.argsort(group, kind="stable")
+    starts = np.searchsorted(group[order], np.arange(group.max() + 2))
+
+    def ends_surface(vertex: int) -> bool:
+        twins = order[starts[group[vertex]]:starts[group[vertex] + 1]]
+        twins = twins[twins != vertex]
+        return len(twins) == 0 or bool((normals[twins] @ normals[vertex] < 0.999).any())
+
+    sides = []
+    for axis, bound in ((0, low[0]), (1, low[1]), (0, high[0]), (1, high[1])):
+        on_side = used[np.abs(uv[:, axis] - bound) <= 1e-6 * span]
+        open_ = np.mean([ends_surface(int(v)) for v in on_side]) > 0.5 if len(on_side) else False
+        sides.append(float(bound) if open_ else CLOSED[len(sides)])
+    return tuple(sides)
+
+
+def uv_domain_uniforms(domain: tuple, material) -> dict:
+    """`open_uv_domain` in the UV space the shaders read (the GpuMaterial's UV map applied, e.g.
+    its tiling), and how near a vertex must lie to a side to be on it. A map that rotates UVs
+    (or a base colour map on the second UV set) leaves the part unclipped."""
+    (a, b, c), (d, e, f) = material.surface.uv_transform()
+    if b != 0.0 or d != 0.0 or int(material.uniforms.get("u_uv_set", 0)) == 1:
+        domain = CLOSED
+    u = sorted((a * domain[0] + c, a * domain[2] + c))  # a negative scale swaps the sides
+    v = sorted((e * domain[1] + f, e * domain[3] + f))
+    finite = [abs(x) for x in (*u, *v) if np.isfinite(x)]
+    big = 1e30  # "no border": beyond any UV a surface reaches (GLSL has no infinity literal)
+    return {"u_uv_domain": tuple(float(np.clip(x, -big, big)) for x in (u[0], v[0], u[1], v[1])),
+            "u_uv_domain_tolerance": 1e-5 * max(finite, default=1.0)}

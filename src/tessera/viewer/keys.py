@@ -39,7 +39,7 @@ FIXED_BINDINGS: tuple[Binding, ...] = (
     Binding("F7", "KEY_F7", "toggle-vsync", "vsync on/off"),
     Binding("F8", "KEY_F8", "cycle-msaa", "next MSAA level (0, 2, 4, 8, 16 up to the renderer's maximum)"),
     Binding("F12", "KEY_F12", "screenshot", "screenshot to a timestamped PNG (its path is printed)"),
-    Binding("L", "KEY_L", "cycle-lod", "next LOD policy (auto, parallax, contour, screen, seed, fixed)"),
+    Binding("L", "KEY_L", "cycle-lod", "next LOD policy (auto, parallax, silhouette, contour, screen, seed, fixed)"),
     Binding("G", "KEY_G", "toggle-normals", "normals path: geometry shader / height derivatives"),
     Binding("Space", "KEY_SPACE", "toggle-pause", "pause/resume the orbit"),
     Binding("C", "KEY_C", "toggle-camera", "camera mode: orbit / free-fly"),

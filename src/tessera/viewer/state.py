@@ -16,7 +16,7 @@ from tessera.gl import MSAA_LEVELS
 from tessera.passes.displacement import LOD_KINDS, lod_kind
 from tessera.viewer.camera import CameraController
 
-LOD_DEFAULTS = {"auto": "auto", "parallax": "parallax", "contour": "contour", "screen": "screen", "seed": "seed", "fixed": "fixed:8"}
+LOD_DEFAULTS = {"auto": "auto", "parallax": "parallax", "silhouette": "silhouette", "contour": "contour", "screen": "screen", "seed": "seed", "fixed": "fixed:8"}
 
 
 def lod_cycle(start: str) -> list[str]:

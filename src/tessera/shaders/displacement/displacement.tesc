@@ -21,6 +21,18 @@ out ControlData {
 
 patch out vec3 p_dpdu;          // base surface derivatives by UV, for height-derivative normals
 patch out vec3 p_dpdv;
+#ifdef SILHOUETTE
+patch out float p_walls;        // 1: an edge lies on the part's open UV border (displacement.tese)
+uniform vec4 u_uv_domain;       // the part's open UV borders (umin, vmin, umax, vmax): passes/parallax.py
+uniform float u_uv_domain_tolerance;  // how near a vertex lies to a border to be on it
+
+// Which open borders a UV lies on, one bit per side (umin, vmin, umax, vmax).
+int border_sides(vec2 uv) {
+    float e = u_uv_domain_tolerance;
+    return (uv.x <= u_uv_domain.x + e ? 1 : 0) | (uv.y <= u_uv_domain.y + e ? 2 : 0)
+         | (uv.x >= u_uv_domain.z - e ? 4 : 0) | (uv.y >= u_uv_domain.w - e ? 8 : 0);
+}
+#endif
 
 // World-space derivatives of the (flat) patch by its UVs, from the edge and UV deltas.
 void uv_derivatives(out vec3 dpdu, out vec3 dpdv) {
@@ -64,6 +76,14 @@ void main() {
     float e2 = edge_level(p0, p1);
 #endif
     float inner = max(e0, max(e1, e2));
+#ifdef SILHOUETTE
+    // An edge whose two ends lie on one open border is the surface's end (a diagonal from one
+    // border to another is not): the patch gets walls.
+    int s0 = border_sides(v_in[0].uv), s1 = border_sides(v_in[1].uv), s2 = border_sides(v_in[2].uv);
+    p_walls = ((s0 & s1) | (s1 & s2) | (s2 & s0)) != 0 ? 1.0 : 0.0;
+    e0 = e1 = e2 = 1.0;
+    inner = p_walls > 0.5 ? 3.0 : 1.0;
+#endif
     gl_TessLevelOuter[0] = e0;
     gl_TessLevelOuter[1] = e1;
     gl_TessLevelOuter[2] = e2;

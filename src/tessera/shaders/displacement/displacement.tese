@@ -7,6 +7,13 @@
 // CONTOUR (with PARALLAX): each point displaced by its contour_weight's share of the height
 // map's difference from its mean -- fully at grazing angles, not at all (the parallax shell)
 // facing the camera -- and lit.frag marches from there.
+// SILHOUETTE (with PARALLAX): the patch's slab drawn as a hull lit.frag marches inside and clips:
+// its top at the field's highest point (nothing of the surface rises above it) and, where the
+// patch has an edge on its part's open UV border (p_walls, the control shader), walls from the
+// base up to the top on its three edges: a ray into the slab through its side (a box's top
+// seen edge-on from inside the slab) crosses the wall. The control shader asks then for inner
+// level 3 at outer level 1: three corners (the walls' feet) and an inner triangle whose points
+// go to the corners they lie nearest, at the top -- 7 triangles, the walls' 6 of no UV area.
 layout(triangles, equal_spacing, ccw) in;
 
 #include "camera.glsl"
@@ -22,11 +29,17 @@ in ControlData {
 
 patch in vec3 p_dpdu;
 patch in vec3 p_dpdv;
+#ifdef SILHOUETTE
+patch in float p_walls;  // 1: the patch is drawn with walls (an edge on an open border)
+#endif
 
 uniform sampler2D u_height_map;
 uniform float u_displacement;
 #ifdef CONTOUR
 uniform float u_parallax_shell;  // the height map's mean as a height in the slab (gpu_scene.parallax_shell_uniforms)
+#endif
+#ifdef SILHOUETTE
+uniform float u_parallax_top;        // the field's highest point in the slab, 0..1 (the same)
 #endif
 
 #if defined(SHADOW_PASS)
@@ -48,6 +61,12 @@ void main() {
     // two patches sharing an edge then compute bit-identical points, heights and normals there,
     // and no pinholes open along the seam.
     vec3 b = gl_TessCoord;
+#ifdef SILHOUETTE
+    bool foot = p_walls > 0.5 && min(b.x, min(b.y, b.z)) == 0.0;  // a corner of the patch: a wall's foot
+    if (min(b.x, min(b.y, b.z)) > 0.0) {
+        b = b.x >= max(b.y, b.z) ? vec3(1.0, 0.0, 0.0) : (b.y >= b.z ? vec3(0.0, 1.0, 0.0) : vec3(0.0, 0.0, 1.0));
+    }
+#endif
     precise vec3 position = b.x * c_in[0].position + b.y * c_in[1].position + b.z * c_in[2].position;
     precise vec3 normal_sum = b.x * c_in[0].normal + b.y * c_in[1].normal + b.z * c_in[2].normal;
     precise vec2 uv = b.x * c_in[0].uv + b.y * c_in[1].uv + b.z * c_in[2].uv;
@@ -57,6 +76,10 @@ void main() {
 #ifdef CONTOUR
     float mean = u_displacement < 0.0 ? 1.0 - u_parallax_shell : u_parallax_shell;
     height = mix(mean, height, contour_weight(position, normal_sum));
+#endif
+#ifdef SILHOUETTE
+    // the slab's top, or its bottom at a wall's foot (map value 0, or 1 under a negative displacement)
+    height = foot ? (u_displacement < 0.0 ? 1.0 : 0.0) : (u_displacement < 0.0 ? 1.0 - u_parallax_top : u_parallax_top);
 #endif
     position += normal * (height * u_displacement);
     gl_Position = u_view_proj * vec4(position, 1.0);
@@ -77,7 +100,7 @@ void main() {
     frag.tess_level = gl_TessLevelInner[0];
     frag.dpdu = p_dpdu;
     frag.dpdv = p_dpdv;
-#ifdef CONTOUR
+#if defined(CONTOUR) || defined(SILHOUETTE)
     frag.shell_height = u_displacement < 0.0 ? 1.0 - height : height;  // the march's heights run down from the slab's top
 #else
     frag.shell_height = 0.0;

@@ -12,12 +12,19 @@
 
 void displacement_surface(inout Surface s) {
 #if defined(PARALLAX)
-    vec3 dpdu = s.dpdu, dpdv = s.dpdv;  // CONTOUR: the patch's base surface, from the control shader
-#ifndef CONTOUR
+    vec3 dpdu = s.dpdu, dpdv = s.dpdv;  // CONTOUR, SILHOUETTE: the patch's base surface, from the control shader
+#if !defined(CONTOUR) && !defined(SILHOUETTE)
     screen_uv_frame(s.position, s.uv, dpdu, dpdv);  // the shell is the base surface, moved up
 #endif
     float mip;
+#ifdef SILHOUETTE
+    if (!silhouette_march(u_eye, s.normal, dpdu, dpdv, s.position, s.uv, s.height, mip, s.march_steps)) {
+        discard;  // the ray left the slab without meeting the field: what lies behind shows
+    }
+    gl_FragDepth = window_depth(s.position);  // the hit's, behind the hull: occlusion by the surface itself
+#else
     parallax_march(u_eye, s.normal, dpdu, dpdv, s.position, s.uv, s.height, mip, s.march_steps);
+#endif
     parallax_normal_frame(s.uv, mip, dpdu, dpdv, s.normal, s.tangent, s.bitangent);
     s.dpdu = dpdu;  // the base surface's frame, for the relief shadows' ray (shadow/lit.glsl)
     s.dpdv = dpdv;

@@ -94,6 +94,81 @@ void parallax_march(vec3 eye, vec3 normal, vec3 dpdu, vec3 dpdv, inout vec3 posi
     height = 1.0 - t;
 }
 
+#ifdef SILHOUETTE
+uniform mat4 u_view_proj;
+uniform vec4 u_uv_domain;  // the part's open UV borders (umin, vmin, umax, vmax; +-1e30 where the surface goes on)
+uniform float u_uv_domain_tolerance;  // how near a point lies to a border to be on it
+
+// The depth buffer's value at a world position, as the rasterizer would have written it.
+float window_depth(vec3 world) {
+    vec4 clip = u_view_proj * vec4(world, 1.0);
+    return 0.5 * ((gl_DepthRange.far - gl_DepthRange.near) * (clip.z / clip.w) + gl_DepthRange.near + gl_DepthRange.far);
+}
+
+// `silhouette`'s march. The rasterized point lies on the hull (the slab's top, displacement.tese),
+// where the view ray from `eye` enters the slab, or -- seen from inside the slab, the hull's
+// back -- leaves it. The part of the ray inside the slab and the part's UV domain is found in
+// the surface's (u, v, h) coordinates, wherever the ray crosses in or out (the hull, a border's
+// side, the eye itself), and marched from its near end at the pixel's mip like parallax_march.
+// False where it meets no field: the ray passes over the surface (a silhouette) or out through
+// an open border; true with `position`, `uv`, `height` at the hit, `mip` and `lookups` as
+// parallax_march sets them.
+bool silhouette_march(vec3 eye, vec3 normal, vec3 dpdu, vec3 dpdv, inout vec3 position, inout vec2 uv, inout float height,
+                      out float mip, out float lookups) {
+    // A wall inside the part (a walled patch's edge that is no border: a box face's diagonal)
+    // adds nothing the hull's top does not cover, and across its thin triangles the pixel
+    // quad's UV derivatives are meaningless: only the walls at open borders are kept.
+    vec2 to_border = min(abs(uv - u_uv_domain.xy), abs(uv - u_uv_domain.zw));
+    bool inner_wall = height < u_parallax_top - 1e-3 && min(to_border.x, to_border.y) > u_uv_domain_tolerance;
+    vec3 ray = position - eye;  // the eye at s = -1, the rasterized point at s = 0
+    // Seen edge-on (|cos| < 0.05) the march reads the sharper of the two mips around the pixel's
+    // footprint instead of the nearest: there the field's profile is the silhouette, and the
+    // nearest mip's blur lowers crests by a tenth of a pixel (tests/gl/test_contour.py's box: max
+    // 1.08 px, 0.99 px so). Everywhere else the nearest mip: sharper costs 1.4 dB against the
+    // truth at 640x360 (aliasing; benchmarks/README.md).
+    float edge_on = 1.0 - smoothstep(0.05, 0.15, abs(dot(normalize(ray), normal)));
+    mip = max(parallax_mip(position, eye) - 0.5 * edge_on, 0.0);
+    lookups = 1.0;
+    mat3 frame = mat3(dpdu, dpdv, normal * abs(u_displacement));
+    vec3 local = abs(determinant(frame)) < 1e-20 ? vec3(0.0, 0.0, 1.0) : inverse(frame) * ray;
+    local = mix(vec3(1e-12), local, greaterThan(abs(local), vec3(1e-12)));  // no axis exactly parallel
+    vec3 start = vec3(uv, height);
+    vec3 low = vec3(u_uv_domain.xy, 0.0), high = vec3(u_uv_domain.zw, max(u_parallax_top, height));
+    vec3 to_low = (low - start) / local, to_high = (high - start) / local;
+    vec3 enter = min(to_low, to_high), leave = max(to_low, to_high);
+    float s_in = max(max(enter.x, enter.y), max(enter.z, -1.0));
+    float s_out = min(min(leave.x, leave.y), leave.z);
+    vec3 a = start + local * s_in, span = local * (s_out - s_in);
+    float texels = length(span.xy * vec2(textureSize(u_parallax_height, 0))) * exp2(-mip);
+    int steps = clamp(int(ceil(texels / u_parallax_texels_per_step)), 1, u_parallax_max_steps);
+    float dt = 1.0 / float(steps);
+    // gap = ray height - surface height: positive above the surface.
+    float previous_gap = a.z - parallax_height(a.xy, mip);
+    float t = previous_gap <= 0.0 ? 0.0 : 2.0;  // 2: no hit (yet)
+    for (int i = 1; i <= steps && t > 1.0; ++i) {
+        float ti = float(i) * dt;
+        vec3 x = a + span * ti;
+        float gap = x.z - parallax_height(x.xy, mip);
+        lookups += 1.0;
+        if (gap <= 0.0) {
+            t = ti - dt * gap / (gap - previous_gap);
+        }
+        previous_gap = gap;
+    }
+    if (t > 1.0 && local.z < 0.0 && leave.z <= min(leave.x, leave.y)) {
+        t = 1.0;  // the ray reached the slab's bottom, where the field is (rounding put it a hair above)
+    }
+    if (inner_wall || s_out <= s_in || t > 1.0) {
+        return false;
+    }
+    vec3 hit = a + span * t;
+    uv = hit.xy;
+    height = hit.z;
+    position = position + ray * (s_in + (s_out - s_in) * t);
+    return true;
+}
+#endif
+
 // The displaced surface's frame at the hit, from the slope map (tessera.passes.parallax): the
 // height map's derivatives filtered at the march's mip, in one lookup.
 void parallax_normal_frame(vec2 uv, float mip, vec3 dpdu, vec3 dpdv, inout vec3 normal, out vec3 tangent, out vec3 bitangent) {
