@@ -95,14 +95,6 @@ def silhouette_error(gl, tmp_path, lod: str) -> np.ndarray:
     return np.abs(np.where(np.isfinite(actual), actual, 0.0) - expected)[inside]
 
 
-def test_a_displaced_box_seen_edge_on_has_the_exact_silhouette_under_contour(gl, no_gl_errors, tmp_path):
-    """The ridged top face seen edge-on: contour tessellates it (it is as grazing as a surface
-    gets) and its silhouette -- the nearest crest's profile -- must be the displaced geometry's
-    within a pixel, every column."""
-    error = silhouette_error(gl, tmp_path, "contour")
-    assert error.max() <= 1.0, f"silhouette off by up to {error.max():.2f} px (median {np.median(error):.2f})"
-
-
 def test_the_edge_on_check_tells_the_parallax_shell_from_the_geometry(gl, no_gl_errors, tmp_path):
     """The same check fails for parallax, whose silhouette is its shell's (the crests rise up
     to 8 px above the face here): the test can see what it claims to."""
@@ -110,38 +102,33 @@ def test_the_edge_on_check_tells_the_parallax_shell_from_the_geometry(gl, no_gl_
     assert error.max() > 3.0, f"parallax within {error.max():.2f} px"
 
 
-def test_coarse_contour_settings_move_the_silhouette_most_of_the_way_to_the_geometry(gl, no_gl_errors, tmp_path):
-    """What `--lod auto` picks on llvmpipe is contour at 32-64 px per edge (passes/lod_table.json):
-    its silhouette is the displaced geometry's sampled every PX pixels, not exact, but on this
-    box (a 64 px edge is a quarter of the picture) it must still be far nearer the displaced
-    outline than the shell's: measured median error 2.0 / 2.8 / 3.3 px against parallax's 6.8."""
-    shell = np.median(silhouette_error(gl, tmp_path, "parallax"))
-    for lod in ("contour:32", "contour:48", "contour:64"):
+def test_the_march_clipped_in_a_hull_draws_the_edge_on_box_to_the_pixel(gl, no_gl_errors, tmp_path):
+    """The ridged top face seen edge-on. `silhouette` tessellates nothing, and contour (at any
+    pixels per edge; 32 is what `--lod auto` picks on llvmpipe, passes/lod_table.json) draws its
+    edge-on patches as `silhouette` does (tess_lod.glsl contour_hull_patch): their silhouette
+    is the march's, clipped where the ray leaves the slab. The camera here is inside the top
+    face's slab (0.01 above the face, the crests 0.1 high), so every ray to the crests enters
+    the slab through its side: the patch's walls at the open border must catch them. A pixel is
+    covered when its centre's ray meets the surface, so its centre lies up to a pixel below an
+    exact edge by construction; the height map's texels and mip add a tenth. Measured: median
+    0.52, max 1.08 px for each (before the hulls, contour's own tessellation: 0.52 / 0.99 at
+    2 px per edge, 2.04 / 8.95 at 32; without the walls 4.5 / 9.8)."""
+    for lod in ("silhouette", "contour", "contour:32", "contour:64"):
         error = silhouette_error(gl, tmp_path, lod)
-        assert np.median(error) <= 0.6 * shell, f"{lod}: median {np.median(error):.2f} px, the shell's {shell:.2f}"
-
-
-def test_the_silhouette_lod_draws_the_edge_on_box_to_the_pixel_from_the_march(gl, no_gl_errors, tmp_path):
-    """`silhouette` tessellates nothing: its silhouette is the march's, clipped where the ray
-    leaves the slab. The camera here is inside the top face's slab (0.01 above the face, the
-    crests 0.1 high), so every ray to the crests enters the slab through its side: the patch's
-    walls at the open border must catch them. Measured: median 0.52, max 0.99 px (contour at
-    2 px per edge: 0.52 / 0.99)."""
-    error = silhouette_error(gl, tmp_path, "silhouette")
-    assert error.max() <= 1.0, f"silhouette off by up to {error.max():.2f} px (median {np.median(error):.2f})"
-    assert np.median(error) <= 0.6, f"median {np.median(error):.2f} px"
+        assert error.max() <= 1.1, f"{lod}: silhouette off by up to {error.max():.2f} px (median {np.median(error):.2f})"
+        assert np.median(error) <= 0.6, f"{lod}: median {np.median(error):.2f} px"
 
 
 def test_the_silhouette_lod_leaves_no_hole_under_the_edge_on_silhouette(gl, no_gl_errors, tmp_path):
     """Below the silhouette every column must stay covered down to the front face: a ray that
     the march wrongly discards (passing between two faces' hulls at the box's edge) shows the
     sky there, which the first-covered-pixel check above cannot see."""
-    image = render(gl, box_scene(tmp_path), RenderSettings(techniques=UNLIT, lod="silhouette", msaa=0), size=SIZE)
-    mask = covered(image)
     expected = exact_top_silhouette(0.1)
     columns = np.nonzero(np.isfinite(expected))[0][3:-3]
-    holes = sum(int((~mask[int(np.ceil(expected[c])) + 1:int(mask[:, c].nonzero()[0].max()), c]).sum()) for c in columns)
-    assert holes == 0, f"{holes} sky pixels below the silhouette"
+    for lod in ("silhouette", "contour:32"):
+        mask = covered(render(gl, box_scene(tmp_path), RenderSettings(techniques=UNLIT, lod=lod, msaa=0), size=SIZE))
+        holes = sum(int((~mask[int(np.ceil(expected[c])) + 1:int(mask[:, c].nonzero()[0].max()), c]).sum()) for c in columns)
+        assert holes == 0, f"{lod}: {holes} sky pixels below the silhouette"
 
 
 def test_the_silhouette_march_writes_the_depth_of_its_hit(gl, no_gl_errors, tmp_path):

@@ -57,6 +57,10 @@ CONTOUR_GRAZING = (0.10, 0.40)
 # and each hit writes its own depth. Its silhouettes are the march's, per pixel, with no
 # subdivision; its value is the march's step in height texels, as parallax's.
 SILHOUETTE_MARCHES = ("parallax", "silhouette")
+# `contour`'s patches seen edge-on at a corner (|cos| of the view angle below this) are drawn as
+# `silhouette` draws every patch, in the same draw: their outline is then the march's, not their
+# coarse geometry's (tess_lod.glsl contour_hull_patch).
+CONTOUR_HULL = 0.10
 NORMAL_PATHS = ("gs", "height")  # the thesis' geometry-shader face normals, or height-map derivatives
 LOD_KINDS = ("auto", "parallax", "silhouette", "contour", "screen", "seed", "fixed")  # the order the viewer's L key cycles through
 SHADOW_CASTERS = ("shell", "displaced")  # RenderSettings.shadow_casters
@@ -229,6 +233,7 @@ def lod_uniforms(policy: LodPolicy, lod_view: LodView, gl_max_level: int) -> dic
         "u_lod_proj_scale": float(lod_view.pixels_per_unit),
         "u_lod_ortho": lod_view.orthographic,
         "u_contour_grazing": glm.vec2(*CONTOUR_GRAZING),
+        "u_contour_hull": CONTOUR_HULL,
     })
     return uniforms
 
@@ -322,7 +327,7 @@ def displaced_path(programs, frame, role: str) -> DisplacedPath:
         uniforms.update(cull_uniforms(camera.view_proj, camera.eye, True, 0.0))
     return DisplacedPath(label, stages, defines, patches,
                          patches_per_draw(lod, frame.gl_max_level, frame.software) if patches else None, uniforms, marched,
-                         two_sided=marched and lod.kind == "silhouette")
+                         two_sided=marched and lod.kind in ("silhouette", "contour"))
 
 
 # The tesslevel view's one scale for both methods' work: triangles per patch (tessellation) and

@@ -21,8 +21,9 @@ out ControlData {
 
 patch out vec3 p_dpdu;          // base surface derivatives by UV, for height-derivative normals
 patch out vec3 p_dpdv;
-#ifdef SILHOUETTE
+#if defined(SILHOUETTE) || defined(CONTOUR)
 patch out float p_walls;        // 1: an edge lies on the part's open UV border (displacement.tese)
+patch out float p_hull;         // 1: drawn as a hull (SILHOUETTE: every patch; CONTOUR: the edge-on ones)
 uniform vec4 u_uv_domain;       // the part's open UV borders (umin, vmin, umax, vmax): passes/parallax.py
 uniform float u_uv_domain_tolerance;  // how near a vertex lies to a border to be on it
 
@@ -76,13 +77,21 @@ void main() {
     float e2 = edge_level(p0, p1);
 #endif
     float inner = max(e0, max(e1, e2));
-#ifdef SILHOUETTE
+#if defined(SILHOUETTE) || defined(CONTOUR)
     // An edge whose two ends lie on one open border is the surface's end (a diagonal from one
-    // border to another is not): the patch gets walls.
+    // border to another is not): a hull patch there gets walls.
     int s0 = border_sides(v_in[0].uv), s1 = border_sides(v_in[1].uv), s2 = border_sides(v_in[2].uv);
     p_walls = ((s0 & s1) | (s1 & s2) | (s2 & s0)) != 0 ? 1.0 : 0.0;
-    e0 = e1 = e2 = 1.0;
-    inner = p_walls > 0.5 ? 3.0 : 1.0;
+#ifdef SILHOUETTE
+    p_hull = 1.0;
+#else
+    p_hull = contour_hull_patch(p0, n0, p1, n1, p2, n2) ? 1.0 : 0.0;
+    p_walls = p_hull;  // walls on every edge: its neighbours may be contour's lower, displaced patches
+#endif
+    if (p_hull > 0.5) {
+        e0 = e1 = e2 = 1.0;
+        inner = p_walls > 0.5 ? 3.0 : 1.0;
+    }
 #endif
     gl_TessLevelOuter[0] = e0;
     gl_TessLevelOuter[1] = e1;

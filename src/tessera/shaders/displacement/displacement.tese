@@ -29,8 +29,9 @@ in ControlData {
 
 patch in vec3 p_dpdu;
 patch in vec3 p_dpdv;
-#ifdef SILHOUETTE
+#if defined(SILHOUETTE) || defined(CONTOUR)
 patch in float p_walls;  // 1: the patch is drawn with walls (an edge on an open border)
+patch in float p_hull;   // 1: drawn as a hull (SILHOUETTE: every patch; CONTOUR: the edge-on ones)
 #endif
 
 uniform sampler2D u_height_map;
@@ -38,7 +39,7 @@ uniform float u_displacement;
 #ifdef CONTOUR
 uniform float u_parallax_shell;  // the height map's mean as a height in the slab (gpu_scene.parallax_shell_uniforms)
 #endif
-#ifdef SILHOUETTE
+#if defined(SILHOUETTE) || defined(CONTOUR)
 uniform float u_parallax_top;        // the field's highest point in the slab, 0..1 (the same)
 #endif
 
@@ -61,9 +62,10 @@ void main() {
     // two patches sharing an edge then compute bit-identical points, heights and normals there,
     // and no pinholes open along the seam.
     vec3 b = gl_TessCoord;
-#ifdef SILHOUETTE
-    bool foot = p_walls > 0.5 && min(b.x, min(b.y, b.z)) == 0.0;  // a corner of the patch: a wall's foot
-    if (min(b.x, min(b.y, b.z)) > 0.0) {
+#if defined(SILHOUETTE) || defined(CONTOUR)
+    bool hull = p_hull > 0.5;
+    bool foot = hull && p_walls > 0.5 && min(b.x, min(b.y, b.z)) == 0.0;  // a corner of the patch: a wall's foot
+    if (hull && min(b.x, min(b.y, b.z)) > 0.0) {
         b = b.x >= max(b.y, b.z) ? vec3(1.0, 0.0, 0.0) : (b.y >= b.z ? vec3(0.0, 1.0, 0.0) : vec3(0.0, 0.0, 1.0));
     }
 #endif
@@ -77,9 +79,10 @@ void main() {
     float mean = u_displacement < 0.0 ? 1.0 - u_parallax_shell : u_parallax_shell;
     height = mix(mean, height, contour_weight(position, normal_sum));
 #endif
-#ifdef SILHOUETTE
+#if defined(SILHOUETTE) || defined(CONTOUR)
     // the slab's top, or its bottom at a wall's foot (map value 0, or 1 under a negative displacement)
-    height = foot ? (u_displacement < 0.0 ? 1.0 : 0.0) : (u_displacement < 0.0 ? 1.0 - u_parallax_top : u_parallax_top);
+    float hull_height = foot ? (u_displacement < 0.0 ? 1.0 : 0.0) : (u_displacement < 0.0 ? 1.0 - u_parallax_top : u_parallax_top);
+    height = hull ? hull_height : height;
 #endif
     position += normal * (height * u_displacement);
     gl_Position = u_view_proj * vec4(position, 1.0);
@@ -102,6 +105,9 @@ void main() {
     frag.dpdv = p_dpdv;
 #if defined(CONTOUR) || defined(SILHOUETTE)
     frag.shell_height = u_displacement < 0.0 ? 1.0 - height : height;  // the march's heights run down from the slab's top
+#ifdef CONTOUR
+    frag.shell_height += hull ? 2.0 : 0.0;  // marks the hull's points for lit.glsl
+#endif
 #else
     frag.shell_height = 0.0;
 #endif

@@ -17,11 +17,20 @@ void displacement_surface(inout Surface s) {
     screen_uv_frame(s.position, s.uv, dpdu, dpdv);  // the shell is the base surface, moved up
 #endif
     float mip;
-#ifdef SILHOUETTE
-    if (!silhouette_march(u_eye, s.normal, dpdu, dpdv, s.position, s.uv, s.height, mip, s.march_steps)) {
+#if defined(SILHOUETTE)
+    if (!slab_march(u_eye, s.normal, dpdu, dpdv, true, s.position, s.uv, s.height, mip, s.march_steps)) {
         discard;  // the ray left the slab without meeting the field: what lies behind shows
     }
     gl_FragDepth = window_depth(s.position);  // the hit's, behind the hull: occlusion by the surface itself
+#elif defined(CONTOUR)
+    // Contour's edge-on patches are clipped hulls (displacement.tese marks their points' heights
+    // with +2), without depth of their own: the draw keeps its rasterized, multisampled depth.
+    bool hull = s.height >= 2.0;
+    s.height -= hull ? 2.0 : 0.0;
+    if (!slab_march(u_eye, s.normal, dpdu, dpdv, hull, s.position, s.uv, s.height, mip, s.march_steps)
+        || !(hull || gl_FrontFacing)) {
+        discard;  // drawn unculled for the hulls: the rest shows its front only
+    }
 #else
     parallax_march(u_eye, s.normal, dpdu, dpdv, s.position, s.uv, s.height, mip, s.march_steps);
 #endif

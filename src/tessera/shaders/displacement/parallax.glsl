@@ -94,7 +94,7 @@ void parallax_march(vec3 eye, vec3 normal, vec3 dpdu, vec3 dpdv, inout vec3 posi
     height = 1.0 - t;
 }
 
-#ifdef SILHOUETTE
+#if defined(SILHOUETTE) || defined(CONTOUR)
 uniform mat4 u_view_proj;
 uniform vec4 u_uv_domain;  // the part's open UV borders (umin, vmin, umax, vmax; +-1e30 where the surface goes on)
 uniform float u_uv_domain_tolerance;  // how near a point lies to a border to be on it
@@ -105,35 +105,40 @@ float window_depth(vec3 world) {
     return 0.5 * ((gl_DepthRange.far - gl_DepthRange.near) * (clip.z / clip.w) + gl_DepthRange.near + gl_DepthRange.far);
 }
 
-// `silhouette`'s march. The rasterized point lies on the hull (the slab's top, displacement.tese),
-// where the view ray from `eye` enters the slab, or -- seen from inside the slab, the hull's
-// back -- leaves it. The part of the ray inside the slab and the part's UV domain is found in
+// The march of `silhouette` (and of contour's hull patches, `clip`): the rasterized point lies on
+// the hull (the slab's top, displacement.tese), where the view ray from `eye` enters the slab,
+// or -- seen from inside the slab, the hull's back -- leaves it, or on a wall at an open border.
+// The part of the ray inside the slab (up to `slab_top`) and the part's UV domain is found in
 // the surface's (u, v, h) coordinates, wherever the ray crosses in or out (the hull, a border's
 // side, the eye itself), and marched from its near end at the pixel's mip like parallax_march.
 // False where it meets no field: the ray passes over the surface (a silhouette) or out through
 // an open border; true with `position`, `uv`, `height` at the hit, `mip` and `lookups` as
-// parallax_march sets them.
-bool silhouette_march(vec3 eye, vec3 normal, vec3 dpdu, vec3 dpdv, inout vec3 position, inout vec2 uv, inout float height,
-                      out float mip, out float lookups) {
+// parallax_march sets them. Without `clip` (contour's other patches) it is parallax_march: the
+// slab from height 1 down, no domain, and a ray seen from behind keeps the rasterized point.
+bool slab_march(vec3 eye, vec3 normal, vec3 dpdu, vec3 dpdv, bool clip, inout vec3 position, inout vec2 uv,
+                inout float height, out float mip, out float lookups) {
     // A wall inside the part (a walled patch's edge that is no border: a box face's diagonal)
     // adds nothing the hull's top does not cover, and across its thin triangles the pixel
     // quad's UV derivatives are meaningless: only the walls at open borders are kept.
     vec2 to_border = min(abs(uv - u_uv_domain.xy), abs(uv - u_uv_domain.zw));
+#ifdef SILHOUETTE
     bool inner_wall = height < u_parallax_top - 1e-3 && min(to_border.x, to_border.y) > u_uv_domain_tolerance;
+#else
+    bool inner_wall = false;  // contour's hulls: each wall may face a lower neighbour (displacement.tesc)
+#endif
     vec3 ray = position - eye;  // the eye at s = -1, the rasterized point at s = 0
-    // Seen edge-on (|cos| < 0.05) the march reads the sharper of the two mips around the pixel's
-    // footprint instead of the nearest: there the field's profile is the silhouette, and the
-    // nearest mip's blur lowers crests by a tenth of a pixel (tests/gl/test_contour.py's box: max
-    // 1.08 px, 0.99 px so). Everywhere else the nearest mip: sharper costs 1.4 dB against the
-    // truth at 640x360 (aliasing; benchmarks/README.md).
-    float edge_on = 1.0 - smoothstep(0.05, 0.15, abs(dot(normalize(ray), normal)));
-    mip = max(parallax_mip(position, eye) - 0.5 * edge_on, 0.0);
+    mip = parallax_mip(position, eye);
     lookups = 1.0;
     mat3 frame = mat3(dpdu, dpdv, normal * abs(u_displacement));
     vec3 local = abs(determinant(frame)) < 1e-20 ? vec3(0.0, 0.0, 1.0) : inverse(frame) * ray;
     local = mix(vec3(1e-12), local, greaterThan(abs(local), vec3(1e-12)));  // no axis exactly parallel
+    if (!clip && local.z > -1e-4) {
+        height = parallax_height(uv, mip);  // grazing, or seen from behind: the shell's own point
+        return true;
+    }
     vec3 start = vec3(uv, height);
-    vec3 low = vec3(u_uv_domain.xy, 0.0), high = vec3(u_uv_domain.zw, max(u_parallax_top, height));
+    vec4 domain = clip ? u_uv_domain : vec4(-1e30, -1e30, 1e30, 1e30);
+    vec3 low = vec3(domain.xy, 0.0), high = vec3(domain.zw, clip ? max(u_parallax_top, height) : 1.0);
     vec3 to_low = (low - start) / local, to_high = (high - start) / local;
     vec3 enter = min(to_low, to_high), leave = max(to_low, to_high);
     float s_in = max(max(enter.x, enter.y), max(enter.z, -1.0));

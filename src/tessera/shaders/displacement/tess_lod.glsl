@@ -31,6 +31,7 @@ uniform float u_cull_margin;      // the maximum displacement, so raised geometr
 
 uniform float u_height_texels_per_unit;  // the object's height-map texel density
 uniform vec2 u_contour_grazing;   // contour: |cos| of the view angle where displacement is full .. none
+uniform float u_contour_hull;     // contour: |cos| below which a patch is drawn as a clipped hull (0: none)
 
 // How much of its displacement a point of the surface gets under the contour policy: 1 where
 // the camera sees the surface at a grazing angle (its silhouettes, the tops and ends of walls:
@@ -40,6 +41,16 @@ uniform vec2 u_contour_grazing;   // contour: |cos| of the view angle where disp
 float contour_weight(vec3 p, vec3 n) {
     float facing = abs(dot(normalize(n), normalize(u_lod_eye - p)));
     return 1.0 - smoothstep(u_contour_grazing.x, u_contour_grazing.y, facing);
+}
+
+// Whether a contour patch is seen edge-on at one of its corners: then it is drawn as
+// `silhouette` draws every patch (a hull at the field's top, clipped by the march per pixel),
+// and its silhouette is the march's instead of its coarse geometry's.
+bool contour_hull_patch(vec3 p0, vec3 n0, vec3 p1, vec3 n1, vec3 p2, vec3 n2) {
+    float f0 = abs(dot(normalize(n0), normalize(u_lod_eye - p0)));
+    float f1 = abs(dot(normalize(n1), normalize(u_lod_eye - p1)));
+    float f2 = abs(dot(normalize(n2), normalize(u_lod_eye - p2)));
+    return min(f0, min(f1, f2)) < u_contour_hull;
 }
 
 // The height-map mip the evaluation shader samples: what one pixel covers at this point (like
