@@ -85,6 +85,23 @@ SUN_PCF_CALL = "    return pcf_3x3(u_shadow_map, p.xy, depth);\n"
 PCF_NINE_EARLY_OUT = {"shadow/lookup.glsl": [(SUN_PCF_CALL, NINE_LOOKUPS.replace("EARLY_OUT", "true"))]}
 PCF_NO_EARLY_OUT = {"shadow/lookup.glsl": [(SUN_PCF_CALL, NINE_LOOKUPS.replace("EARLY_OUT", "false"))]}
 PCF_FOUR_LINEAR = {"shadow/lookup.glsl": [(SUN_PCF_CALL, FOUR_LINEAR_LOOKUPS)]}
+# The sun's lookup piece by piece (shadow/lookup.glsl, issue 16): its map point computed per pixel
+# (as before SUN_LIGHT_VARYING), its bounds test and slope bias dropped, its four gathers replaced
+# by arithmetic on the same coordinates; sample_map with explicit gradients (as under PARALLAX).
+SUN_POINT_PER_PIXEL = {"shadow/lookup.glsl": [("#if defined(SUN_LIGHT_VARYING) && !defined(PARALLAX)", "#if 0")]}
+SUN_NO_BOUNDS = {"shadow/lookup.glsl": [(
+    "    if (any(lessThan(p, vec3(0.0))) || any(greaterThan(p, vec3(1.0)))) {\n        return 1.0;  // outside the map: nothing there casts\n    }\n", "")]}
+SUN_CONSTANT_BIAS = {"shadow/lookup.glsl": [(
+    "    float bias = u_shadow_bias * clamp(sqrt(1.0 - cos_theta * cos_theta) / cos_theta, 1.0, 4.0);",
+    "    float bias = u_shadow_bias * (1.0 + 0.0 * cos_theta);")]}
+SUN_NO_GATHERS = {"shadow/pcf.glsl": [(
+    "    vec4 low_low = textureGather(map, (i + vec2(0.0, 0.0)) / size, depth);\n"
+    "    vec4 high_low = textureGather(map, (i + vec2(2.0, 0.0)) / size, depth);\n"
+    "    vec4 low_high = textureGather(map, (i + vec2(0.0, 2.0)) / size, depth);\n"
+    "    vec4 high_high = textureGather(map, (i + vec2(2.0, 2.0)) / size, depth);\n"
+    "    return pcf_3x3_weighted(low_low, high_low, low_high, high_high, f);",
+    "    return f.x * f.y + depth;")]}
+SAMPLE_MAP_GRADIENTS = {"common/surface.glsl": [("#ifdef PARALLAX\n    return textureGrad", "#if 1\n    return textureGrad")]}
 ALBEDO_OFF = {"lighting/lit.frag": [("vec4 base = sample_map(u_albedo_map, s);", "vec4 base = vec4(1.0);")]}
 
 
@@ -189,6 +206,20 @@ def variant_sets() -> dict[str, list[Variant]]:
             Variant("base (no technique)", ()),
             Variant("base, MSAA off", (), settings={"msaa": 0}),
             Variant("lighting+shadows+normalmap, MSAA off", LSN, settings={"msaa": 0}),
+        ],
+        # the sun's lookup piece by piece, and sample_map's explicit gradients (issue 16)
+        "sun": [
+            Variant("lighting+shadows+normalmap", LSN),
+            Variant("  sun lookup -> 1.0", LSN, edits=SUN_LOOKUP_OFF),
+            Variant("  sun map point per pixel (no SUN_LIGHT_VARYING)", LSN, edits=SUN_POINT_PER_PIXEL),
+            Variant("  no bounds test", LSN, edits=SUN_NO_BOUNDS),
+            Variant("  constant bias (no sqrt, divide)", LSN, edits=SUN_CONSTANT_BIAS),
+            Variant("  four gathers -> arithmetic", LSN, edits=SUN_NO_GATHERS),
+            Variant("  sample_map by textureGrad", LSN, edits=SAMPLE_MAP_GRADIENTS),
+            Variant("  normal map lookup off", LSN, edits=NORMAL_MAP_OFF),
+            Variant("  albedo lookup off", LSN, edits=ALBEDO_OFF),
+            Variant("  MSAA off", LSN, settings={"msaa": 0}),
+            Variant("base (no technique)", ()),
         ],
         # the sun's 3x3 PCF, one kernel three ways (the first is shadow/lookup.glsl's: four gathers)
         "pcf": [
