@@ -63,6 +63,12 @@ class SoakPlan:
         return [(max(16, round(self.size[0] * f)), max(16, round(self.size[1] * f))) for f in SIZE_FACTORS]
 
 
+# What the soak's frames show in the HUD, drawn in the warm-up too: its text pass, buffers and
+# program are then part of the steady state the start figures are taken in (without it they
+# were made in the first measured frame, ~14 MiB of RSS the bound had to allow for).
+WARM_UP_HUD = {"fps": 0.0, "frame_ms": 0.0, "timing": "soak"}
+
+
 class Soak:
     """Drives the renderer through the soak; the caller owns the context, renderer and targets."""
 
@@ -84,11 +90,12 @@ class Soak:
 
     def run(self) -> dict:
         sizes = self.plan.sizes()
-        for size in sizes:  # the steady state: every variant compiled, every size seen
+        for size in sizes:  # the steady state: every variant compiled, every size seen, the HUD drawn
             self._resize(size)
             for techniques in SOAK_TECHNIQUES:
                 self._use(techniques)
-                self._draw(0.0)
+                self._draw(0.0, hud=WARM_UP_HUD)
+        self._first_state()  # the state the end figures are taken in, not the warm-up's last size
         self._settle()
         start_objects = gl_object_counts(self.glcontext.GL)
         debug_before = self.glcontext.debug.counts()
@@ -114,9 +121,7 @@ class Soak:
             frame_ms.append((now - previous) * 1000.0)
             previous = now
             rss_max = max(rss_max, rss_mib())
-        self._resize(sizes[0])  # end in the state the start figures were taken in
-        self._use(SOAK_TECHNIQUES[0])
-        self._draw(0.0)
+        self._first_state()  # end in the state the start figures were taken in
         self._settle()
         end_objects = gl_object_counts(self.glcontext.GL)
         rss_end = rss_mib()
@@ -129,6 +134,11 @@ class Soak:
             "gl_debug": {k: debug_after[k] - debug_before[k] for k in ("errors", "warnings")},
             "frame_ms_max": max(frame_ms) if frame_ms else 0.0,
         }
+
+    def _first_state(self) -> None:
+        self._resize(self.plan.sizes()[0])
+        self._use(SOAK_TECHNIQUES[0])
+        self._draw(0.0, hud=WARM_UP_HUD)
 
     def _settle(self) -> None:
         if self.timer is not None:
