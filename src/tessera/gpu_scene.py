@@ -33,7 +33,7 @@ from tessera.gl.debug import label
 from tessera.gl.uniforms import set_uniforms
 from tessera.gpu_materials import (MAP_UNITS, SHADING_MODEL_TERMS, DefaultTextures, GpuMaterial, SamplerCache,
                                    TextureCache, upload_material)
-from tessera.passes.parallax import SlopeMaps, open_uv_domain, uv_domain_uniforms
+from tessera.passes.parallax import PositionTwins, SlopeMaps, open_uv_domain, uv_domain_uniforms
 from tessera.scene.material import SurfaceMaterial, resolve_material
 from tessera.scene.mesh import (EXTRA_VERTEX_ATTRIBUTES, EXTRA_VERTEX_FORMAT, VERTEX_ATTRIBUTES, VERTEX_FORMAT,
                                 Mesh)
@@ -219,6 +219,13 @@ def texels_per_unit(mesh: Mesh, model: glm.mat4, tiling: tuple[float, float], te
     return float(texture_width * np.sqrt(uv_area / world_area))
 
 
+def _uv_domain(mesh: Mesh, first: int, count: int, twins: dict) -> tuple:
+    """open_uv_domain of a displaced part, the mesh's PositionTwins worked out once (`twins`)."""
+    if id(mesh) not in twins:
+        twins[id(mesh)] = PositionTwins.of(mesh)
+    return open_uv_domain(mesh, first, count, twins[id(mesh)])
+
+
 def world_bounds(mesh: Mesh, model: glm.mat4, margin: float) -> tuple[glm.vec3, glm.vec3]:
     lo, hi = mesh.bounds()
     corners = [glm.vec3(model * glm.vec4(x, y, z, 1.0)) for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
@@ -301,17 +308,18 @@ class GpuScene:
         model = obj.transform.matrix()
         materials = self._materials(obj, mesh)
         parts = []
+        twins = {}  # the meshes' PositionTwins, once each, for their displaced parts' UV domains
         for number, sub in enumerate(mesh.submeshes):
             material = materials[sub.material] if sub.material < len(materials) else materials[0]
             density = texels_per_unit(mesh, model, material.surface.tiling, material.height.size[0], sub.first, sub.count) \
                 if material.displaced else 1.0
             if shared is None:
-                domain = open_uv_domain(mesh, sub.first, sub.count) if material.displaced else GpuPart.uv_domain
+                domain = _uv_domain(mesh, sub.first, sub.count, twins) if material.displaced else GpuPart.uv_domain
                 parts.append(GpuPart(sub.first, sub.count, material, model, density, uv_domain=domain))
                 continue
             drawn = shared.mesh.submeshes[shared.submesh_of[number]]
             placement = glm.mat4(*np.asarray(shared.matrices[number], np.float64).T.ravel())  # glm takes columns
-            domain = open_uv_domain(shared.mesh, drawn.first, drawn.count) if material.displaced else GpuPart.uv_domain
+            domain = _uv_domain(shared.mesh, drawn.first, drawn.count, twins) if material.displaced else GpuPart.uv_domain
             parts.append(GpuPart(drawn.first, drawn.count, material, model * placement, density, uv_domain=domain))
         margin = max((abs(p.material.surface.displacement) for p in parts if p.material.has_map["height"]), default=0.0)
         self._note_unshaded(obj, mesh, [m.surface for m in materials])

@@ -162,7 +162,30 @@ class SlopeMaps:
 CLOSED = (-np.inf, -np.inf, np.inf, np.inf)
 
 
-def open_uv_domain(mesh, first: int, count: int) -> tuple[float, float, float, float]:
+@dataclass(frozen=True)
+class PositionTwins:
+    """Which of a mesh's vertices share a position (its welded groups), worked out once per mesh
+    for all its parts (open_uv_domain)."""
+
+    group: np.ndarray  # per vertex, its position's group
+    order: np.ndarray  # vertices sorted by group
+    starts: np.ndarray  # group g's vertices: order[starts[g]:starts[g + 1]]
+
+    @staticmethod
+    def of(mesh) -> "PositionTwins":
+        positions = np.asarray(mesh.positions, np.float64)
+        grid = max(float(np.ptp(positions, axis=0).max()) * 1e-5, 1e-12) if len(positions) else 1.0
+        _, group = np.unique(np.round(positions / grid).astype(np.int64), axis=0, return_inverse=True)
+        group = group.reshape(-1)
+        order = np.argsort(group, kind="stable")
+        return PositionTwins(group, order, np.searchsorted(group[order], np.arange(group.max(initial=0) + 2)))
+
+    def of_vertex(self, vertex: int) -> np.ndarray:
+        twins = self.order[self.starts[self.group[vertex]]:self.starts[self.group[vertex] + 1]]
+        return twins[twins != vertex]
+
+
+def open_uv_domain(mesh, first: int, count: int, twins: PositionTwins | None = None) -> tuple[float, float, float, float]:
     """The UV rectangle (umin, vmin, umax, vmax) of the triangles `first .. first + count`, with
     each side that is not an open border of the surface made infinite.
 
@@ -182,18 +205,12 @@ def open_uv_domain(mesh, first: int, count: int) -> tuple[float, float, float, f
     span = float(max(high - low))
     if span <= 0.0:
         return CLOSED
-    positions = np.asarray(mesh.positions, np.float64)
-    grid = max(float(np.ptp(positions, axis=0).max()) * 1e-5, 1e-12)
-    _, group = np.unique(np.round(positions / grid).astype(np.int64), axis=0, return_inverse=True)
-    group = group.reshape(-1)
+    twins = twins or PositionTwins.of(mesh)
     normals = np.asarray(mesh.normals, np.float64)
-    order = np.argsort(group, kind="stable")
-    starts = np.searchsorted(group[order], np.arange(group.max() + 2))
 
     def ends_surface(vertex: int) -> bool:
-        twins = order[starts[group[vertex]]:starts[group[vertex] + 1]]
-        twins = twins[twins != vertex]
-        return len(twins) == 0 or bool((normals[twins] @ normals[vertex] < 0.999).any())
+        others = twins.of_vertex(vertex)
+        return len(others) == 0 or bool((normals[others] @ normals[vertex] < 0.999).any())
 
     sides = []
     for axis, bound in ((0, low[0]), (1, low[1]), (0, high[0]), (1, high[1])):
