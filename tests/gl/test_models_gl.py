@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from model_files import (every_map_gltf, fbx_with_embedded_texture, many_materials_gltf, material_colour,
-                         obj_with_mtl, png_bytes, quad_writer, quadrants)
+from model_files import (QUAD_FBX, ascii_fbx, every_map_gltf, fbx_with_embedded_texture, many_materials_gltf,
+                         material_colour, obj_with_mtl, png_bytes, quad_writer, quadrants)
 from scenes import render
 from test_viewer_window import load, screenshot_paths, view, xvfb_env  # noqa: F401 - xvfb_env is a fixture
 from tessera.assets.model_scene import ModelOptions, open_scene
@@ -188,6 +188,24 @@ def test_fbx_embedded_texture_is_drawn(gl, no_gl_errors, tmp_path):
     for (x0, y0), texel in (((-0.25, 0.25), image[0, 0]), ((0.25, 0.25), image[0, 15]), ((-0.25, -0.25), image[15, 0])):
         y, x = pixel_of((x0, y0, 0.005), size, camera)
         assert np.abs(shown[y, x] - texel).max() <= 1
+
+
+@pytest.mark.parametrize("painted", [True, False])
+def test_fbx_vertex_colours_show_as_painted_unlit(gl, no_gl_errors, tmp_path, painted):
+    """An FBX quad painted (64, 128, 230)/255 on every corner, default (white) material, no
+    light: the lit pass writes base colour x vertex colour. The colour is decoded from sRGB on
+    load and the linear pipeline encodes it again, so the screen shows the painted bytes (to
+    within one); the same quad without its colour layer shows white."""
+    painted_colour = np.array([64, 128, 230]) / 255
+    fields = dict(colors=[[*painted_colour, 1.0]], color_mapping="AllSame") if painted else {}
+    path = tmp_path / "painted.fbx"
+    path.write_text(ascii_fbx(**QUAD_FBX, **fields))
+    size = (160, 90)
+    shown = render(gl, model_scene(path, pipeline="linear"), UNLIT, size).astype(int)
+    expected = np.round(painted_colour * 255) if painted else np.full(3, 255)
+    for corner in ((0.1, 0.1, 0.0), (0.9, 0.5, 0.0), (0.5, 0.9, 0.0)):
+        y, x = pixel_of(corner, size)
+        assert np.abs(shown[y, x] - expected).max() <= 1, (corner, shown[y, x], expected)
 
 
 @pytest.mark.parametrize("tilt, to_light", [((0.6, 0.0, 0.8), (1.0, 0.0, 1.0)), ((0.0, 0.6, 0.8), (0.0, 1.0, 1.0))])

@@ -288,3 +288,106 @@ def five_maps_gltf(folder, leave_out: str | None = None, size: int = 64) -> "Pat
         del material["emissiveFactor"]
     writer.doc["materials"] = [material]
     return writer.write_gltf(folder / f"five_maps{'_without_' + leave_out if leave_out else ''}.gltf")
+
+
+# ---------------------------------------------------------------- ASCII FBX
+
+
+def _fbx_array(name, values, indent="\t\t"):
+    values = list(values)
+    return f"{indent}{name}: *{len(values)} {{\n{indent}\ta: {','.join(repr(float(v)) if isinstance(v, float) else str(v) for v in values)}\n{indent}}}\n"
+
+
+def _fbx_layer(element, number, name, mapping, reference, values_name, values, index_name=None, index=None) -> str:
+    """One LayerElement* record; `index` None writes no index array (even for IndexToDirect)."""
+    return (f'\t\t{element}: {number} {{\n\t\t\tVersion: 101\n\t\t\tName: "{name}"\n'
+            f'\t\t\tMappingInformationType: "{mapping}"\n\t\t\tReferenceInformationType: "{reference}"\n'
+            + _fbx_array(values_name, np.ravel(values).tolist(), "\t\t\t")
+            + (_fbx_array(index_name, index, "\t\t\t") if index is not None else "") + "\t\t}\n")
+
+
+def ascii_fbx(vertices, polygon_vertex_index, translation=(0, 0, 0), rotation=(0, 0, 0), scaling=(1, 1, 1),
+              unit_scale=100.0, up_axis=1, up_sign=1, front_axis=2, front_sign=1, uvs=None, uv_index=None,
+              normals=None, uvs1=None, uv1_index=None, colors=None, color_index=None,
+              color_mapping="ByPolygonVertex", texture_uv_set=None) -> str:
+    """A minimal ASCII FBX 7.4 file: one geometry, one model node, connected to the root.
+    `uvs1` is a second UV layer ("map2", layer 1); `colors` a LayerElementColor (IndexToDirect
+    with `color_index`, Direct without); `texture_uv_set` adds a material whose diffuse colour
+    is a texture naming that UV set."""
+    array = _fbx_array
+    layers = ""
+    if normals is not None:
+        layers += _fbx_layer("LayerElementNormal", 0, "", "ByPolygonVertex", "Direct", "Normals", normals)
+    if uvs is not None:
+        layers += _fbx_layer("LayerElementUV", 0, "map1", "ByPolygonVertex", "IndexToDirect", "UV", uvs,
+                             "UVIndex", uv_index)
+    if uvs1 is not None:
+        layers += _fbx_layer("LayerElementUV", 1, "map2", "ByPolygonVertex", "IndexToDirect", "UV", uvs1,
+                             "UVIndex", uv1_index)
+    if colors is not None:
+        layers += _fbx_layer("LayerElementColor", 0, "colorSet1", color_mapping,
+                             "Direct" if color_index is None else "IndexToDirect", "Colors", colors,
+                             "ColorIndex", color_index)
+    material, material_links = "", ""
+    if texture_uv_set is not None:
+        material = f"""	Material: 300, "Material::painted", "" {{
+		Version: 102
+		ShadingModel: "lambert"
+		Properties70:  {{
+			P: "DiffuseColor", "Color", "", "A",1,1,1
+		}}
+	}}
+	Texture: 400, "Texture::checker", "" {{
+		Type: "TextureVideoClip"
+		Version: 202
+		TextureName: "Texture::checker"
+		Properties70:  {{
+			P: "UVSet", "KString", "", "", "{texture_uv_set}"
+		}}
+		FileName: "checker.png"
+		RelativeFilename: "checker.png"
+	}}
+"""
+        material_links = '\tC: "OO",300,200\n\tC: "OP",400,300, "DiffuseColor"\n'
+    vec = lambda v: ",".join(str(float(x)) for x in v)  # noqa: E731
+    return f"""; FBX 7.4.0 project file
+FBXHeaderExtension:  {{
+	FBXHeaderVersion: 1003
+	FBXVersion: 7400
+}}
+GlobalSettings:  {{
+	Version: 1000
+	Properties70:  {{
+		P: "UpAxis", "int", "Integer", "",{up_axis}
+		P: "UpAxisSign", "int", "Integer", "",{up_sign}
+		P: "FrontAxis", "int", "Integer", "",{front_axis}
+		P: "FrontAxisSign", "int", "Integer", "",{front_sign}
+		P: "CoordAxis", "int", "Integer", "",0
+		P: "CoordAxisSign", "int", "Integer", "",1
+		P: "UnitScaleFactor", "double", "Number", "",{unit_scale}
+	}}
+}}
+Objects:  {{
+	Geometry: 100, "Geometry::quad", "Mesh" {{
+{array("Vertices", np.ravel(vertices).tolist())}{array("PolygonVertexIndex", polygon_vertex_index)}		GeometryVersion: 124
+{layers}		Layer: 0 {{
+			Version: 100
+		}}
+	}}
+	Model: 200, "Model::quad", "Mesh" {{
+		Version: 232
+		Properties70:  {{
+			P: "Lcl Translation", "Lcl Translation", "", "A",{vec(translation)}
+			P: "Lcl Rotation", "Lcl Rotation", "", "A",{vec(rotation)}
+			P: "Lcl Scaling", "Lcl Scaling", "", "A",{vec(scaling)}
+		}}
+	}}
+{material}}}
+Connections:  {{
+	C: "OO",200,0
+	C: "OO",100,200
+{material_links}}}
+"""
+
+
+QUAD_FBX = dict(vertices=[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], polygon_vertex_index=[0, 1, 2, -4])

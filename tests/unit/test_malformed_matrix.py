@@ -33,7 +33,7 @@ from PIL import Image
 from test_cli_errors import GLB_TRIANGLE, glb, patch, png_chunk, valid_dds, valid_fbx, valid_png
 from test_dds_malformed import legacy_bc1
 from test_images import pattern, png_claiming
-from test_models import GltfWriter, _quad_writer
+from test_models import QUAD_FBX, GltfWriter, _quad_writer, ascii_fbx
 from test_models_malformed import _binary_fbx_with_vertices, _edit_cycle, time_bound
 
 SECONDS_PER_CASE = 10.0  # generous for a loaded 2-core CI machine; healthy cases take milliseconds
@@ -250,7 +250,16 @@ def _fbx_ascii_cases(testdata):
         "fbx-ascii/absurd-index-beyond-int64": ("a.fbx", text.replace("a: 0,1,-3,", "a: 0,99999999999999999999999,-3,", 1).encode()),
         "fbx-ascii/absurd-index-int32": ("a.fbx", text.replace("a: 0,1,-3,", "a: 0,2147483647,-3,", 1).encode()),
         "fbx-ascii/bitflip-brace": ("f.fbx", text.replace("{", "[", 1).encode()),
+        "fbx-ascii/colour-index-out-of-range": ("c.fbx", _painted_quad(color_index=[0, 1, 9, 0])),
+        "fbx-ascii/colour-count-not-whole-colours": ("c.fbx", _painted_quad(colors=[1, 0, 0, 1, 0, 1])),
+        "fbx-ascii/non-finite-colour": ("c.fbx", _painted_quad(colors=[[1, 0, 0, "nan"]], color_mapping="AllSame")),
     }
+
+
+def _painted_quad(**change) -> bytes:
+    """A quad with a ByPolygonVertex colour layer, damaged by `change`."""
+    layer = dict(colors=[[1, 0, 0, 1], [0, 1, 0, 1]], color_index=[0, 1, 1, 0])
+    return ascii_fbx(**QUAD_FBX, **{**layer, **change}).encode()
 
 
 def _ascii_first_vertex(text: str, value: str) -> bytes:

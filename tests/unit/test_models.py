@@ -12,12 +12,14 @@ import ctypes
 import json
 import re
 import struct
+import zlib
 
 import numpy as np
 import pytest
 import ufbx
 
-from model_files import QUAD_INDICES, QUAD_POSITIONS, QUAD_UVS, GltfWriter, quad_writer as _quad_writer
+from model_files import QUAD_FBX, QUAD_INDICES, QUAD_POSITIONS, QUAD_UVS, GltfWriter, ascii_fbx
+from model_files import quad_writer as _quad_writer
 from tessera.assets.models import inspect_model, load_model
 from tessera.errors import TesseraError
 
@@ -139,7 +141,7 @@ def test_box_fbx_is_a_cube_placed_by_its_geometric_transform(testdata):
     assert (info["meshes"], mesh.triangle_count, mesh.vertex_count) == (1, 12, 24)
     np.testing.assert_allclose(info["bounds"], [expected.min(axis=0), expected.max(axis=0)], atol=1e-6)
     np.testing.assert_allclose(mesh.positions.mean(axis=0), translation * unit, atol=1e-6)
-    assert info["attributes"] == {"normals": True, "uvs": False, "tangents": False, "uvs1": False, "colors": False}
+    assert info["attributes"] == {"normals": True, "uvs": False, "tangents": False, "uvs1": False, "colors": True}
     assert [m["name"] for m in info["materials"]] == ["Material_50"]
     _assert_winding_matches_normals(mesh)
     # Flat file normals on a cube: each one is perpendicular to the four edges of its face.
@@ -147,6 +149,47 @@ def test_box_fbx_is_a_cube_placed_by_its_geometric_transform(testdata):
         tri = mesh.indices[face * 6:face * 6 + 6]
         normal = mesh.normals[tri[0]]
         assert np.allclose(mesh.normals[tri], normal, atol=1e-5)
+
+
+def _binary_double_array(data: bytes, name: str) -> np.ndarray:
+    """The doubles of the first binary FBX record `name` holding one array property ('d')."""
+    position = data.find(bytes([len(name)]) + name.encode())
+    assert position > 0, name
+    position += 1 + len(name)
+    assert data[position:position + 1] == b"d"
+    count, encoding, length = struct.unpack_from("<III", data, position + 1)
+    payload = data[position + 13:position + 13 + length]
+    values = np.frombuffer(zlib.decompress(payload) if encoding else payload, "<f8")
+    assert len(values) == count
+    return values
+
+
+def _srgb_decoded(values) -> np.ndarray:
+    """IEC 61966-2-1's decoding, written out here rather than taken from the loader."""
+    c = np.asarray(values, np.float64)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+def test_box_fbx_vertex_colours_are_its_one_colour_decoded_from_srgb(testdata):
+    """assimp's box.fbx paints every corner (250, 215, 99)/255, alpha 1, in a ByVertice colour
+    layer that says IndexToDirect and has no ColorIndex (read directly, as assimp does). Every
+    vertex carries that colour, RGB decoded from sRGB (three.js' FBXLoader, Blender's default)."""
+    path = testdata / "fbx" / "box.fbx"
+    stored = _binary_double_array(path.read_bytes(), "Colors").reshape(-1, 4)
+    np.testing.assert_allclose(stored, np.tile([250 / 255, 215 / 255, 99 / 255, 1.0], (24, 1)), atol=1e-12)
+    mesh = load_model(path)
+    assert mesh.colors is not None and mesh.colors.shape == (mesh.vertex_count, 4)
+    expected = [*_srgb_decoded([250 / 255, 215 / 255, 99 / 255]), 1.0]  # about (0.956, 0.680, 0.125, 1)
+    np.testing.assert_allclose(mesh.colors, np.tile(expected, (mesh.vertex_count, 1)), atol=1e-6)
+    assert mesh.uvs1 is None
+
+
+@pytest.mark.parametrize("name", ["fbx/spider.fbx", "fbx/embedded_ascii_box.FBX", "fbx/boxWithCompressedCTypeArray.FBX",
+                                  "fbx/box_orphant_embedded_texture.fbx"])
+def test_fbx_files_without_a_colour_layer_have_no_colours(testdata, name):
+    mesh = load_model(testdata / name)
+    assert mesh.colors is None
+    assert inspect_model(testdata / name)["attributes"]["colors"] is False
 
 
 def test_compressed_array_box_has_generated_normals(testdata):
@@ -394,65 +437,6 @@ def test_gltf_material_texture_uri_is_reported(tmp_path):
 # ---------------------------------------------------------------- ASCII FBX 7.4 written here
 
 
-def ascii_fbx(vertices, polygon_vertex_index, translation=(0, 0, 0), rotation=(0, 0, 0), scaling=(1, 1, 1),
-              unit_scale=100.0, up_axis=1, up_sign=1, front_axis=2, front_sign=1, uvs=None, uv_index=None,
-              normals=None) -> str:
-    """A minimal ASCII FBX 7.4 file: one geometry, one model node, connected to the root."""
-    def array(name, values, indent="\t\t"):
-        values = list(values)
-        return f"{indent}{name}: *{len(values)} {{\n{indent}\ta: {','.join(repr(float(v)) if isinstance(v, float) else str(v) for v in values)}\n{indent}}}\n"
-
-    layers = ""
-    if normals is not None:
-        layers += ('\t\tLayerElementNormal: 0 {\n\t\t\tVersion: 101\n\t\t\tName: ""\n'
-                   '\t\t\tMappingInformationType: "ByPolygonVertex"\n\t\t\tReferenceInformationType: "Direct"\n'
-                   + array("Normals", np.ravel(normals).tolist(), "\t\t\t") + "\t\t}\n")
-    if uvs is not None:
-        layers += ('\t\tLayerElementUV: 0 {\n\t\t\tVersion: 101\n\t\t\tName: "map1"\n'
-                   '\t\t\tMappingInformationType: "ByPolygonVertex"\n\t\t\tReferenceInformationType: "IndexToDirect"\n'
-                   + array("UV", np.ravel(uvs).tolist(), "\t\t\t") + array("UVIndex", uv_index, "\t\t\t") + "\t\t}\n")
-    vec = lambda v: ",".join(str(float(x)) for x in v)  # noqa: E731
-    return f"""; FBX 7.4.0 project file
-FBXHeaderExtension:  {{
-	FBXHeaderVersion: 1003
-	FBXVersion: 7400
-}}
-GlobalSettings:  {{
-	Version: 1000
-	Properties70:  {{
-		P: "UpAxis", "int", "Integer", "",{up_axis}
-		P: "UpAxisSign", "int", "Integer", "",{up_sign}
-		P: "FrontAxis", "int", "Integer", "",{front_axis}
-		P: "FrontAxisSign", "int", "Integer", "",{front_sign}
-		P: "CoordAxis", "int", "Integer", "",0
-		P: "CoordAxisSign", "int", "Integer", "",1
-		P: "UnitScaleFactor", "double", "Number", "",{unit_scale}
-	}}
-}}
-Objects:  {{
-	Geometry: 100, "Geometry::quad", "Mesh" {{
-{array("Vertices", np.ravel(vertices).tolist())}{array("PolygonVertexIndex", polygon_vertex_index)}		GeometryVersion: 124
-{layers}		Layer: 0 {{
-			Version: 100
-		}}
-	}}
-	Model: 200, "Model::quad", "Mesh" {{
-		Version: 232
-		Properties70:  {{
-			P: "Lcl Translation", "Lcl Translation", "", "A",{vec(translation)}
-			P: "Lcl Rotation", "Lcl Rotation", "", "A",{vec(rotation)}
-			P: "Lcl Scaling", "Lcl Scaling", "", "A",{vec(scaling)}
-		}}
-	}}
-}}
-Connections:  {{
-	C: "OO",200,0
-	C: "OO",100,200
-}}
-"""
-
-
-QUAD_FBX = dict(vertices=[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], polygon_vertex_index=[0, 1, 2, -4])
 
 
 def test_ascii_fbx_quad_loads_with_index_to_direct_uvs(tmp_path):
@@ -467,6 +451,84 @@ def test_ascii_fbx_quad_loads_with_index_to_direct_uvs(tmp_path):
     info = inspect_model(path)
     assert info["attributes"] == {"normals": True, "uvs": True, "tangents": False, "uvs1": False, "colors": False}
     assert info["ascii"] and info["fbx_version"] == 7400
+
+
+COLOURED_QUAD = dict(uvs=[[0, 0], [1, 0], [1, 1], [0, 1]], uv_index=[0, 1, 2, 3],
+                     uvs1=[[0.5, 0.5], [0.25, 0.75], [0.0, 0.125]], uv1_index=[2, 1, 0, 1],
+                     colors=[[1, 0, 0, 1], [0, 0.5, 1, 0.25], [0.2, 0.2, 0.2, 0.5]], color_index=[1, 0, 2, 0])
+
+
+def test_ascii_fbx_by_polygon_vertex_colours_and_a_second_uv_set(tmp_path):
+    """ByPolygonVertex + IndexToDirect colours and two UV layers: each corner gets its own
+    entry (corner 3 shares colour 0 with corner 1 and the second set's uv 1, but not its
+    position, so no vertex is welded away)."""
+    path = _write(tmp_path, "painted.fbx", ascii_fbx(**QUAD_FBX, **COLOURED_QUAD))
+    mesh = load_model(path)
+    np.testing.assert_allclose(mesh.positions, QUAD_FBX["vertices"], atol=1e-7)
+    colours = np.array(COLOURED_QUAD["colors"], float)[COLOURED_QUAD["color_index"]]
+    np.testing.assert_allclose(mesh.colors[:, :3], _srgb_decoded(colours[:, :3]), atol=1e-6)
+    np.testing.assert_allclose(mesh.colors[:, 3], colours[:, 3], atol=1e-7)  # alpha is linear
+    np.testing.assert_allclose(mesh.uvs1, np.array(COLOURED_QUAD["uvs1"])[COLOURED_QUAD["uv1_index"]], atol=1e-7)
+    np.testing.assert_allclose(mesh.uvs, COLOURED_QUAD["uvs"], atol=1e-7)  # the first set stays the first
+    assert inspect_model(path)["attributes"] == {"normals": False, "uvs": True, "tangents": False, "uvs1": True,
+                                                 "colors": True}
+
+
+@pytest.mark.parametrize("mapping, index, expected", [
+    ("ByVertice", None, [0, 1, 2, 1]),  # per control point, read directly
+    ("ByPolygon", [2], [2, 2, 2, 2]),  # one polygon, through ColorIndex
+    ("AllSame", None, [0, 0, 0, 0]),
+])
+def test_ascii_fbx_colour_mappings(tmp_path, mapping, index, expected):
+    colours = [[0.0, 0.0, 0.0, 1.0], [1.0, 1.0, 1.0, 0.0], [0.5, 0.25, 0.75, 1.0]]
+    if mapping == "ByVertice":
+        colours = colours + [colours[1]]  # four control points
+    path = _write(tmp_path, "mapped.fbx", ascii_fbx(**QUAD_FBX, colors=colours, color_index=index,
+                                                    color_mapping=mapping))
+    mesh = load_model(path)
+    wanted = np.array(colours, float)[expected]
+    np.testing.assert_allclose(mesh.colors, np.column_stack([_srgb_decoded(wanted[:, :3]), wanted[:, 3]]),
+                               atol=1e-6)
+
+
+def test_ascii_fbx_colours_outside_0_1_are_clamped(tmp_path):
+    """Maya writes colours above 1 (and below 0); as albedo factors they would make a surface
+    return more light than it receives, so they are clamped (as assimp's viewer does)."""
+    path = _write(tmp_path, "bright.fbx", ascii_fbx(**QUAD_FBX, colors=[[1.5, -0.25, 0.5, 2.0]],
+                                                    color_mapping="AllSame"))
+    mesh = load_model(path)
+    np.testing.assert_allclose(mesh.colors, np.tile([1.0, 0.0, _srgb_decoded(0.5), 1.0], (4, 1)), atol=1e-6)
+
+
+@pytest.mark.parametrize("uv_set, texcoord", [("map2", 1), ("map1", 0), ("", 0), ("no such set", 0)])
+def test_fbx_texture_reads_the_uv_set_it_names(tmp_path, uv_set, texcoord):
+    """A texture's UVSet names a UV layer of the mesh; the second layer's name reads uvs1,
+    anything else the first set."""
+    path = _write(tmp_path, "named.fbx", ascii_fbx(**QUAD_FBX, **COLOURED_QUAD, texture_uv_set=uv_set))
+    mesh = load_model(path)
+    assert mesh.materials[0].albedo is not None and mesh.materials[0].albedo.texcoord == texcoord
+    assert inspect_model(path)["materials"][0]["maps"]["albedo"]["texcoord"] == texcoord
+
+
+def test_box_orphant_fbx_second_uv_layer_is_uvs1(testdata):
+    """3ds Max wrote two UV channels (UVChannel_1, UVChannel_3); the texture names the first."""
+    path = testdata / "fbx" / "box_orphant_embedded_texture.fbx"
+    second_layer = _fbx_layer_values(path, "LayerElementUV", 1, "UV", 2)
+    mesh = load_model(path)
+    assert mesh.uvs1 is not None
+    assert {tuple(np.round(uv, 5)) for uv in mesh.uvs1.astype(np.float64)} <= \
+        {tuple(np.round(uv, 5)) for uv in second_layer}
+    assert not np.allclose(mesh.uvs1, mesh.uvs)
+    assert mesh.materials[0].albedo.texcoord == 0
+
+
+def _fbx_layer_values(path, element: str, number: int, values: str, width: int) -> np.ndarray:
+    from tessera.assets.models.fbx_document import FbxDocument
+    from tessera.assets.validate import DEFAULT_BUDGET
+
+    document = FbxDocument(path.read_bytes(), str(path), DEFAULT_BUDGET)
+    layer = next(n for n in document.walk() if n.name == element and n.props and n.props[0] == number)
+    return document.array(layer.child(values), values).reshape(-1, width)
 
 
 def test_ascii_fbx_node_transform_units_and_axes(tmp_path):

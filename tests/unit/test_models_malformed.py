@@ -339,6 +339,32 @@ def test_malformed_ascii_fbx(tmp_path, change, message):
         load_model(path)
 
 
+THREE_COLOURS = [[1, 0, 0, 1], [0, 1, 0, 1], [0, 0, 1, 1]]
+
+
+@pytest.mark.parametrize("change, message", [
+    (dict(colors=[1, 0, 0, 1, 0, 1, 0]), r"mesh 'quad' LayerElementColor: 7 numbers is not a multiple of 4$"),
+    (dict(colors=THREE_COLOURS), r"mesh 'quad' LayerElementColor: Colors entry 3, it has 3$"),
+    (dict(colors=THREE_COLOURS, color_index=[0, 1, 5, 0]), r"LayerElementColor: Colors entry 5, it has 3$"),
+    (dict(colors=THREE_COLOURS, color_index=[0, -1, 2, 0]), r"LayerElementColor: Colors entry -1, it has 3$"),
+    (dict(colors=THREE_COLOURS, color_index=[0, 1]),
+     r"LayerElementColor: ByPolygonVertex needs ColorIndex entry 3, it has 2$"),
+    (dict(colors=[[1, 0, "nan", 1]], color_mapping="AllSame"),
+     r"LayerElementColor: non-finite colour \[1.0, 0.0, nan, 1.0\] at polygon corner 0$"),
+    (dict(colors=[[1, 0, 0, "1e999"]], color_mapping="AllSame"), r"LayerElementColor: non-finite colour"),
+    (dict(uvs=[[0, 0]] * 4, uv_index=[0, 1, 2, 3], uvs1=[[0, 0]] * 3, uv1_index=[0, 1, 7, 0]),
+     r"mesh 'quad' LayerElementUV 1: UV entry 7, it has 3$"),
+])
+def test_malformed_fbx_colour_and_second_uv_layers(tmp_path, change, message):
+    """A colour layer (or second UV layer) that does not fit its mesh is one line naming the
+    mesh, the layer and what is wrong; never a silently wrong colour or an IndexError."""
+    path = tmp_path / "bad.fbx"
+    path.write_text(ascii_fbx(**QUAD_FBX, **change))
+    with pytest.raises(TesseraError, match=message) as raised:
+        load_model(path)
+    assert "\n" not in raised.value.one_line()
+
+
 def test_ascii_fbx_syntax_errors(tmp_path):
     good = ascii_fbx(**QUAD_FBX)
     for tag, text in {"unclosed": good[:good.rindex("}")], "stray": good.replace("Objects:  {", "Objects: } {"),

@@ -30,11 +30,13 @@ _AXIS_VECTORS = {
     "COORDINATE_AXIS_POSITIVE_Y": (0, 1, 0), "COORDINATE_AXIS_NEGATIVE_Y": (0, -1, 0),
     "COORDINATE_AXIS_POSITIVE_Z": (0, 0, 1), "COORDINATE_AXIS_NEGATIVE_Z": (0, 0, -1),
 }
-_LAYERS = {  # layer element -> (values, index array, width)
-    "normals": ("LayerElementNormal", "Normals", "NormalsIndex", 3),
-    "uvs": ("LayerElementUV", "UV", "UVIndex", 2),
-    "tangents": ("LayerElementTangent", "Tangents", "TangentsIndex", 3),
-    "binormals": ("LayerElementBinormal", "Binormals", "BinormalsIndex", 3),
+_LAYERS = {  # attribute -> (layer element, values, index array, width, which of its layers: 0 the first)
+    "normals": ("LayerElementNormal", "Normals", "NormalsIndex", 3, 0),
+    "uvs": ("LayerElementUV", "UV", "UVIndex", 2, 0),
+    "uvs1": ("LayerElementUV", "UV", "UVIndex", 2, 1),  # the second UV set (layer 1 in 3ds Max, Maya, Blender)
+    "tangents": ("LayerElementTangent", "Tangents", "TangentsIndex", 3, 0),
+    "binormals": ("LayerElementBinormal", "Binormals", "BinormalsIndex", 3, 0),
+    "colors": ("LayerElementColor", "Colors", "ColorIndex", 4, 0),
 }
 
 
@@ -46,7 +48,8 @@ class Geometry:
     points: np.ndarray  # (V, 3) control points
     corner_point: np.ndarray  # (C,) control point of each corner
     sizes: np.ndarray  # corners per polygon
-    corners: dict  # "normals"/"uvs"/"tangents"/"binormals" -> (C, k) arrays
+    corners: dict  # an attribute of _LAYERS -> (C, k) array; colours already linear RGBA in [0, 1]
+    uv_sets: tuple[str, ...] = ()  # the names of the UV layers read, in order (a texture's UVSet names one)
 
     def key(self) -> tuple[int, bytes]:
         return len(self.points), self.corner_point.astype(np.uint32).tobytes()
@@ -102,7 +105,29 @@ def _read_geometry(document: FbxDocument, node: FbxNode, budget: MeshBudget) -> 
         values = _layer_corners(document, node, name, attribute, corner_point, sizes)
         if values is not None:
             corners[attribute] = values
-    return Geometry(name, points, corner_point, sizes, corners)
+    if "colors" in corners:
+        corners["colors"] = _linear_vertex_colours(document, name, corners["colors"])
+    uv_sets = tuple(_string_child(layer, "Name", "") for layer in _layers_in_order(node, "LayerElementUV")[:2])
+    return Geometry(name, points, corner_point, sizes, corners, uv_sets)
+
+
+def _linear_vertex_colours(document, name: str, colours: np.ndarray) -> np.ndarray:
+    """FBX vertex colours as tessera's linear RGBA. DCC tools paint them in display space
+    and write those numbers (Blender's exporter writes sRGB unless told otherwise); Blender's
+    importer and three.js' FBXLoader decode RGB from sRGB, alpha stays as written. tessera's model pipeline
+    is linear with an sRGB framebuffer, so decoding shows the colour the artist saw, as
+    assimp's viewer (raw values, gamma-space shading) and three.js do. Values outside [0, 1]
+    (Maya allows them) are clamped as assimp's viewer does: an albedo above 1 would make a
+    surface give back more light than it receives; non-finite ones are the file's fault."""
+    finite = np.isfinite(colours)
+    if not finite.all():
+        corner = int(np.argmin(finite.all(axis=1)))
+        document.fail(f"mesh '{name}' LayerElementColor: non-finite colour {colours[corner].tolist()} "
+                      f"at polygon corner {corner}")
+    colours = np.clip(colours, 0.0, 1.0)
+    rgb = colours[:, :3]
+    colours[:, :3] = np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)  # IEC 61966-2-1
+    return colours
 
 
 def _object_name(node: FbxNode) -> str:
@@ -112,13 +137,19 @@ def _object_name(node: FbxNode) -> str:
     return node.name
 
 
+def _layers_in_order(node: FbxNode, element_name: str) -> list[FbxNode]:
+    """A geometry's layer elements of one kind by their layer number (file order breaks ties)."""
+    return sorted(node.children_named(element_name),
+                  key=lambda n: n.props[0] if n.props and isinstance(n.props[0], int) else 0)
+
+
 def _layer_corners(document, node, name, attribute, corner_point, sizes) -> np.ndarray | None:
-    element_name, values_name, index_name, width = _LAYERS[attribute]
-    layers = node.children_named(element_name)
-    if not layers:
+    element_name, values_name, index_name, width, rank = _LAYERS[attribute]
+    layers = _layers_in_order(node, element_name)
+    if len(layers) <= rank:
         return None
-    layer = min(layers, key=lambda n: n.props[0] if n.props and isinstance(n.props[0], int) else 0)
-    what = f"mesh '{name}' {element_name}"
+    layer = layers[rank]
+    what = f"mesh '{name}' {element_name}" + (f" {layer.props[0]}" if rank and layer.props else "")
     values = document.array(layer.child(values_name), f"{what} {values_name}")
     if values is None or len(values) == 0:
         return None
@@ -130,10 +161,10 @@ def _layer_corners(document, node, name, attribute, corner_point, sizes) -> np.n
     lookup = _lookup_per_corner(mapping, corner_point, sizes)
     if lookup is None:
         return None  # ByEdge and unknown mappings carry nothing per corner
-    if reference in ("IndexToDirect", "Index"):
-        index = document.array(layer.child(index_name), f"{what} {index_name}")
-        if index is None:
-            document.fail(f"{what}: IndexToDirect without {index_name}")
+    index = document.array(layer.child(index_name), f"{what} {index_name}")
+    # IndexToDirect without its index array: the values are read directly, as assimp does
+    # (assimp's own box.fbx writes its colours so); their count is checked as for Direct.
+    if reference in ("IndexToDirect", "Index") and index is not None:
         index = index.astype(np.int64)
         _check_range(document, lookup, len(index), f"{what}: {mapping} needs", index_name)
         lookup = index[lookup]
@@ -185,8 +216,8 @@ def _build(scene, geometries: list[Geometry], path: Path, budget: MeshBudget) ->
         budget.check_instances(source, instances)
         geometry = geometry_of[_identity(mesh)]
         world = conversion @ _node_matrix(node, source)
-        slots = [_material_slot(model, material_index, m, path.parent) for m in mesh.materials] or \
-            [_material_slot(model, material_index, None, path.parent)]
+        slots = [_material_slot(model, material_index, m, path.parent, geometry.uv_sets) for m in mesh.materials] or \
+            [_material_slot(model, material_index, None, path.parent, geometry.uv_sets)]
         parts = _geometry_parts(geometry, mesh, slots, model.attributes)
         placed = unplaced.setdefault((_identity(mesh), tuple(slots)), [None] * len(parts))
         for number, part in enumerate(parts):
@@ -310,11 +341,16 @@ def _geometry_parts(geometry: Geometry, mesh, slots: list[int], attributes: Attr
         triangle_slot = np.asarray(face_material, np.int64)[polygon_of_triangle]
         triangle_slot = np.where(triangle_slot < len(slots), triangle_slot, 0)
     normals = geometry.corners.get("normals")
-    uvs = geometry.corners.get("uvs")
     tangents = _tangents_with_handedness(geometry, normals)
     columns = [geometry.points[geometry.corner_point]]
     names = ["positions"]
-    for name, values in (("normals", normals), ("uvs", uvs), ("tangents", tangents)):
+    # Vertex colours go to Part.colors, which the lit pass multiplies into the base colour
+    # (VERTEX_EXTRAS), as for glTF's COLOR_0: three.js' FBXLoader turns vertexColors on for
+    # every material of a mesh that has them, and assimp's viewer multiplies them into the
+    # diffuse term. (Blender imports them without wiring them to the material; a viewer
+    # that dropped them would show a vertex-painted model as grey.)
+    for name, values in (("normals", normals), ("uvs", geometry.corners.get("uvs")), ("tangents", tangents),
+                         ("uvs1", geometry.corners.get("uvs1")), ("colors", geometry.corners.get("colors"))):
         if values is not None:
             columns.append(values)
             names.append(name)
@@ -324,7 +360,7 @@ def _geometry_parts(geometry: Geometry, mesh, slots: list[int], attributes: Attr
         welded, indices = weld([c[chosen] for c in columns])
         arrays = dict(zip(names, welded))
         part = Part(geometry.name, arrays["positions"], indices, arrays.get("normals"), arrays.get("uvs"),
-                    arrays.get("tangents"), slots[int(slot)])
+                    arrays.get("tangents"), slots[int(slot)], arrays.get("uvs1"), arrays.get("colors"))
         attributes.add(part)
         parts.append(part)
     return parts
@@ -343,13 +379,14 @@ def _tangents_with_handedness(geometry: Geometry, normals: np.ndarray | None) ->
     return np.hstack([tangents, w])
 
 
-def _material_slot(model: LoadedModel, index: dict, material, folder: Path) -> int:
+def _material_slot(model: LoadedModel, index: dict, material, folder: Path, uv_sets: tuple[str, ...]) -> int:
     """The model's material number for a ufbx material (None: the default). ufbx hands out a
-    new wrapper per access, so equal materials are found by their content."""
+    new wrapper per access, so equal materials are found by their content; `uv_sets` are the
+    names of the mesh's UV layers, which its textures' UV sets are looked up in."""
     if material is None:
         surface = SurfaceMaterial(name="default", metallic=0.0)
     else:
-        surface = _surface_material(material, folder, model)
+        surface = _surface_material(material, folder, model, uv_sets)
     key = repr(surface)
     if key not in index:
         index[key] = len(model.materials)
@@ -357,7 +394,7 @@ def _material_slot(model: LoadedModel, index: dict, material, folder: Path) -> i
     return index[key]
 
 
-def _surface_material(material, folder: Path, model: LoadedModel) -> SurfaceMaterial:
+def _surface_material(material, folder: Path, model: LoadedModel, uv_sets: tuple[str, ...]) -> SurfaceMaterial:
     """A ufbx material in tessera's vocabulary (scene/material.py). ufbx maps every shading
     model (Lambert/Phong, 3ds Max physical and PBR, Stingray, Arnold) onto both its `fbx_*`
     (classic) and `pbr_*` properties; the classic ones give the colours tessera's Blinn-Phong
@@ -365,7 +402,7 @@ def _surface_material(material, folder: Path, model: LoadedModel) -> SurfaceMate
     maps = {}
     for key, candidates in _FBX_MAPS.items():
         for name in candidates:
-            reference = _texture_reference(getattr(material, name).texture, folder, model)
+            reference = _texture_reference(getattr(material, name).texture, folder, model, uv_sets)
             if reference is not None:
                 maps[key] = reference
                 break
@@ -395,7 +432,7 @@ def _surface_material(material, folder: Path, model: LoadedModel) -> SurfaceMate
         level = float(factor.value_vec4[0]) if factor.has_value and np.isfinite(factor.value_vec4[0]) else 1.0
         values["albedo_color"] = (min(max(level, 0.0), 1.0),) * 3
     if "normal" not in maps and material.fbx_bump.texture is not None and "height" not in maps:
-        bump = _texture_reference(material.fbx_bump.texture, folder, model)
+        bump = _texture_reference(material.fbx_bump.texture, folder, model, uv_sets)
         if bump is not None:  # a bump map is heights: kept for displacement, which the scene file sets
             maps["height"] = bump
     return SurfaceMaterial(name=material.name, **values, **maps)
@@ -422,11 +459,15 @@ def _clamped(material_map, low: float, high: float, default: float) -> float:
     return min(max(value, low), high) if np.isfinite(value) else default
 
 
-def _texture_reference(texture, folder: Path, model: LoadedModel) -> TextureRef | None:
+def _texture_reference(texture, folder: Path, model: LoadedModel, uv_sets: tuple[str, ...]) -> TextureRef | None:
     """A file next to the model (as `resolve_texture_path` finds it), or the bytes the FBX
-    embeds (ufbx's `content`), kept as the model's image `embedded:<file name>`."""
+    embeds (ufbx's `content`), kept as the model's image `embedded:<file name>`. Its UV set:
+    the texture's UVSet (a string ufbx reads reliably) names one of the mesh's UV layers; the
+    second layer's name picks Part.uvs1, anything else (empty, "default", an unknown name)
+    the first set, as FBX SDK readers fall back to it."""
     if texture is None:
         return None
+    texcoord = 1 if len(uv_sets) > 1 and texture.uv_set and texture.uv_set == uv_sets[1] != uv_sets[0] else 0
     stated = texture.relative_filename or texture.filename or texture.absolute_filename or ""
     wrap = "clamp" if texture.wrap_u == ufbx.WrapMode.WRAP_MODE_CLAMP else "repeat"
     wrap_v = "clamp" if texture.wrap_v == ufbx.WrapMode.WRAP_MODE_CLAMP else "repeat"
@@ -436,7 +477,7 @@ def _texture_reference(texture, folder: Path, model: LoadedModel) -> TextureRef 
         name = stated.replace("\\", "/").rsplit("/", 1)[-1] or texture.name
         if name not in model.images:
             model.images[name] = EmbeddedImage(name, bytes(content))
-        return TextureRef(embedded=name, stated=stated, sampler=sampler)
+        return TextureRef(embedded=name, stated=stated, sampler=sampler, texcoord=texcoord)
     if not stated:
         return None
-    return TextureRef(path=resolve_texture_path(folder, stated), stated=stated, sampler=sampler)
+    return TextureRef(path=resolve_texture_path(folder, stated), stated=stated, sampler=sampler, texcoord=texcoord)
