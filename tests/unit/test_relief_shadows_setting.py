@@ -62,3 +62,18 @@ def test_the_hud_names_the_mode_where_relief_shadows_can_be_drawn():
     assert relief_hud_line(RenderSettings(), parse_lod("contour:32")) == "relief shadows off"
     assert relief_hud_line(auto, parse_lod("screen:2")) is None  # tessellated: the map holds the relief
     assert relief_hud_line(replace(auto, techniques=frozenset({"displacement", "lighting"})), parse_lod("parallax")) is None
+
+
+def test_the_tesslevel_legend_says_when_it_counts_the_relief_ray():
+    """The view adds the relief ray's lookups to the march's where the ray is compiled in, and
+    its HUD line says so; without the ray (or without shadows) it names the march alone."""
+    from tessera.passes.displacement import tesslevel_legend
+
+    def frame(lod, mode, shadows=True):
+        return SimpleNamespace(lod=parse_lod(lod), settings=SimpleNamespace(relief_shadows=mode),
+                               technique=lambda name: shadows and name == "shadows")
+
+    assert tesslevel_legend(frame("parallax", "on")).endswith("(triangles per patch, march and relief-shadow lookups per pixel)")
+    assert tesslevel_legend(frame("contour", "auto")).endswith("march and relief-shadow lookups per pixel)")
+    for no_ray in (frame("parallax", "off"), frame("screen:2", "on"), frame("parallax", "on", shadows=False), None):
+        assert tesslevel_legend(no_ray).endswith("(triangles per patch, march lookups per pixel)")

@@ -342,7 +342,16 @@ def tesslevel_legend(frame=None) -> str:
     stops = len(TESSLEVEL_LEGEND_COLORS) - 1
     counts = [round(TESSLEVEL_SCALE_MAX ** (i / stops)) for i in range(stops + 1)]
     scale = ", ".join(f"{colour} {count}" for colour, count in zip(TESSLEVEL_LEGEND_COLORS, counts))
-    return f"{scale}+ (triangles per patch, march lookups per pixel)"
+    per_pixel = "march and relief-shadow lookups" if _relief_ray_counted(frame) else "march lookups"
+    return f"{scale}+ (triangles per patch, {per_pixel} per pixel)"
+
+
+def _relief_ray_counted(frame) -> bool:
+    """Whether the view's per-pixel count includes the relief-shadow ray's lookups: where the
+    shadows technique compiles that ray in (passes/shadow.py relief_defines)."""
+    from tessera.passes.shadow import relief_defines  # shadow.py imports this module's policies
+
+    return frame is not None and bool(frame.technique("shadows")) and bool(relief_defines(frame))
 
 
 def _tesslevel_uniforms(frame) -> dict:
