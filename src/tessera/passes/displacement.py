@@ -56,7 +56,7 @@ CONTOUR_GRAZING = (0.10, 0.40)
 # the slab (or the part's UV domain at an open border) without meeting the field is discarded,
 # and each hit writes its own depth. Its silhouettes are the march's, per pixel, with no
 # subdivision; its value is the march's step in height texels, as parallax's.
-SILHOUETTE_MARCHES = ("parallax", "silhouette")
+MARCH_STEP_KINDS = ("parallax", "silhouette")  # the kinds whose value is the march's step
 # `contour`'s patches seen edge-on at a corner (|cos| of the view angle below this) are drawn as
 # `silhouette` draws every patch, in the same draw: their outline is then the march's, not their
 # coarse geometry's (tess_lod.glsl contour_hull_patch).
@@ -118,7 +118,7 @@ def parse_lod(text: str, flag: str = "--lod") -> LodPolicy:
         raise TesseraError(flag, f"{text!r} is not one of screen[:PX], seed, fixed:N, parallax[:T], silhouette[:T], "
                                  "contour[:PX]")
     kind, value = match.group(1), match.group(2)
-    if kind in SILHOUETTE_MARCHES:
+    if kind in MARCH_STEP_KINDS:
         step = DEFAULT_PARALLAX_TEXELS_PER_STEP if value is None else float(value)
         if not 0.125 <= step <= 16.0:
             raise TesseraError(flag, f"{kind} step {step:g} texels is outside 0.125..16")
@@ -216,7 +216,7 @@ def lod_uniforms(policy: LodPolicy, lod_view: LodView, gl_max_level: int) -> dic
     draws everything for tests."""
     uniforms = {}
     if policy.marches:
-        uniforms.update({"u_parallax_texels_per_step": float(policy.value) if policy.kind in SILHOUETTE_MARCHES
+        uniforms.update({"u_parallax_texels_per_step": float(policy.value) if policy.kind in MARCH_STEP_KINDS
                          else DEFAULT_PARALLAX_TEXELS_PER_STEP,
                          "u_parallax_max_steps": PARALLAX_MAX_STEPS,
                          "u_parallax_pixels_per_unit": float(lod_view.pixels_per_unit)})
@@ -424,7 +424,7 @@ class Displacement(Technique):
         if kind in ("screen", "contour"):
             moved, pixels = ui.slider("pixels per edge", float(parse_lod(lod).value), 1.0, 64.0, "%.0f")
             lod = f"{kind}:{pixels:.0f}" if moved else lod
-        elif kind in SILHOUETTE_MARCHES:
+        elif kind in MARCH_STEP_KINDS:
             moved, step = ui.slider("texels per step", float(parse_lod(lod).value), 0.25, 8.0, "%.2f")
             lod = f"{kind}:{step:.2f}" if moved else lod
         elif kind == "fixed":

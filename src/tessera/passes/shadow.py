@@ -224,9 +224,9 @@ def lookup_defines(frame) -> dict:
     meshes and parallax shells; the tessellation stages do not write them). Under `--dispatch
     subroutines` toggling displacement must compile nothing, so there both are decided as if
     displaced surfaces were drawn."""
-    from tessera.passes.lighting import SUBROUTINES
+    from tessera.passes.lighting import by_subroutines
 
-    if getattr(frame.settings, "dispatch", None) == SUBROUTINES:
+    if by_subroutines(frame, "lit"):
         displaced, vertex_stage_writes = True, not frame.lod.tessellates
     else:
         path = frame.displaced_path("lit")
@@ -396,7 +396,7 @@ class Shadows(Technique):
     def __init__(self, gpu):
         super().__init__(gpu)
         self.sun = ShadowPass(gpu.ctx, gpu.programs, gpu.settings.shadow_map_size)
-        self.relief = False  # whether this frame's lit pass casts relief shadows (bind)
+        self.relief_rule = False  # whether this frame's lit pass has auto's rule, which reads the climbs (bind)
         self.climbs: dict[int, object] = {}  # per height texture: its relief_climbs
 
     def takes_part(self, frame) -> bool:
@@ -446,12 +446,13 @@ class Shadows(Technique):
     def bind(self, frame) -> dict:
         if self.gpu.scene.sun is not None:
             self.sun.bind(frame.settings.pcf)
-        self.relief = frame.technique(self.name) and bool(relief_defines(frame))
+        self.relief_rule = frame.technique(self.name) and "RELIEF_AUTO" in relief_defines(frame)
         return self.sun.lookup_uniforms(frame, self._sun_direction()) | relief_uniforms(frame)
 
     def bind_object(self, obj, part) -> dict:
-        """Relief shadows' climb table of a displaced part's height map (their rule's data)."""
-        if not self.relief or not part.material.displaced:
+        """Relief shadows' climb table of a displaced part's height map (auto's rule's data; `on`
+        marches without it, so it is not worked out there)."""
+        if not self.relief_rule or not part.material.displaced:
             return {}
         height = part.material.height
         if height.glo not in self.climbs:

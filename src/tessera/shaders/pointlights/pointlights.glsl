@@ -93,7 +93,7 @@ float point_visibility(PointLightData light, int slot, vec3 world_position, vec3
 #endif
 #if !defined(POINT_SHADOW_PCF) || POINT_SHADOW_PCF == 1
     // The sun's 3x3 kernel on the face; at its edges the block is clamped to the face.
-    return pcf_3x3_layer_looped(u_point_shadow_maps, st, layer, depth);
+    return pcf_3x3_layer(u_point_shadow_maps, st, layer, depth);
 #endif
 }
 #endif

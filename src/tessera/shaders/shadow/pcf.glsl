@@ -9,7 +9,7 @@
 // lookup (shadow/lookup.glsl) reads its map with it.
 // The kernel's sum from the four gathered 2x2 blocks (low/high: texels i-1, i / i+1, i+2 on
 // each axis, gather component order x (0,1), y (1,1), z (1,0), w (0,0)) and the point's
-// position f between texel centres. The cube lookup of the point lights shares it.
+// position f between texel centres. pcf_3x3_layer (the point lights' cube faces) weighs alike.
 float pcf_3x3_weighted(vec4 low_low, vec4 high_low, vec4 low_high, vec4 high_high, vec2 f) {
     // Per-axis weights of each block's (first, second) texel.
     vec2 lx = vec2(1.0 - f.x, 1.0), hx = vec2(1.0, f.x);
@@ -35,25 +35,13 @@ float pcf_3x3(sampler2DShadow map, vec2 uv, float depth) {
     return pcf_3x3_weighted(low_low, high_low, low_high, high_high, f);
 }
 
-// The same kernel on one layer of a 2D-array map (the point lights' cube faces).
-float pcf_3x3_layer(sampler2DArrayShadow map, vec2 uv, float layer, float depth) {
-    vec2 size = vec2(textureSize(map, 0).xy);
-    vec2 t = uv * size - 0.5;
-    vec2 i = floor(t);
-    vec2 f = t - i;
-    vec4 low_low = textureGather(map, vec3((i + vec2(0.0, 0.0)) / size, layer), depth);
-    vec4 high_low = textureGather(map, vec3((i + vec2(2.0, 0.0)) / size, layer), depth);
-    vec4 low_high = textureGather(map, vec3((i + vec2(0.0, 2.0)) / size, layer), depth);
-    vec4 high_high = textureGather(map, vec3((i + vec2(2.0, 2.0)) / size, layer), depth);
-    return pcf_3x3_weighted(low_low, high_low, low_high, high_high, f);
-}
-
-// pcf_3x3_layer as a loop over the four gathers, in the same order with the same weights (the
-// same sum, bit for bit). llvmpipe runs a loop until no lane of a SIMD group is left in it, and
-// a loop inside code that no lane of the group takes runs its body once, masked: there this
-// costs one gather instead of four. A do-while: a for loop pays one more masked pass after its
+// The same kernel on one layer of a 2D-array map (the point lights' cube faces), as a loop over
+// the four gathers in pcf_3x3's order with pcf_3x3_weighted's weights (the same sum, bit for
+// bit). llvmpipe runs a loop until no lane of a SIMD group is left in it, and a loop inside code
+// that no lane of the group takes runs its body once, masked: there this costs one gather
+// instead of four. A do-while: a for loop pays one more masked pass after its
 // last iteration (benchmarks/README.md, "loops on llvmpipe").
-float pcf_3x3_layer_looped(sampler2DArrayShadow map, vec2 uv, float layer, float depth) {
+float pcf_3x3_layer(sampler2DArrayShadow map, vec2 uv, float layer, float depth) {
     vec2 size = vec2(textureSize(map, 0).xy);
     vec2 t = uv * size - 0.5;
     vec2 i = floor(t);
