@@ -32,6 +32,7 @@ from tessera.passes.displacement import NORMAL_PATHS, LodPolicy, parse_lod
 from tessera.passes.frame import CameraView, Frame
 from tessera.passes.technique import GpuContext
 from tessera.passes.user import blame
+from tessera.scene.material import linear_from_srgb
 from tessera.scene.scene import Scene
 
 log = logging.getLogger("tessera.techniques")
@@ -467,8 +468,8 @@ class Renderer:
 
 
 def srgb_to_linear(color: tuple) -> tuple:
-    """The sRGB transfer function's inverse (IEC 61966-2-1), per channel."""
-    return tuple(c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in color)
+    """A colour's channels decoded from sRGB (scene.material.linear_from_srgb), as a tuple."""
+    return tuple(float(c) for c in linear_from_srgb(color))
 
 
 def _union(rects: list[tuple[int, int, int, int]]) -> tuple[int, int, int, int] | None:

@@ -31,6 +31,16 @@ import math
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
+import numpy as np
+
+
+def linear_from_srgb(values) -> np.ndarray:
+    """sRGB-encoded values in [0, 1] (a number, a colour, an array of colours) as linear light,
+    the sRGB transfer function's inverse (IEC 61966-2-1), per value; the same shape back."""
+    encoded = np.asarray(values, dtype=np.float64)
+    return np.where(encoded <= 0.04045, encoded / 12.92, ((np.maximum(encoded, 0.04045) + 0.055) / 1.055) ** 2.4)
+
+
 ALPHA_MODES = ("opaque", "mask", "blend")
 # The reflection model a material describes: "classic" (the thesis' Lambert diffuse, with
 # Blinn-Phong specular from specular_color/shininess: scene primitives, OBJ and FBX materials

@@ -22,7 +22,7 @@ from tessera.assets.models.triangulate import triangulate_polygons
 from tessera.assets.models.fbx_document import FbxDocument, FbxNode
 from tessera.assets.validate import MeshBudget
 from tessera.errors import TesseraError
-from tessera.scene.material import EmbeddedImage, Sampler, SurfaceMaterial, TextureRef
+from tessera.scene.material import EmbeddedImage, Sampler, SurfaceMaterial, TextureRef, linear_from_srgb
 from tessera.scene.mesh import FileCamera, FileLight
 
 _AXIS_VECTORS = {
@@ -125,8 +125,7 @@ def _linear_vertex_colours(document, name: str, colours: np.ndarray) -> np.ndarr
         document.fail(f"mesh '{name}' LayerElementColor: non-finite colour {colours[corner].tolist()} "
                       f"at polygon corner {corner}")
     colours = np.clip(colours, 0.0, 1.0)
-    rgb = colours[:, :3]
-    colours[:, :3] = np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)  # IEC 61966-2-1
+    colours[:, :3] = linear_from_srgb(colours[:, :3])
     return colours
 
 
