@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 from pyglm import glm
 import moderngl
@@ -134,6 +135,12 @@ class GpuPart:
     # Its UV domain's open borders (umin, vmin, umax, vmax; infinite where closed), before the
     # material's UV map: passes.parallax.open_uv_domain, where `silhouette` clips its march.
     uv_domain: tuple = (-np.inf, -np.inf, np.inf, np.inf)
+
+    @cached_property
+    def uv_domain_uniforms(self) -> dict:
+        """uv_domain as its displaced draws' uniforms (passes.parallax.uv_domain_uniforms), worked
+        out once: the domain and the material's UV map are fixed for the part."""
+        return uv_domain_uniforms(self.uv_domain, self.material)
 
     @property
     def normal_matrix(self) -> glm.mat3:
@@ -860,5 +867,5 @@ def part_uniforms(part: GpuPart, displacement: float) -> dict:
         "u_parallax_slope": PARALLAX_SLOPE_UNIT,
     })
     if displacement != 0.0:
-        uniforms.update(uv_domain_uniforms(part.uv_domain, part.material))
+        uniforms.update(part.uv_domain_uniforms)
     return uniforms
