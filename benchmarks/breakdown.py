@@ -161,6 +161,92 @@ def culling_off(renderer):
                                                      if casters_only else np.ones(len(scene.instance_rows), bool))
 
 
+TRILINEAR = {"texture_filter": "trilinear"}  # the material maps' filter before 2026-12-22 (issue 16)
+
+
+def one_level(key: str):
+    """Material map `key` minified from one mip level (LINEAR_MIPMAP_NEAREST), the others as set."""
+    def tweak(renderer):
+        import moderngl
+
+        for batch in renderer.gpu_scene.batches:
+            if batch.material.has_map[key]:
+                batch.material.textures[key].filter = (moderngl.LINEAR_MIPMAP_NEAREST, moderngl.LINEAR)
+    return tweak
+
+
+def normal_maps_as_rgba8(renderer):
+    """The normal maps (RG8 once decoded from BC5 on a software renderer) copied to RGBA8, every
+    level (B 0, A 255): whether llvmpipe samples four 8-bit channels faster than two."""
+    from tessera.gl.textures import bound_on_scratch_unit, define_levels
+
+    ctx, GL = renderer.ctx, renderer.glcontext.GL
+    copies = {}
+    for batch in renderer.gpu_scene.batches:
+        material = batch.material
+        texture = material.textures["normal"]
+        if not material.has_map["normal"] or texture.components != 2:
+            continue
+        if id(texture) not in copies:
+            levels, sizes = [], []
+            with bound_on_scratch_unit(GL, ctx, texture.glo):
+                for level in range(32):
+                    width = int(GL.glGetTexLevelParameteriv(GL.GL_TEXTURE_2D, level, GL.GL_TEXTURE_WIDTH))
+                    height = int(GL.glGetTexLevelParameteriv(GL.GL_TEXTURE_2D, level, GL.GL_TEXTURE_HEIGHT))
+                    if width == 0 or height == 0:
+                        break
+                    pixels = bytearray(width * height * 4)
+                    GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
+                    GL.glGetTexImage(GL.GL_TEXTURE_2D, level, GL.GL_RGBA, GL.GL_UNSIGNED_BYTE, pixels)
+                    levels.append(bytes(pixels))
+                    sizes.append((width, height))
+            copy = ctx.texture(sizes[0], 4, levels[0], alignment=1)
+            define_levels(copy, sizes, levels, None, 4, "f1")
+            copy.filter, copy.anisotropy = texture.filter, 1.0
+            copy.repeat_x, copy.repeat_y = texture.repeat_x, texture.repeat_y
+            copies[id(texture)] = copy
+        material.textures["normal"] = copies[id(texture)]
+
+
+class _DepthOnlyClear:
+    """A framebuffer whose clear leaves the colour as it is (what skipping the colour clear saves)."""
+
+    def __init__(self, fbo):
+        self._fbo = fbo
+
+    def __getattr__(self, name):
+        return getattr(self._fbo, name)
+
+    def clear(self, *colour, depth=1.0, **_):
+        from OpenGL import GL
+
+        GL.glClearDepth(depth)
+        GL.glClear(GL.GL_DEPTH_BUFFER_BIT)
+
+
+def colour_clear_skipped(renderer):
+    main_pass = renderer._main_pass
+    renderer._main_pass = lambda fbo, frame: main_pass(_DepthOnlyClear(fbo), frame)
+
+
+# The albedo and normal maps' mip level: llvmpipe's texture() picks it per 2x2 quad; asked once
+# (textureQueryLod on the normal map, the same size as the albedo in the default scene) and
+# handed to both as textureLod, or per map by textureLod(textureQueryLod).
+SHARED_LOD = {
+    "common/surface.glsl": [("vec4 sample_map(sampler2D map, Surface s) {\n#ifdef PARALLAX",
+                             "float g_map_lod = 0.0;\nvec4 sample_map(sampler2D map, Surface s) {\n"
+                             "    return textureLod(map, image_uv(s.uv), g_map_lod);\n#ifdef PARALLAX")],
+    "normalmap/normalmap.glsl": [("vec2 xy = texture(u_normal_map, image_uv(uv)).rg * 2.0 - 1.0;",
+                                  "g_map_lod = textureQueryLod(u_normal_map, image_uv(uv)).y;\n"
+                                  "    vec2 xy = textureLod(u_normal_map, image_uv(uv), g_map_lod).rg * 2.0 - 1.0;")]}
+QUERIED_LOD = {
+    "common/surface.glsl": [("vec4 sample_map(sampler2D map, Surface s) {\n#ifdef PARALLAX",
+                             "vec4 sample_map(sampler2D map, Surface s) {\n"
+                             "    return textureLod(map, image_uv(s.uv), textureQueryLod(map, image_uv(s.uv)).y);\n#ifdef PARALLAX")],
+    "normalmap/normalmap.glsl": [("vec2 xy = texture(u_normal_map, image_uv(uv)).rg * 2.0 - 1.0;",
+                                  "vec2 xy = textureLod(u_normal_map, image_uv(uv), textureQueryLod(u_normal_map, image_uv(uv)).y).rg * 2.0 - 1.0;")]}
+
+
 def dispatch_pairs() -> list[Variant]:
     """`--dispatch variants` then `subroutines`, per technique set and view; each subroutine
     variant's ratio is to its own variants twin."""
@@ -220,6 +306,24 @@ def variant_sets() -> dict[str, list[Variant]]:
             Variant("  albedo lookup off", LSN, edits=ALBEDO_OFF),
             Variant("  MSAA off", LSN, settings={"msaa": 0}),
             Variant("base (no technique)", ()),
+        ],
+        # issue 16, fifth session: the material maps' filtering, shared LOD work, the frame's clears
+        "maps": [
+            Variant("lighting+shadows+normalmap, trilinear maps (old)", LSN, settings=TRILINEAR),
+            Variant("  bilinear maps (--texture-filter auto on llvmpipe)", LSN),
+            Variant("  trilinear, albedo from one level", LSN, settings=TRILINEAR, tweak=one_level("albedo")),
+            Variant("  trilinear, normal map from one level", LSN, settings=TRILINEAR, tweak=one_level("normal")),
+            Variant("  trilinear, one textureQueryLod, textureLod for both", LSN, settings=TRILINEAR, edits=SHARED_LOD),
+            Variant("  trilinear, textureLod(textureQueryLod) per map", LSN, settings=TRILINEAR, edits=QUERIED_LOD),
+            Variant("  bilinear, colour clear skipped", LSN, tweak=colour_clear_skipped),
+            Variant("  bilinear, normal map lookup off", LSN, edits=NORMAL_MAP_OFF),
+            Variant("  bilinear, albedo lookup off", LSN, edits=ALBEDO_OFF),
+            Variant("base, trilinear (old)", (), settings=TRILINEAR),
+            Variant("  base, bilinear", (), ref=9),
+            Variant("  base, bilinear, colour clear skipped", (), tweak=colour_clear_skipped, ref=9),
+            Variant("the four, trilinear (old)", FOUR, settings=TRILINEAR),
+            Variant("  the four, bilinear", FOUR, ref=12),
+            Variant("  bilinear, normal maps as RGBA8 (not RG8)", LSN, tweak=normal_maps_as_rgba8, ref=1),
         ],
         # the sun's 3x3 PCF, one kernel three ways (the first is shadow/lookup.glsl's: four gathers)
         "pcf": [

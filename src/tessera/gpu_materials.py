@@ -51,6 +51,29 @@ _FILTER = {"nearest": moderngl.NEAREST, "linear": moderngl.LINEAR,
            "linear_mipmap_linear": moderngl.LINEAR_MIPMAP_LINEAR}
 _WITHOUT_MIPS = {"nearest_mipmap_nearest": "nearest", "nearest_mipmap_linear": "nearest",
                  "linear_mipmap_nearest": "linear", "linear_mipmap_linear": "linear"}
+# A minification filter reading one mip level instead of blending two (`--texture-filter bilinear`).
+_ONE_LEVEL = {"nearest_mipmap_linear": "nearest_mipmap_nearest", "linear_mipmap_linear": "linear_mipmap_nearest"}
+
+# How material maps are minified (RenderSettings.texture_filter): trilinear blends the two mip
+# levels nearest the footprint, bilinear reads the nearer one -- half the texel fetches. auto:
+# bilinear on software renderers, where every fetch is paid on the CPU (llvmpipe, 1280x720:
+# lighting+shadows+normalmap ~0.83x, 40-48 dB PSNR against trilinear, benchmarks/README.md),
+# trilinear on hardware, where the blend is free. Height maps keep their filter: displacement
+# reads them per vertex, the parallax march through its own one-level sampler (gpu_scene).
+TEXTURE_FILTERS = ("auto", "trilinear", "bilinear")
+
+
+def chosen_texture_filter(setting: str, software: bool) -> str:
+    """`trilinear` or `bilinear`: the setting, `auto` resolved for the device class."""
+    if setting != "auto":
+        return setting
+    return "bilinear" if software else "trilinear"
+
+
+def texture_filter_text(setting: str, software: bool) -> str:
+    """What the HUD and `tessera render` print: `maps bilinear (auto: software renderer)`."""
+    chosen = chosen_texture_filter(setting, software)
+    return f"maps {chosen} (auto: {'software' if software else 'hardware'} renderer)" if setting == "auto" else f"maps {chosen}"
 
 
 class DefaultTextures:
@@ -146,6 +169,14 @@ class TextureCache:
             texture.anisotropy = 1.0
         return CachedTexture(texture, levels)
 
+    def set_mip_blend(self, blend: bool, keep: set) -> None:
+        """Every mipmapped texture but those in `keep` (ids: the height maps) minified from two
+        mip levels (`blend`) or from one. Our uploads are trilinear (gl/textures.py)."""
+        minify = moderngl.LINEAR_MIPMAP_LINEAR if blend else moderngl.LINEAR_MIPMAP_NEAREST
+        for cached in self._textures.values():
+            if cached.mip_count > 1 and id(cached.texture) not in keep:
+                cached.texture.filter = (minify, cached.texture.filter[1])
+
     def release(self) -> None:
         for cached in self._textures.values():
             cached.texture.release()
@@ -172,6 +203,13 @@ class SamplerCache:
         if key not in self._samplers:
             self._samplers[key] = self._create(*key)
         return self._samplers[key]
+
+    def set_mip_blend(self, blend: bool) -> None:
+        """The files' samplers that blend two mip levels read one where `blend` is off (the file's
+        own filter otherwise; glTF has no height maps, so no sampler here serves one)."""
+        for (_, _, minify, magnify), sampler in self._samplers.items():
+            used = minify if blend else _ONE_LEVEL.get(minify, minify)
+            sampler.filter = (_FILTER[used], _FILTER[magnify])
 
     def _create(self, wrap_s: str, wrap_t: str, minify: str, magnify: str) -> moderngl.Sampler:
         from OpenGL import GL

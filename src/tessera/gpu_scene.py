@@ -299,6 +299,17 @@ class GpuScene:
         self.parallax_sampler = ctx.sampler(filter=(moderngl.LINEAR_MIPMAP_NEAREST, moderngl.LINEAR), anisotropy=1.0)
         label(self.parallax_sampler, "parallax height sampler")
         self.slope_maps = SlopeMaps(ctx)
+        self.texture_filter = "trilinear"  # as uploaded; set_texture_filter changes it
+
+    def set_texture_filter(self, chosen: str) -> None:
+        """The material maps' minification, `trilinear` or `bilinear` (gpu_materials.TEXTURE_FILTERS),
+        the height maps excepted."""
+        if chosen == self.texture_filter:
+            return
+        heights = {id(material.height) for material in self._materials_by_content.values()}
+        self.textures.set_mip_blend(chosen == "trilinear", keep=heights)
+        self.samplers.set_mip_blend(chosen == "trilinear")
+        self.texture_filter = chosen
 
     # --- uploads ---------------------------------------------------------------------------
 

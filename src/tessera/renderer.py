@@ -25,6 +25,7 @@ from pathlib import Path
 from tessera.errors import TesseraError
 from tessera.gl.debug import pass_group
 from tessera.gl.programs import ProgramLibrary
+from tessera.gpu_materials import TEXTURE_FILTERS, chosen_texture_filter
 from tessera.gpu_scene import GpuScene, draw_scene
 from tessera.passes import ao, lighting, lod_choice, registry
 from tessera.passes.debug_views import DebugViews
@@ -73,6 +74,9 @@ class RenderSettings:
     # choice stays the thesis' (benchmarks/README.md).
     normals: str = "gs"
     msaa: int = 4
+    # Material maps minified from two mip levels (trilinear) or the nearer one (bilinear); auto:
+    # bilinear on software renderers, trilinear on hardware (gpu_materials.TEXTURE_FILTERS says why).
+    texture_filter: str = "auto"
     # How the lit pass switches techniques and views (passes/lighting.py): "variants" compiles a
     # program per set; "subroutines" (the thesis' way) one program choosing by subroutine
     # uniforms. Variants stay the default: measured faster per frame (benchmarks/README.md).
@@ -106,6 +110,8 @@ class RenderSettings:
             raise TesseraError("--normals", f"unknown normals path {self.normals!r}; known: {', '.join(NORMAL_PATHS)}")
         for _, setting in registry.settings():
             setting.validate(self.value(setting.name))
+        if self.texture_filter not in TEXTURE_FILTERS:
+            raise TesseraError("--texture-filter", f"unknown filter {self.texture_filter!r}; known: {', '.join(TEXTURE_FILTERS)}")
         if self.lod != lod_choice.AUTO:
             parse_lod(self.lod)
         if self.shadow_lod is not None:
@@ -242,7 +248,9 @@ class Renderer:
         return self._settings
 
     def prepare(self, settings: RenderSettings) -> None:
-        """Compile every program these settings draw with (cached after the first time)."""
+        """Compile every program these settings draw with (cached after the first time), and
+        set the material maps' filter."""
+        self.gpu_scene.set_texture_filter(chosen_texture_filter(settings.texture_filter, self.glcontext.caps.software))
         frame = self._frame(settings, (16, 16), 0.0, None)
         variant = frame.view.lit_variant
         lighting.programs_for(self.programs, frame, variant)

@@ -16,9 +16,12 @@ FUTURE = frozenset({"specular", "pointlights", "spotlights", "ao"})
 
 
 def thesis(**settings) -> RenderSettings:
-    """The thesis' normals (geometry shader) and shadow tessellation (as the camera sees), so
-    these images stay fixed when tessera's measured defaults move; `defaults` covers those."""
+    """The thesis' normals (geometry shader), shadow tessellation (as the camera sees) and
+    trilinear maps, so these images stay fixed when tessera's measured defaults move (and alike
+    on every device class: `--texture-filter auto` is bilinear on software renderers only);
+    `defaults` covers those."""
     settings.setdefault("normals", "gs")
+    settings.setdefault("texture_filter", "trilinear")
     settings.setdefault("lod", "screen:8")
     settings.setdefault("shadow_lod", None)
     return RenderSettings(**settings)

@@ -119,9 +119,11 @@ def test_the_albedo_is_filtered_by_the_surface_footprint_not_the_hit_s(gl, no_gl
     """A parallax hit's uv jumps where a flag's lip hides the mortar behind it. Filtered by those
     jumps (the hit's own derivatives) the albedo blurred to its mean along every lip: 30.6 dB
     against the sub-pixel truth here, unlit; filtered by the rasterized surface's footprint
-    (common/surface.glsl sample_map) 32.5 dB."""
+    (common/surface.glsl sample_map) 32.5 dB. Trilinear maps, as measured: with one mip level
+    per lookup (`--texture-filter bilinear`, llvmpipe's default) the render is 31.4 dB against
+    this truth, the level's seams adding their own error (benchmarks/README.md, 2026-12-22)."""
     scene = flag_floor(tmp_path)
-    settings = RenderSettings(techniques=frozenset({"displacement"}))
+    settings = RenderSettings(techniques=frozenset({"displacement"}), texture_filter="trilinear")
     size = (320, 180)
     truth = sub_pixel_truth(gl, scene, settings, size)
     score = psnr(render(gl, scene, settings.with_changes(lod="parallax"), size=size), truth)

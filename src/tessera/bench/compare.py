@@ -16,7 +16,7 @@ from tessera.bench.stability import ROUND_STATISTIC
 
 # Settings whose difference changes what is measured; printed so a reader knows what was compared.
 COMPARED_SETTINGS = ("size", "lod", "shadow_lod", "normals", "msaa", "shadow_map_size", "pcf", "shadow_cache",
-                     "shadow_casters", "relief_shadows",
+                     "shadow_casters", "relief_shadows", "texture_filter",
                      "view", "scene", "timing", "orbit", "frames", "duration_s", "warmup_s", "window")
 COMPARED_DEVICE = ("renderer", "driver", "gl_version", "cpu")
 

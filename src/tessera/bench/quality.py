@@ -254,6 +254,7 @@ def run_quality(args, plan: QualityPlan, progress=None) -> dict:
     from tessera.gl.context import create_headless
     from tessera.gl.targets import OffscreenTarget
     from tessera.gl.timing import choose_timer
+    from tessera.gpu_materials import chosen_texture_filter
     from tessera.passes.displacement import parse_lod
     from tessera.passes.lod_choice import AUTO
     from tessera.renderer import Renderer
@@ -286,6 +287,7 @@ def run_quality(args, plan: QualityPlan, progress=None) -> dict:
                          "relief_shadows": settings.relief_shadows,
                          "shadow_map_size": settings.shadow_map_size,
                          "shadow_cache": settings.shadow_cache,
+                         "texture_filter": chosen_texture_filter(settings.texture_filter, glcontext.caps.software),
                          "truth": {"lod": TRUTH_LOD, "mesh_subdivision": plan.truth_subdivision},
                          "timing": timer.method, "scene": args.scene or "default"},
             "results": results,

@@ -63,6 +63,7 @@ def add_render_arguments(parser, *, default_size: str = "1280x720", positional_f
     ones here, then each registered technique's own (Technique.add_arguments), in a group each.
     `positional_file`: the scene or model may also be given as the first argument."""
     from tessera.passes import registry
+    from tessera.gpu_materials import TEXTURE_FILTERS
     from tessera.passes.lighting import DISPATCH_MODES
     from tessera.renderer import RenderSettings
 
@@ -91,6 +92,10 @@ def add_render_arguments(parser, *, default_size: str = "1280x720", positional_f
     parser.add_argument("--msaa", type=msaa, default=defaults.msaa, metavar="N",
                         help=f"multisampling: {', '.join(map(str, MSAA_LEVELS))} samples (0 off; default {defaults.msaa}); "
                              "the renderer may use another count, which the output says")
+    parser.add_argument("--texture-filter", choices=TEXTURE_FILTERS, default=defaults.texture_filter,
+                        help="material maps minified from two mip levels (trilinear) or the nearer one (bilinear: half "
+                             "the texel fetches, mip-level seams may show); default auto: bilinear on software "
+                             "renderers, trilinear on hardware (benchmarks/README.md)")
     parser.add_argument("--dispatch", choices=DISPATCH_MODES, default=defaults.dispatch,
                         help="how the lit pass switches techniques and debug views: variants (a program per set, "
                              "compiled once each; default, the faster frame) or subroutines (one program, GLSL "
@@ -137,7 +142,8 @@ def settings_from_args(args, scene=None):
     from tessera.renderer import RenderSettings, parse_techniques
 
     values = {"techniques": parse_techniques(args.techniques), "view": args.view, "msaa": args.msaa,
-              "dispatch": getattr(args, "dispatch", RenderSettings.dispatch)}
+              "dispatch": getattr(args, "dispatch", RenderSettings.dispatch),
+              "texture_filter": getattr(args, "texture_filter", RenderSettings.texture_filter)}
     for technique in registry.techniques():
         values.update(technique.settings_from_args(args, scene))
     return RenderSettings.from_values(**values)

@@ -218,6 +218,7 @@ def measure(args, plan, *, progress: bool | None = None) -> dict:
     from tessera.bench.stability import warnings
     from tessera.commands.args import print_notes, scene_from_args, settings_from_args
     from tessera.gl.timing import choose_timer
+    from tessera.gpu_materials import chosen_texture_filter
     from tessera.passes.lighting import dispatch_notes
     from tessera.renderer import Renderer
 
@@ -256,7 +257,9 @@ def measure(args, plan, *, progress: bool | None = None) -> dict:
             "shadow_lod": base_settings.shadow_lod or "camera", "shadow_casters": base_settings.shadow_casters,
             "relief_shadows": base_settings.relief_shadows,
             "normals": base_settings.normals, "msaa": surface.samples, "view": base_settings.view,
-            "dispatch": base_settings.dispatch, "shadow_map_size": base_settings.shadow_map_size, "pcf": base_settings.pcf,
+            "dispatch": base_settings.dispatch,
+            "texture_filter": chosen_texture_filter(base_settings.texture_filter, glcontext.caps.software),
+            "texture_filter_setting": base_settings.texture_filter, "shadow_map_size": base_settings.shadow_map_size, "pcf": base_settings.pcf,
             "shadow_cache": base_settings.shadow_cache, "timing": timer.method,
             "window": bool(args.window), "orbit": plan.orbit, "scene": args.scene or "default",
             "configs": [c.name for c in plan.configs], "repeat": len(results[0]["rounds"]), "round_order": "rotated",

@@ -37,6 +37,7 @@ def render_to_png(args, out: Path, clock=None) -> tuple[Path, str, str, str]:
     from tessera.errors import TesseraError
     from tessera.gl.context import create_headless
     from tessera.gl.targets import OffscreenTarget, msaa_text
+    from tessera.gpu_materials import texture_filter_text
     from tessera.io import write_png
     from tessera.renderer import Renderer
 
@@ -56,7 +57,8 @@ def render_to_png(args, out: Path, clock=None) -> tuple[Path, str, str, str]:
             clock.split("renderer", renderer.startup_ms)
         target = OffscreenTarget(glcontext.ctx, args.size, settings.msaa, srgb=renderer.output_srgb)
         msaa = msaa_text(settings.msaa, target.samples_used)
-        lod = renderer.render(target.fbo, target.size, args.time).lod.label
+        maps = texture_filter_text(settings.texture_filter, glcontext.caps.software)
+        lod = f"{renderer.render(target.fbo, target.size, args.time).lod.label}, {maps}"
         glcontext.ctx.finish()
         stage("first frame")
         pixels = target.read_rgb()

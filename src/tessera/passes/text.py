@@ -136,6 +136,7 @@ def hud_lines(frame, hud: dict, renderer_name: str, samples_used: int | None = N
     """The HUD's text. `samples_used`: the 3D target's real MSAA (a driver may round the request);
     `hud["render_scale"]` (and its short form) adds a line."""
     from tessera.gl.targets import msaa_text
+    from tessera.gpu_materials import chosen_texture_filter, texture_filter_text
 
     settings = frame.settings
     from tessera.passes import registry
@@ -150,8 +151,10 @@ def hud_lines(frame, hud: dict, renderer_name: str, samples_used: int | None = N
     lines.append(HudLine("+".join(on) or "none", "+".join(registry.short_name(t) for t in on) or "none"))
     used = settings.msaa if samples_used is None else samples_used
     msaa = msaa_text(settings.msaa, used)
-    lines.append(HudLine(f"view {settings.view}  lod {frame.lod.label}  normals {settings.normals}  {msaa}",
-                         f"{settings.view} {frame.lod} {settings.normals} {msaa}"))
+    maps = texture_filter_text(settings.texture_filter, frame.software)
+    lines.append(HudLine(f"view {settings.view}  lod {frame.lod.label}  normals {settings.normals}  {maps}  {msaa}",
+                         f"{settings.view} {frame.lod} {settings.normals} "
+                         f"{chosen_texture_filter(settings.texture_filter, frame.software)} {msaa}"))
     if "render_scale" in hud:  # the viewer's dynamic render scale: at what size the 3D passes drew
         lines.append(HudLine(str(hud["render_scale"]), str(hud.get("render_scale_short", ""))))
     view = frame.view

@@ -111,6 +111,7 @@ DEVICE_ROWS = (
     ("warm-up", _bench_only(lambda s: f"{s.settings['warmup_s']:g} s")),
     ("LOD", lambda s: "one point per setting" if s.kind == QUALITY else s.settings["lod"]),
     ("MSAA", lambda s: str(s.settings["msaa"])),
+    ("material maps", lambda s: s.settings.get("texture_filter", "trilinear (not recorded)")),
     ("CPU", lambda s: s.device["cpu"]),
     ("load 1/5/15 min", lambda s: _load(s.device)),
     ("other processes' CPU", lambda s: _other_cpu(s.device)),

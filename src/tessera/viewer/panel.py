@@ -25,6 +25,7 @@ import math
 
 import numpy as np
 
+from tessera.gpu_materials import TEXTURE_FILTERS
 from tessera.passes import registry
 from tessera.passes.lighting import DISPATCH_MODES
 from tessera.viewer import keys
@@ -279,12 +280,12 @@ class Panel:
         changed, index = ui.combo("view", current, views)
         if changed:
             state.update_settings(view=views[index])
-        modes = list(DISPATCH_MODES)
-        changed, index = ui.combo("dispatch", modes.index(state.settings.dispatch), modes)
-        ui.tooltip("how the lit pass switches techniques and views: variants (a program per set) or subroutines "
-                   "(one program, subroutine uniforms choose per draw)")
-        if changed:
-            state.update_settings(dispatch=modes[index])
+        _choice(ui, state, "dispatch", DISPATCH_MODES,
+                "how the lit pass switches techniques and views: variants (a program per set) or subroutines "
+                "(one program, subroutine uniforms choose per draw)")
+        _choice(ui, state, "texture_filter", TEXTURE_FILTERS,
+                "material maps from two mip levels (trilinear) or the nearer one (bilinear: half the fetches); "
+                "auto: bilinear on software renderers, trilinear on hardware")
 
     def _camera(self, ui: PanelUI, state: ViewerState) -> None:
         if not ui.section("Camera"):
@@ -582,4 +583,14 @@ def _timing_label(method: str | None, software: bool) -> str:
     return method or WALL_CLOCK
 
 
+def _choice(ui: PanelUI, state: ViewerState, setting: str, choices, tooltip: str) -> None:
+    """A combo for one of the render settings that takes a value from a fixed list."""
+    choices = list(choices)
+    changed, index = ui.combo(setting.replace("_", " "), choices.index(getattr(state.settings, setting)), choices)
+    ui.tooltip(tooltip)
+    if changed:
+        state.update_settings(**{setting: choices[index]})
+
+
 __all__ = ["Panel", "MSAA_LEVELS"]
+
