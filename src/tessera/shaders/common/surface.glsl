@@ -16,6 +16,8 @@ struct Surface {
     vec3 base_normal;     // world space, unit: the rasterized surface's own normal, before any hook
     vec3 dpdu;            // world-space derivatives of the base surface by u and v (height normals)
     vec3 dpdv;
+    mat3 to_slab;         // parallax: world -> the base surface's (du, dv, dh) frame (displacement/parallax.glsl
+                          // slab_from_world), for the march and the relief shadows' ray; else 0
     float tess_level;     // inner tessellation level of the patch (1 for plain meshes)
     float march_steps;    // height lookups the parallax march made for this pixel (0: no march)
     float height;         // the displaced surface's height at this point, 0..1 in its slab (parallax: the

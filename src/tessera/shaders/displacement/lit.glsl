@@ -17,8 +17,9 @@ void displacement_surface(inout Surface s) {
     screen_uv_frame(s.position, s.uv, dpdu, dpdv);  // the shell is the base surface, moved up
 #endif
     float mip;
+    s.to_slab = slab_from_world(dpdu, dpdv, s.normal);  // the relief shadows' ray reads it too (shadow/lit.glsl)
 #if defined(SILHOUETTE)
-    if (!slab_march(u_eye, s.normal, dpdu, dpdv, true, s.position, s.uv, s.height, mip, s.march_steps)) {
+    if (!slab_march(u_eye, s.to_slab, true, s.position, s.uv, s.height, mip, s.march_steps)) {
         discard;  // the ray left the slab without meeting the field: what lies behind shows
     }
     gl_FragDepth = window_depth(s.position);  // the hit's, behind the hull: occlusion by the surface itself
@@ -27,16 +28,14 @@ void displacement_surface(inout Surface s) {
     // with +2), without depth of their own: the draw keeps its rasterized, multisampled depth.
     bool hull = s.height >= 2.0;
     s.height -= hull ? 2.0 : 0.0;
-    if (!slab_march(u_eye, s.normal, dpdu, dpdv, hull, s.position, s.uv, s.height, mip, s.march_steps)
+    if (!slab_march(u_eye, s.to_slab, hull, s.position, s.uv, s.height, mip, s.march_steps)
         || !(hull || gl_FrontFacing)) {
         discard;  // drawn unculled for the hulls: the rest shows its front only
     }
 #else
-    parallax_march(u_eye, s.normal, dpdu, dpdv, s.position, s.uv, s.height, mip, s.march_steps);
+    parallax_march(u_eye, s.to_slab, s.position, s.uv, s.height, mip, s.march_steps);
 #endif
     parallax_normal_frame(s.uv, mip, dpdu, dpdv, s.normal, s.tangent, s.bitangent);
-    s.dpdu = dpdu;  // the base surface's frame, for the relief shadows' ray (shadow/lit.glsl)
-    s.dpdv = dpdv;
 #elif defined(HEIGHT_NORMALS)
     height_normal_frame(s.uv, s.dpdu, s.dpdv, s.normal, s.tangent, s.bitangent);
 #endif

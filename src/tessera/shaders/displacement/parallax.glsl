@@ -33,6 +33,14 @@ void screen_uv_frame(vec3 position, vec2 uv, out vec3 dpdu, out vec3 dpdv) {
     dpdv = (dpy * dux.x - dpx * duy.x) / det;
 }
 
+// World space to the surface's own (du, dv, dh) coordinates, dh in slab heights: the inverse of
+// the frame (dpdu, dpdv, normal x |displacement|), or 0 where that frame is degenerate. Worked
+// out once per pixel (displacement/lit.glsl) for the march and the relief shadows' ray.
+mat3 slab_from_world(vec3 dpdu, vec3 dpdv, vec3 normal) {
+    mat3 frame = mat3(dpdu, dpdv, normal * abs(u_displacement));
+    return abs(determinant(frame)) < 1e-20 ? mat3(0.0) : inverse(frame);
+}
+
 // The height map's mip for this point: the texels one pixel spans at its distance, as the
 // tessellated path picks them (tess_lod.glsl), so both methods read the same detail.
 float parallax_mip(vec3 position, vec3 eye) {
@@ -49,17 +57,15 @@ float parallax_height(vec2 uv, float mip) {
 // March the view ray from `eye` through `position` (the rasterized point, at `height` in the
 // slab: the shell's, or under CONTOUR wherever its patch displaced it) from where it is at
 // height 1 down to height 0: the march begins before the rasterized point when the surface can
-// rise above it. `dpdu`/`dpdv`: the base surface's UV frame. On return `position` and `uv` are
-// the hit, `height` its height (0..1), `mip` the height map's level the march read, `lookups`
-// how many height samples it took (what the tesslevel view shows).
-void parallax_march(vec3 eye, vec3 normal, vec3 dpdu, vec3 dpdv, inout vec3 position, inout vec2 uv, inout float height,
+// rise above it. `to_slab`: slab_from_world of the base surface's UV frame. On return `position`
+// and `uv` are the hit, `height` its height (0..1), `mip` the height map's level the march read,
+// `lookups` how many height samples it took (what the tesslevel view shows).
+void parallax_march(vec3 eye, mat3 to_slab, inout vec3 position, inout vec2 uv, inout float height,
                     out float mip, out float lookups) {
     mip = parallax_mip(position, eye);
     lookups = 1.0;
-    // The view ray in the surface's own coordinates (du, dv, dh): one inverse per pixel.
-    mat3 frame = mat3(dpdu, dpdv, normal * abs(u_displacement));
     vec3 ray = normalize(position - eye);
-    vec3 local = abs(determinant(frame)) < 1e-20 ? vec3(0.0) : inverse(frame) * ray;
+    vec3 local = to_slab * ray;  // the view ray in the surface's own coordinates (0: degenerate)
     if (local.z > -1e-4) {
         height = parallax_height(uv, mip);  // grazing, or seen from behind: the shell's own point
         return;
@@ -115,7 +121,7 @@ float window_depth(vec3 world) {
 // an open border; true with `position`, `uv`, `height` at the hit, `mip` and `lookups` as
 // parallax_march sets them. Without `clip` (contour's other patches) it is parallax_march: the
 // slab from height 1 down, no domain, and a ray seen from behind keeps the rasterized point.
-bool slab_march(vec3 eye, vec3 normal, vec3 dpdu, vec3 dpdv, bool clip, inout vec3 position, inout vec2 uv,
+bool slab_march(vec3 eye, mat3 to_slab, bool clip, inout vec3 position, inout vec2 uv,
                 inout float height, out float mip, out float lookups) {
     // A wall inside the part (a walled patch's edge that is no border: a box face's diagonal)
     // adds nothing the hull's top does not cover, and across its thin triangles the pixel
@@ -129,8 +135,7 @@ bool slab_march(vec3 eye, vec3 normal, vec3 dpdu, vec3 dpdv, bool clip, inout ve
     vec3 ray = position - eye;  // the eye at s = -1, the rasterized point at s = 0
     mip = parallax_mip(position, eye);
     lookups = 1.0;
-    mat3 frame = mat3(dpdu, dpdv, normal * abs(u_displacement));
-    vec3 local = abs(determinant(frame)) < 1e-20 ? vec3(0.0, 0.0, 1.0) : inverse(frame) * ray;
+    vec3 local = to_slab == mat3(0.0) ? vec3(0.0, 0.0, 1.0) : to_slab * ray;  // a degenerate frame: straight down
     local = mix(vec3(1e-12), local, greaterThan(abs(local), vec3(1e-12)));  // no axis exactly parallel
     if (!clip && local.z > -1e-4) {
         height = parallax_height(uv, mip);  // grazing, or seen from behind: the shell's own point
@@ -150,15 +155,23 @@ bool slab_march(vec3 eye, vec3 normal, vec3 dpdu, vec3 dpdv, bool clip, inout ve
     // gap = ray height - surface height: positive above the surface.
     float previous_gap = a.z - parallax_height(a.xy, mip);
     float t = previous_gap <= 0.0 ? 0.0 : 2.0;  // 2: no hit (yet)
-    for (int i = 1; i <= steps && t > 1.0; ++i) {
-        float ti = float(i) * dt;
-        vec3 x = a + span * ti;
-        float gap = x.z - parallax_height(x.xy, mip);
-        lookups += 1.0;
-        if (gap <= 0.0) {
-            t = ti - dt * gap / (gap - previous_gap);
-        }
-        previous_gap = gap;
+    // A do-while that each lane leaves at its hit (break) or after its last step: on llvmpipe a
+    // `for` tests its count at the top, so a group whose lanes all hit (the loop's condition
+    // false for all) or all ran out made one more pass, a masked height lookup, before it saw
+    // that (benchmarks/README.md, "loops on llvmpipe"); this loop stops where the last lane does.
+    if (t > 1.0) {
+        int i = 1;
+        do {
+            float ti = float(i) * dt;
+            vec3 x = a + span * ti;
+            float gap = x.z - parallax_height(x.xy, mip);
+            lookups += 1.0;
+            if (gap <= 0.0) {
+                t = ti - dt * gap / (gap - previous_gap);
+                break;
+            }
+            previous_gap = gap;
+        } while (++i <= steps);
     }
     if (t > 1.0 && local.z < 0.0 && leave.z <= min(leave.x, leave.y)) {
         t = 1.0;  // the ray reached the slab's bottom, where the field is (rounding put it a hair above)
@@ -244,10 +257,9 @@ float relief_shadow_pixels(vec2 uv_span, float rise, float mip, vec2 uv_dx, vec2
 // RELIEF_AUTO, --relief-shadows auto). A block of pixels none of which takes a sample leaves
 // the loop after one pass; llvmpipe still makes that pass, masked, and never skips an `if`'s
 // body, so there the rule costs more than the samples it saves (benchmarks/README.md).
-float parallax_sun_visibility(bool needed, vec2 uv, float height, float mip, vec3 dpdu, vec3 dpdv, vec3 normal,
+float parallax_sun_visibility(bool needed, vec2 uv, float height, float mip, mat3 to_slab,
                               vec3 to_sun, vec2 uv_dx, vec2 uv_dy, inout float lookups) {
-    mat3 frame = mat3(dpdu, dpdv, normal * abs(u_displacement));
-    vec3 local = abs(determinant(frame)) < 1e-20 ? vec3(0.0) : inverse(frame) * to_sun;
+    vec3 local = to_slab * to_sun;  // the march's frame (displacement/lit.glsl), not inverted again
     int steps = 0;
     float rise = u_parallax_top - height;  // in the slab's units
     vec2 uv_span = vec2(0.0);  // UV travelled from the hit up to the field's top
@@ -262,12 +274,21 @@ float parallax_sun_visibility(bool needed, vec2 uv, float height, float mip, vec
 #endif
     }
     float dt = 1.0 / float(max(steps, 1));
-    for (int i = 1; i < steps; ++i) {  // the last sample is at the field's top: never under it
-        float ti = float(i) * dt;
-        lookups += 1.0;
-        if (height + rise * ti - parallax_height(uv + uv_span * ti, mip) < -RELIEF_TOLERANCE) {
-            return 0.0;
-        }
+    float visible = 1.0;
+    // Samples 1 .. steps - 1 (the last is at the field's top: never under it), as a do-while:
+    // a lit point's ray runs to its count, and a `for` would make one more pass there, masked
+    // (benchmarks/README.md, "loops on llvmpipe"). A group no lane of which samples still makes
+    // one pass.
+    if (steps > 1) {
+        int i = 1;
+        do {
+            float ti = float(i) * dt;
+            lookups += 1.0;
+            if (height + rise * ti - parallax_height(uv + uv_span * ti, mip) < -RELIEF_TOLERANCE) {
+                visible = 0.0;
+                break;
+            }
+        } while (++i < steps);
     }
-    return 1.0;
+    return visible;
 }

@@ -56,6 +56,7 @@ Surface rasterized_surface() {
     s.base_normal = s.normal;
     s.dpdu = frag.dpdu;
     s.dpdv = frag.dpdv;
+    s.to_slab = mat3(0.0);
     s.tess_level = frag.tess_level;
     s.march_steps = 0.0;
     s.height = frag.shell_height;

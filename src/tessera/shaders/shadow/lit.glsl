@@ -18,8 +18,8 @@ bool sun_faces(Surface s) {
 // The height field's own shadow at the march's hit (displacement/parallax.glsl); its lookups
 // count with the march's (the tesslevel view).
 float relief_sun_visibility(inout Surface s, bool lit_so_far) {
-    return parallax_sun_visibility(lit_so_far, s.uv, s.height, parallax_mip(s.position, u_eye), s.dpdu, s.dpdv,
-                                   s.base_normal, -u_sun_direction, s.uv_dx, s.uv_dy, s.march_steps);
+    return parallax_sun_visibility(lit_so_far, s.uv, s.height, parallax_mip(s.position, u_eye), s.to_slab,
+                                   -u_sun_direction, s.uv_dx, s.uv_dy, s.march_steps);
 }
 #endif
 
