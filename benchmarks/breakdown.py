@@ -105,6 +105,78 @@ SAMPLE_MAP_GRADIENTS = {"common/surface.glsl": [("#ifdef PARALLAX\n    return te
 ALBEDO_OFF = {"lighting/lit.frag": [("vec4 base = sample_map(u_albedo_map, s);", "vec4 base = vec4(1.0);")]}
 
 
+# The march piece by piece (issue 17, fifth session): contour:32 (auto on llvmpipe) and parallax.
+MARCH_STEPS = "    int steps = clamp(int(ceil(texels / u_parallax_texels_per_step)), 1, u_parallax_max_steps);"
+MARCH_ONE_STEP = {"displacement/parallax.glsl": [(MARCH_STEPS, MARCH_STEPS.replace("u_parallax_max_steps)", "min(u_parallax_max_steps, 1))"))]}
+SLAB_LOOP_DO_WHILE = """    if (t > 1.0) {
+        int i = 1;
+        do {
+            float ti = float(i) * dt;
+            vec3 x = a + span * ti;
+            float gap = x.z - parallax_height(x.xy, mip);
+            lookups += 1.0;
+            if (gap <= 0.0) {
+                t = ti - dt * gap / (gap - previous_gap);
+                break;
+            }
+            previous_gap = gap;
+        } while (++i <= steps);
+    }
+"""
+# slab_march's loop as it was before the fifth session: a `for` whose condition ends it (one
+# more masked pass on llvmpipe after every lane's hit)
+SLAB_LOOP_FOR = {"displacement/parallax.glsl": [(SLAB_LOOP_DO_WHILE, """    for (int i = 1; i <= steps && t > 1.0; ++i) {
+        float ti = float(i) * dt;
+        vec3 x = a + span * ti;
+        float gap = x.z - parallax_height(x.xy, mip);
+        lookups += 1.0;
+        if (gap <= 0.0) {
+            t = ti - dt * gap / (gap - previous_gap);
+        }
+        previous_gap = gap;
+    }
+""")]}
+RELIEF_LOOP_DO_WHILE = """    if (steps > 1) {
+        int i = 1;
+        do {
+            float ti = float(i) * dt;
+            lookups += 1.0;
+            if (height + rise * ti - parallax_height(uv + uv_span * ti, mip) < -RELIEF_TOLERANCE) {
+                visible = 0.0;
+                break;
+            }
+        } while (++i < steps);
+    }
+"""
+# the relief-shadow ray as it was before: a `for` that runs to its count where nothing blocks it
+RELIEF_LOOP_FOR = {"displacement/parallax.glsl": [(RELIEF_LOOP_DO_WHILE, """    for (int i = 1; i < steps; ++i) {
+        float ti = float(i) * dt;
+        lookups += 1.0;
+        if (height + rise * ti - parallax_height(uv + uv_span * ti, mip) < -RELIEF_TOLERANCE) {
+            return 0.0;
+        }
+    }
+""")]}
+CONTOUR_CALL = "    if (!slab_march(u_eye, s.to_slab, hull, s.position, s.uv, s.height, mip, s.march_steps)\n        || !(hull || gl_FrontFacing)) {"
+CONTOUR_NO_MARCH = {"displacement/lit.glsl": [(CONTOUR_CALL, "    mip = parallax_mip(s.position, u_eye);\n    if (!(hull || gl_FrontFacing)) {")]}
+PARALLAX_NO_MARCH = {"displacement/lit.glsl": [(
+    "    parallax_march(u_eye, s.to_slab, s.position, s.uv, s.height, mip, s.march_steps);",
+    "    mip = parallax_mip(s.position, u_eye);")]}
+SLOPE_OFF = {"displacement/parallax.glsl": [("    vec2 slope = textureLod(u_parallax_slope, image_uv(uv), mip).rg;",
+                                              "    vec2 slope = vec2(0.0 * mip);")]}
+# the march's height lookups replaced by arithmetic on the same uv (no texture unit touched;
+# the loop keeps its run-time count): what the lookups themselves cost
+MARCH_LOOKUPS_ARITHMETIC = {"displacement/parallax.glsl": [(
+    "    float h = textureLod(u_parallax_height, image_uv(uv), mip).r;",
+    "    float h = 0.5 + 0.4 * fract(uv.x * 7.0 + uv.y * 3.0 + 0.01 * mip);")]}
+# sample_map's footprint as one LOD per fragment (textureLod) instead of per-pixel gradients
+MAP_LOD_ONCE = {"common/surface.glsl": [(
+    "    return textureGrad(map, image_uv(s.uv), vec2(s.uv_dx.x, -s.uv_dx.y), vec2(s.uv_dy.x, -s.uv_dy.y));",
+    "    vec2 size = vec2(textureSize(map, 0));\n"
+    "    float rho = max(dot(s.uv_dx * size, s.uv_dx * size), dot(s.uv_dy * size, s.uv_dy * size));\n"
+    "    return textureLod(map, image_uv(s.uv), 0.5 * log2(max(rho, 1e-12)));")]}
+
+
 SPECULAR_MAP_OFF = {"specular/specular.glsl": [("vec4 map = sample_map(u_specular_map, s);", "vec4 map = vec4(1.0);")]}
 SPECULAR_RESPONSE_OFF = {"specular/specular.glsl": [("    return blinn_phong(s.normal, to_light, s.to_eye, radiance);",
                                                      "    return vec3(0.0 * g_shininess) * g_specular_color;")]}
@@ -247,6 +319,57 @@ QUERIED_LOD = {
                                   "vec2 xy = textureLod(u_normal_map, image_uv(uv), textureQueryLod(u_normal_map, image_uv(uv)).y).rg * 2.0 - 1.0;")]}
 
 
+def heights_r8(renderer):
+    """Every height map replaced by an 8-bit copy of its levels (the files' are 16-bit): what
+    llvmpipe's 8-bit sampling path is worth to the march."""
+    import numpy as np
+
+    from tessera.gl.textures import define_levels, read_red
+
+    done = {}
+    for material in renderer.gpu_scene._materials_by_content.values():
+        if not material.has_map["height"]:
+            continue
+        old = material.height
+        if old.glo not in done:
+            count = 1 + int(np.log2(max(old.size)))
+            levels = [np.clip(np.rint(read_red(old, k) * 255.0), 0, 255).astype(np.uint8).tobytes() for k in range(count)]
+            sizes = [(max(1, old.size[0] >> k), max(1, old.size[1] >> k)) for k in range(count)]
+            new = old.ctx.texture(sizes[0], 1, levels[0], dtype="f1")
+            define_levels(new, sizes, levels, None, 1, "f1")
+            new.filter, new.repeat_x, new.repeat_y = old.filter, old.repeat_x, old.repeat_y
+            done[old.glo] = new
+        material.textures["height"] = done[old.glo]
+
+
+def march_nearest(renderer):
+    """The march's height lookups unfiltered (nearest texel, nearest mip): what bilinear costs."""
+    import moderngl
+
+    renderer.gpu_scene.parallax_sampler.filter = (moderngl.NEAREST_MIPMAP_NEAREST, moderngl.NEAREST)
+
+
+def plain_first(renderer):
+    """The opaque draws reordered for this renderer's frames: undisplaced parts first (the
+    columns, cheap to shade, then hide the displaced walls and floor behind them from the
+    march: llvmpipe tests depth before the fragment shader), the displaced parts nearest first."""
+    import tessera.gpu_scene as gpu_scene
+
+    original_order, original_render = gpu_scene._first_seen_order, renderer.render
+
+    def order(draws):
+        key = original_order(draws)
+        return lambda item: (item.member is not None, item.distance if item.member is not None else 0.0, key(item))
+
+    def render(*args, **kwargs):
+        gpu_scene._first_seen_order = order
+        try:
+            return original_render(*args, **kwargs)
+        finally:
+            gpu_scene._first_seen_order = original_order
+    renderer.render = render
+
+
 def dispatch_pairs() -> list[Variant]:
     """`--dispatch variants` then `subroutines`, per technique set and view; each subroutine
     variant's ratio is to its own variants twin."""
@@ -351,11 +474,32 @@ def variant_sets() -> dict[str, list[Variant]]:
             # a constant count: Mesa folds the loop away and with it every instruction only the
             # loop used (the set-up too); the count 0 at run time keeps them and one masked pass
             Variant("  the four + relief shadows, loop folded away (no ray code left)", FOUR, settings={"relief_shadows": "on"},
-                    edits={"displacement/parallax.glsl": [("for (int i = 1; i < steps; ++i) {", "for (int i = 1; i < 0; ++i) {")]}),
+                    edits={"displacement/parallax.glsl": [("    if (steps > 1) {\n        int i = 1;", "    if (false) {\n        int i = 1;")]}),
             Variant("  the four + relief shadows, no sample: count 0 at run time, no rule", FOUR, settings={"relief_shadows": "on"},
                     edits={"displacement/parallax.glsl": [(RELIEF_RULE, "        if (u_relief_min_pixels < 1e5) {")]}),
+            Variant("  the four + relief shadows, the ray a for (before)", FOUR, settings={"relief_shadows": "on"}, edits=RELIEF_LOOP_FOR),
             Variant("  the four + relief shadows, 2 texels per step", FOUR, settings={"relief_shadows": "on"},
                     edits={"displacement/parallax.glsl": [(RELIEF_STEPS[0], RELIEF_STEPS[1].replace("STEP", "2.0 * u_parallax_texels_per_step"))]}),
+        ],
+        # the march's share of the default (contour:32 on llvmpipe) and parallax's frame, piece by piece
+        "march": [
+            Variant("the four (contour:32)", FOUR, settings={"lod": "contour:32"}),
+            Variant("  contour:32, no march (the rasterized point)", FOUR, settings={"lod": "contour:32"}, edits=CONTOUR_NO_MARCH),
+            Variant("  contour:1000 (no subdivision)", FOUR, settings={"lod": "contour:1000"}),
+            Variant("  contour:1000, no march", FOUR, settings={"lod": "contour:1000"}, edits=CONTOUR_NO_MARCH),
+            Variant("  contour:32, march 1 step (run time)", FOUR, settings={"lod": "contour:32"}, edits=MARCH_ONE_STEP),
+            Variant("  contour:32, slab loop a for (before)", FOUR, settings={"lod": "contour:32"}, edits=SLAB_LOOP_FOR),
+            Variant("  contour:32, no slope lookup", FOUR, settings={"lod": "contour:32"}, edits=SLOPE_OFF),
+            Variant("  contour:32, map LOD once (textureLod)", FOUR, settings={"lod": "contour:32"}, edits=MAP_LOD_ONCE),
+            Variant("  contour:32, 8-bit heights", FOUR, settings={"lod": "contour:32"}, tweak=heights_r8),
+            Variant("  contour:32, march lookups nearest", FOUR, settings={"lod": "contour:32"}, tweak=march_nearest),
+            Variant("  contour:32, march lookups -> arithmetic", FOUR, settings={"lod": "contour:32"}, edits=MARCH_LOOKUPS_ARITHMETIC),
+            Variant("  contour:32, plain parts first, displaced nearest first", FOUR, settings={"lod": "contour:32"}, tweak=plain_first),
+            Variant("the four, parallax", FOUR, settings={"lod": "parallax"}, ref=0),
+            Variant("  parallax, no march", FOUR, settings={"lod": "parallax"}, edits=PARALLAX_NO_MARCH, ref=12),
+            Variant("  parallax, march 1 step (run time)", FOUR, settings={"lod": "parallax"}, edits=MARCH_ONE_STEP, ref=12),
+            Variant("  parallax, 8-bit heights", FOUR, settings={"lod": "parallax"}, tweak=heights_r8, ref=12),
+            Variant("lighting+shadows+normalmap", LSN, ref=0),
         ],
         "future": [
             Variant("the four", FOUR),
