@@ -24,6 +24,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 FOUR = ("displacement", "lighting", "shadows", "normalmap")
+EVERYTHING = FOUR + ("specular", "pointlights", "spotlights", "ao", "pbr")
 LSN = ("lighting", "shadows", "normalmap")
 
 
@@ -370,6 +371,24 @@ def plain_first(renderer):
     renderer.render = render
 
 
+def lights_unculled(renderer):
+    """Every lit draw with every local light, as before the lights' reach culled the draws
+    (passes/light_reach.py): the lit pass asks for no reach while this renderer draws."""
+    from tessera.passes import lighting
+
+    render = renderer.render
+
+    def unculled(*args, **kwargs):
+        reach = lighting.draw_reach
+        lighting.draw_reach = lambda *a, **k: None
+        try:
+            return render(*args, **kwargs)
+        finally:
+            lighting.draw_reach = reach
+
+    renderer.render = unculled
+
+
 def dispatch_pairs() -> list[Variant]:
     """`--dispatch variants` then `subroutines`, per technique set and view; each subroutine
     variant's ratio is to its own variants twin."""
@@ -555,6 +574,16 @@ def variant_sets() -> dict[str, list[Variant]]:
             Variant("+ ao, pre-pass march 4x coarser", FOUR + ("ao",), tweak=ao_coarse(4)),
             Variant("+ ao at 1/4 x 1/4", FOUR + ("ao",), tweak=ao_downscale(4)),
             Variant("+ ao at 1/4 x 1/4, pre-pass without surface hooks", FOUR + ("ao",), edits=PREPASS_PLAIN, tweak=ao_downscale(4)),
+        ],
+        # the local lights culled by where they reach (each piece's program without the others)
+        "reach": [
+            Variant("the four", FOUR),
+            Variant("+ pointlights, every draw every light", FOUR + ("pointlights",), tweak=lights_unculled),
+            Variant("+ pointlights, culled by reach", FOUR + ("pointlights",)),
+            Variant("+ spotlights, every draw every light", FOUR + ("spotlights",), tweak=lights_unculled),
+            Variant("+ spotlights, culled by reach", FOUR + ("spotlights",)),
+            Variant("everything, every draw every light", EVERYTHING, tweak=lights_unculled),
+            Variant("everything, culled by reach", EVERYTHING),
         ],
         "lights": [
             Variant("the four", FOUR),

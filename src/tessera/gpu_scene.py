@@ -17,6 +17,12 @@ after the opaque ones, back to front, without depth writes.
 
 Vertex arrays tie a buffer layout to one GL program, so each mesh caches them by program and by
 the program's hot-reload generation.
+
+The lit image culls local lights by where they reach (passes/light_reach.py): each part's
+triangles are clusters of a few consecutive ones (scene/clusters.py) with world boxes, each box
+gets the code of the lights that may reach it, and a part is drawn in pieces -- runs of clusters
+of one code, in the file's order, at most MAX_PIECES -- each by the program of its code, which
+holds only those lights. Pieces sort with the part's unculled program, so parts keep their order.
 """
 
 from __future__ import annotations
@@ -35,6 +41,7 @@ from tessera.gl.uniforms import set_uniforms
 from tessera.gpu_materials import (MAP_UNITS, SHADING_MODEL_TERMS, DefaultTextures, GpuMaterial, SamplerCache,
                                    TextureCache, upload_material)
 from tessera.passes.parallax import PositionTwins, SlopeMaps, open_uv_domain, uv_domain_uniforms
+from tessera.scene.clusters import Clusters, cluster_range
 from tessera.scene.material import SurfaceMaterial, resolve_material
 from tessera.scene.mesh import (EXTRA_VERTEX_ATTRIBUTES, EXTRA_VERTEX_FORMAT, VERTEX_ATTRIBUTES, VERTEX_FORMAT,
                                 Mesh)
@@ -50,6 +57,8 @@ INSTANCE_ATTRIBUTES = ("in_model", "in_normal_matrix")
 INSTANCE_FLOATS = 25
 COMMAND_BYTES = 20  # DrawElementsIndirectCommand: count, instances, first index, base vertex, base instance
 RING_PASSES = 32  # passes' worth of instance rows and commands before the rings are orphaned
+# The most pieces (draws) a part is split into by the lights reaching its clusters (_fewer_pieces).
+MAX_PIECES = 16
 
 
 @dataclass(frozen=True)
@@ -92,10 +101,18 @@ class GpuGeometry:
     ibo: moderngl.Buffer
     extra_vbo: moderngl.Buffer | None = None  # uv1 + vertex colour, for meshes that have them
     vaos: dict = field(default_factory=dict)
+    clusters: dict = field(default_factory=dict)  # (first, count) -> scene.clusters.Clusters
 
     @property
     def has_extras(self) -> bool:
         return self.extra_vbo is not None
+
+    def cluster_table(self, first: int, count: int) -> Clusters:
+        """Indices first .. first + count (a part's) as clusters, for culling lights by them."""
+        if (first, count) not in self.clusters:
+            self.clusters[(first, count)] = cluster_range(self.mesh.positions, self.mesh.indices, first, count,
+                                                          self.mesh.normals)
+        return self.clusters[(first, count)]
 
     def vertex_array(self, shader, instances: moderngl.Buffer) -> moderngl.VertexArray:
         key = (id(shader), shader.generation)
@@ -196,6 +213,8 @@ class DrawBatch:
     mirrored: bool = False  # its instances' matrices mirror: front faces wind clockwise
     start: int = 0
     stop: int = 0
+    # Where its members' cluster boxes start in GpuScene.cluster_boxes (member-major), once made.
+    box_start: int = 0
 
     @property
     def displaced(self) -> bool:
@@ -284,6 +303,9 @@ class GpuScene:
         self._geometries: dict[int, GpuGeometry] = {}  # id(mesh) -> its upload
         self._materials_by_content: dict = {}  # equal materials of equal sources: one GpuMaterial
         self._part_bounds: dict = {}  # (id(mesh), first, count) -> model-space corners
+        self._cluster_boxes = None  # cluster_boxes(), once made
+        self._reach_codes = None  # (key, codes): reach_codes() for the last lights asked
+        self.piece_memo: dict = {}  # a part's cluster codes -> its pieces (gpu_scene._pieces_of)
         self.notes: list[str] = list(scene.notes)
         try:
             self.objects = [self._upload(ctx, obj) for obj in scene.objects]
@@ -479,6 +501,52 @@ class GpuScene:
             in_frustum(view_proj, self.instance_centres, self.instance_extents)
         return visible & self.instance_casts if casters_only else visible
 
+    def cluster_boxes(self) -> tuple:
+        """Every batch member's clusters placed in the world, batch after batch, member after
+        member (DrawBatch.box_start): lows, highs (N, 3), the displacement each may move by
+        (N,), mean normals (N, 3) and their spreads (N,). Made the first time the lit pass
+        culls lights by them."""
+        if self._cluster_boxes is None:
+            columns: list[list] = [[], [], [], [], []]
+            start = 0
+            for batch in self.batches:
+                table = batch.geometry.cluster_table(batch.first, batch.count)
+                batch.box_start = start
+                corners = table.corners()  # (K, 8, 4)
+                for _, part in batch.members:
+                    for column, value in zip(columns, _placed_clusters(table, corners, part)):
+                        column.append(value)
+                    start += len(table)
+            shapes = ((0, 3), (0, 3), (0,), (0, 3), (0,))
+            self._cluster_boxes = tuple(np.concatenate(c) if c else np.zeros(shape) for c, shape in zip(columns, shapes))
+        return self._cluster_boxes
+
+    def reach_codes(self, reach, displacement_scale: float = 1.0, marched_from=None) -> np.ndarray:
+        """Per cluster box (cluster_boxes), the passes.light_reach.LightReach code of the lights
+        that may reach it, each box grown by how far its displacement may move the surface;
+        `marched_from` (the eye, where the pass marches the height field): by how far the march
+        may carry a displaced box's shaded points (light_reach.marched_depth). The codes of the
+        boxes no march moves are kept until the lights or the scale change."""
+        from tessera.passes.light_reach import marched_depth
+
+        lows, highs, margins, normals, spreads = self.cluster_boxes()
+        depth = margins * max(abs(displacement_scale), 1.0)
+        key = (reach.key, displacement_scale)
+        if self._reach_codes is None or self._reach_codes[0] != key:
+            self._reach_codes = (key, reach.codes(lows - depth[:, None], highs + depth[:, None]))
+        codes = self._reach_codes[1]
+        displaced = np.flatnonzero(depth > 0.0)
+        if marched_from is None or len(displaced) == 0:
+            return codes
+        low, high = lows[displaced] - depth[displaced, None], highs[displaced] + depth[displaced, None]
+        travel = marched_depth(low, high, normals[displaced], spreads[displaced], marched_from, depth[displaced])
+        codes = codes.copy()
+        bounded = np.isfinite(travel)
+        grown = displaced[bounded]
+        codes[grown] = reach.codes(low[bounded] - travel[bounded, None], high[bounded] + travel[bounded, None])
+        codes[displaced[~bounded]] = reach.every
+        return codes
+
     def bounds(self, casters_only: bool = False) -> tuple[glm.vec3, glm.vec3]:
         """The box around every object (`casters_only`: around those casting shadows; all of
         them if none does)."""
@@ -508,6 +576,21 @@ class GpuScene:
         self.parallax_sampler.release()
         self.slope_maps.release()
         self.release_textures()
+
+
+def _placed_clusters(table: Clusters, corners: np.ndarray, part: GpuPart) -> tuple:
+    """A part's clusters in the world: box lows and highs, the displacement they may move by,
+    mean normals and spreads (pi, nothing bounded, under a matrix that bends angles)."""
+    model = np.array(part.model.to_list(), np.float64).T  # glm is column-major
+    world = corners @ model.T  # (K, 8, 4)
+    margin = abs(part.material.surface.displacement) if part.material.has_map["height"] else 0.0
+    linear = model[:3, :3]
+    scales = np.linalg.norm(linear, axis=0)
+    similar = bool(np.all(np.abs(scales - scales.mean()) <= 1e-3 * scales.mean()))
+    normals = np.zeros((len(table), 3)) if table.normals is None else table.normals @ np.linalg.inv(linear)
+    normals = normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+    spreads = np.full(len(table), np.pi) if table.spreads is None or not similar else table.spreads
+    return world[:, :, :3].min(axis=1), world[:, :, :3].max(axis=1), np.full(len(table), margin), normals, spreads
 
 
 def _embedded_content(surface: SurfaceMaterial, mesh: Mesh) -> tuple:
@@ -615,6 +698,11 @@ class DrawPass:
     # `--dispatch subroutines`: per shading model, the fragment stage's subroutine choices,
     # (uniform, function) pairs loaded before each draw (gl/subroutines.py); empty: none.
     subroutines: dict = field(default_factory=dict)
+    # The lit image's local lights as it may leave them out of a draw (passes/light_reach.py
+    # LightReach; None: every draw holds every light), and the program of a material variant,
+    # displaced or not, with a code's defines: (variant, displaced, defines) -> ShaderProgram.
+    light_reach: object = None
+    reach_program: object = None
     _programs: dict = field(default_factory=dict, repr=False)
 
     @property
@@ -630,10 +718,22 @@ class DrawPass:
             self._programs[variant] = self.programs_for(variant)
         return self._programs[variant]
 
+    def program(self, variant: MaterialVariant, displaced: bool, code: int | None = None):
+        """The program of a variant's draw whose geometry the lights of `code` may reach (a
+        LightReach code; None or every light: the variant's own program)."""
+        plain, tessellated = self.programs(variant)
+        if code is None or self.light_reach is None or code == self.light_reach.every:
+            return tessellated if displaced else plain
+        key = (variant, displaced, code)
+        if key not in self._programs:
+            self._programs[key] = self.reach_program(variant, displaced, self.light_reach.defines(code))
+        return self._programs[key]
+
 
 @dataclass
 class _Draw:
-    """One command of a pass: a batch (all its visible instances) or one displaced member."""
+    """One call of a pass: a batch (its visible instances, or a group of them that the same
+    lights reach) or one displaced member, all its triangles or some runs of its clusters."""
 
     batch: DrawBatch
     shader: object
@@ -641,6 +741,9 @@ class _Draw:
     base: int  # the first instance row, in the pass' rows
     member: tuple | None = None  # (obj, part) for a displaced part, drawn on its own
     distance: float = 0.0
+    # (first, count) index ranges of the batch's range (runs of its clusters); None: all of it
+    runs: tuple | None = None
+    group: int | None = None  # id() of the program it sorts with: its own where None
 
 
 def draw_scene(gpu_scene: GpuScene, draw: DrawPass) -> None:
@@ -670,25 +773,54 @@ def draw_scene(gpu_scene: GpuScene, draw: DrawPass) -> None:
     state.finish()
 
 
+def compile_pieces(gpu_scene: GpuScene, draw: DrawPass) -> int:
+    """Compile the programs the pass' pieces draw with when every object is in view, and make
+    their vertex arrays (the renderer's prepare step: the lit image's culled variants, so the
+    first frame compiles none); returns how many programs that is. Pieces that lights or, where the pass marches,
+    the eye reach differently later compile when first drawn (~30 ms each on llvmpipe)."""
+    every = np.ones(len(gpu_scene.instance_rows), bool)
+    draws, _ = _planned(gpu_scene, draw, every, every)
+    for item in draws:  # and their vertex arrays, so later frames make no GL objects either
+        item.batch.geometry.vertex_array(item.shader, gpu_scene.instances.buffer)
+    return len({id(item.shader) for item in draws})
+
+
 def _first_seen_order(draws: list[_Draw]):
     """A sort key grouping draws by program, then by material, each group in the order the
     scene first names it. Not by id(): objects' addresses change from run to run, and where two
     surfaces meet at equal depth (the floor and a wall at their seam) the draw order decides
-    which one a pixel shows, so an address-ordered frame differed between identical runs."""
+    which one a pixel shows, so an address-ordered frame differed between identical runs. The
+    pieces of a part that different lights reach (culled programs) sort with the program the
+    part has without culling (`group`), so parts keep the order they had."""
     programs: dict[int, int] = {}
     materials: dict[int, int] = {}
+
+    def program_of(item) -> int:
+        group = getattr(item, "group", None)
+        return group if group is not None else id(item.shader.program)
+
     for item in draws:
-        programs.setdefault(id(item.shader.program), len(programs))
+        programs.setdefault(program_of(item), len(programs))
         materials.setdefault(id(item.batch.material), len(materials))
-    return lambda item: (programs[id(item.shader.program)], materials[id(item.batch.material)])
+    return lambda item: (programs[program_of(item)], materials[id(item.batch.material)])
 
 
 def _plan(gpu_scene: GpuScene, draw: DrawPass, visible: np.ndarray, unculled: np.ndarray):
+    """The pass' draws and the instance rows they read, for this frame (_planned)."""
+    return _planned(gpu_scene, draw, visible, unculled)
+
+
+def _planned(gpu_scene: GpuScene, draw: DrawPass, visible: np.ndarray, unculled: np.ndarray):
     """The pass' draws and the instance rows they read (visible instances, batch by batch;
-    displaced ones from `unculled`)."""
+    displaced ones from `unculled`). With the lit pass' light reach, each is split into the
+    pieces that the same lights reach (_reach_pieces), each drawn by its program."""
     draws, chosen = [], []
     eye = np.asarray(draw.eye if draw.eye is not None else (0.0, 0.0, 0.0), np.float64)
     blending = draw.blended == "blend"
+    codes = None
+    if draw.light_reach is not None:
+        marched_from = eye if draw.parallax_maps else None
+        codes = gpu_scene.reach_codes(draw.light_reach, draw.displacement_scale, marched_from)
     for batch in gpu_scene.batches:
         if draw.blended == "skip" and batch.material.surface.alpha_mode == "blend":
             continue
@@ -696,20 +828,112 @@ def _plan(gpu_scene: GpuScene, draw: DrawPass, visible: np.ndarray, unculled: np
         rows = np.nonzero((unculled if displaced else visible)[batch.start:batch.stop])[0] + batch.start
         if len(rows) == 0:
             continue
-        plain, tessellated = draw.programs(batch.variant(draw.shadings))
-        shader = tessellated if displaced else plain
-        if displaced or (blending and batch.material.surface.alpha_mode == "blend"):
+        variant = batch.variant(draw.shadings)
+        group = id(draw.program(variant, displaced).program)
+        blended = blending and batch.material.surface.alpha_mode == "blend"
+        batch_codes = _batch_codes(batch, codes, rows) if codes is not None else None
+        if displaced or blended:
             # Displaced parts take uniforms of their own (density, shell); blended ones are
-            # sorted one by one.
-            for row in rows:
+            # sorted one by one. Each in the scene's order, its pieces one after the other.
+            table = batch.geometry.cluster_table(batch.first, batch.count) if codes is not None else None
+            for number, row in enumerate(rows):
                 member = batch.members[row - batch.start]
                 distance = float(np.linalg.norm(gpu_scene.instance_centres[row] - eye))
-                draws.append(_Draw(batch, shader, 1, len(chosen), member, distance))
+                reached = [(None, None)] if codes is None else \
+                    _pieces_of(gpu_scene, table, batch_codes[number], whole=blended)
+                for code, runs in reached:
+                    draws.append(_Draw(batch, draw.program(variant, displaced, code), 1, len(chosen), member,
+                                       distance, runs, group))
                 chosen.append(row)
             continue
-        draws.append(_Draw(batch, shader, len(rows), len(chosen)))
-        chosen.extend(rows)
+        pieces = [(rows, [(None, None)])] if codes is None else _reach_pieces(gpu_scene, batch, batch_codes, rows)
+        for member_rows, reached in pieces:
+            for code, runs in reached:
+                draws.append(_Draw(batch, draw.program(variant, displaced, code), len(member_rows), len(chosen),
+                                   runs=runs, group=group))
+            chosen.extend(member_rows)
     return draws, gpu_scene.instance_rows[np.asarray(chosen, np.int64)]
+
+
+def _batch_codes(batch: DrawBatch, codes: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """(len(rows), clusters) the reach codes of these instance rows' clusters."""
+    clusters = len(batch.geometry.cluster_table(batch.first, batch.count))
+    block = codes[batch.box_start:batch.box_start + len(batch.members) * clusters].reshape(len(batch.members), clusters)
+    return block[rows - batch.start]
+
+
+def _reach_pieces(gpu_scene: GpuScene, batch: DrawBatch, codes: np.ndarray, rows: np.ndarray) -> list:
+    """An instanced batch's rows grouped by the codes of their clusters (instances the same
+    lights reach are drawn together), each group with its pieces: [(rows, [(code, runs)])]."""
+    unique, first_seen, inverse = np.unique(codes, axis=0, return_index=True, return_inverse=True)
+    table = batch.geometry.cluster_table(batch.first, batch.count)
+    inverse = inverse.reshape(-1)
+    return [(rows[inverse == u], _pieces_of(gpu_scene, table, unique[u])) for u in np.argsort(first_seen)]
+
+
+def _pieces_of(gpu_scene: GpuScene, table: Clusters, codes: np.ndarray, whole: bool = False) -> list:
+    """_runs_by_code, remembered: a part's codes change only when a light or (marched) the
+    eye moves far enough, and the merge is worth not redoing every frame."""
+    key = (id(table), whole, MAX_PIECES, codes.tobytes())
+    memo = gpu_scene.piece_memo
+    if key not in memo:
+        if len(memo) > 4096:
+            memo.clear()
+        memo[key] = _runs_by_code(table, codes, whole)
+    return memo[key]
+
+
+def _runs_by_code(table: Clusters, codes: np.ndarray, whole: bool = False) -> list:
+    """[(code, runs)] for one row of cluster codes: each run of consecutive clusters of one
+    code as its own piece, in the file's order (so triangles of one part meeting at equal
+    depth are drawn in the order they were), runs a 1-tuple of its (first, count); one piece
+    with runs None where one code covers the whole range. At most MAX_PIECES pieces
+    (_fewer_pieces). `whole`: one piece, every cluster's lights (a blended part is drawn whole)."""
+    if whole:
+        return [(int(np.bitwise_or.reduce(codes)), None)]
+    if np.all(codes == codes[0]):
+        return [(int(codes[0]), None)]
+    change = np.flatnonzero(np.diff(codes)) + 1
+    starts = np.concatenate([[0], change])
+    ends = np.concatenate([change, [len(codes)]])
+    pieces = _fewer_pieces([[int(codes[a]), int(a), int(b)] for a, b in zip(starts, ends)], MAX_PIECES)
+    if len(pieces) == 1:
+        return [(pieces[0][0], None)]
+    return [(code, ((int(table.firsts[a]), int(table.firsts[b - 1] + table.counts[b - 1] - table.firsts[a])),))
+            for code, a, b in pieces]
+
+
+def _fewer_pieces(pieces: list, most: int) -> list:
+    """Runs [code, first cluster, end] merged, neighbours into one with both codes' lights,
+    until at most `most` are left: each draw costs llvmpipe ~0.1 ms of the main thread (a
+    program switch, its tessellation set-up; benchmarks/README.md), each light in a piece its
+    pixels' share. The pair merged is the one adding the fewest cluster-lights (clusters x
+    lights added to them). A piece holding lights that do not reach all of its clusters is
+    still exact: those lights add nothing there."""
+    codes = np.array([p[0] for p in pieces], np.int64)
+    bounds = np.array([p[1] for p in pieces] + [pieces[-1][2]], np.int64)
+    while len(codes) > most:
+        lengths = np.diff(bounds)
+        both = codes[:-1] | codes[1:]
+        count = _light_count(both)
+        added = lengths[:-1] * (count - _light_count(codes[:-1])) + lengths[1:] * (count - _light_count(codes[1:]))
+        i = int(np.argmin(added))
+        codes = np.concatenate([codes[:i], [both[i]], codes[i + 2:]])
+        bounds = np.delete(bounds, i + 1)
+        keep = np.concatenate([[True], codes[1:] != codes[:-1]])  # neighbours sharing a code are one run
+        bounds = np.append(bounds[:-1][keep], bounds[-1])
+        codes = codes[keep]
+    return [[int(c), int(a), int(b)] for c, a, b in zip(codes, bounds[:-1], bounds[1:])]
+
+
+def _light_count(codes: np.ndarray) -> np.ndarray:
+    """Set bits per code (the lights a program holds)."""
+    count = np.zeros(codes.shape, np.int64)
+    codes = codes.copy()
+    while np.any(codes):
+        count += codes & 1
+        codes >>= 1
+    return count
 
 
 class _PassState:
@@ -718,8 +942,10 @@ class _PassState:
     def __init__(self, gpu_scene: GpuScene, draw: DrawPass, base: int):
         self.gpu_scene, self.pass_, self.base = gpu_scene, draw, base
         self.prepared: set[int] = set()
-        self.material_of: dict[int, int] = {}  # program -> the material whose uniforms it holds
-        self.bound_material = None
+        # program -> what its part uniforms were set for: a material (plain draws share them),
+        # a displaced part (its own displacement, density, shell)
+        self.uniforms_of: dict[int, object] = {}
+        self.bound = None  # the material or displaced part whose textures are bound
         self.culling = _DoubleSided(gpu_scene, draw.displaced_two_sided)
 
     def draw(self, item: _Draw) -> None:
@@ -731,29 +957,26 @@ class _PassState:
         material = batch.material
         displaced = item.member is not None and draw.tessellated is not None and batch.displaced
         obj, part = item.member or batch.members[0]
-        uniforms_stale = self.material_of.get(id(program)) is not material or displaced
-        textures_stale = self.bound_material is not material or displaced
+        owner = part if displaced else material
+        uniforms_stale = self.uniforms_of.get(id(program)) is not owner
+        textures_stale = self.bound is not owner
+        displacement = material.surface.displacement * draw.displacement_scale if displaced else 0.0
         if uniforms_stale:
-            set_uniforms(program, part_uniforms(part, 0.0))
+            set_uniforms(program, part_uniforms(part, displacement))
         if textures_stale:
             material.bind(draw.bind_materials or displaced)
             if material.surface.alpha_mode != "opaque" and not draw.bind_materials:
                 material.bind_map("albedo", ALBEDO_UNIT)  # a depth pass cuts masked parts out
-            self.bound_material = material
+            self.bound = owner
         if draw.bind_materials and (uniforms_stale or textures_stale):
             for bind in draw.object_binders:  # their maps (texture units) and uniforms (this program)
                 set_uniforms(program, bind(obj, part))
-        self.material_of[id(program)] = material
-        if displaced:
-            displacement = material.surface.displacement * draw.displacement_scale
-            set_uniforms(program, part_uniforms(part, displacement))
-            if draw.parallax_maps:
-                slope_map, heights = self.gpu_scene.slope_maps.get(material.height)
-                material.height.use(PARALLAX_HEIGHT_UNIT)
-                slope_map.use(PARALLAX_SLOPE_UNIT)
-                set_uniforms(program, parallax_shell_uniforms(heights, displacement))
-            self.material_of[id(program)] = None  # it holds this part's displacement now
-            self.bound_material = None
+        if displaced and draw.parallax_maps and (uniforms_stale or textures_stale):
+            slope_map, heights = self.gpu_scene.slope_maps.get(material.height)
+            material.height.use(PARALLAX_HEIGHT_UNIT)
+            slope_map.use(PARALLAX_SLOPE_UNIT)
+            set_uniforms(program, parallax_shell_uniforms(heights, displacement))
+        self.uniforms_of[id(program)] = owner
         vao = batch.geometry.vertex_array(item.shader, self.gpu_scene.instances.buffer)
         self.culling.set_for(material, batch.mirrored, displaced and draw.displaced_two_sided)
         first_row = self.base + item.base
@@ -761,12 +984,13 @@ class _PassState:
         if draw.subroutines:
             shading = batch.variant(draw.shadings).shading if draw.programs_for is not None else CLASSIC
             chosen = subroutines.indices(program, draw.subroutines[shading])
+        runs = item.runs or ((batch.first, batch.count),)
         if displaced and draw.patches:
-            _draw_commands(self.gpu_scene, vao, moderngl.PATCHES,
-                           _patch_commands(batch.first, batch.count, draw.patches_per_draw, first_row), chosen)
+            commands = [c for first, count in runs for c in _patch_commands(first, count, draw.patches_per_draw, first_row)]
+            _draw_commands(self.gpu_scene, vao, moderngl.PATCHES, commands, chosen)
         else:
-            _draw_commands(self.gpu_scene, vao, moderngl.TRIANGLES,
-                           [(batch.count, item.instances, batch.first, 0, first_row)], chosen)
+            commands = [(count, item.instances, first, 0, first_row) for first, count in runs]
+            _draw_commands(self.gpu_scene, vao, moderngl.TRIANGLES, commands, chosen, together=True)
 
     def finish(self) -> None:
         self.culling.restore()
@@ -785,11 +1009,16 @@ def _patch_commands(first: int, count: int, patches_per_draw: int | None, row: i
     return [(min(step, count - start), 1, first + start, 0, row) for start in range(0, count, step)]
 
 
-def _draw_commands(gpu_scene: GpuScene, vao, mode, commands: list[tuple], chosen=None) -> None:
-    """Indirect draws, one command at a time: llvmpipe's tessellation limit is per draw. With
-    subroutine choices (`chosen`), each draw loads them first (gl/subroutines.py)."""
+def _draw_commands(gpu_scene: GpuScene, vao, mode, commands: list[tuple], chosen=None, together: bool = False) -> None:
+    """Indirect draws, one command at a time: llvmpipe's tessellation limit is per draw (and a
+    multi-draw of patches is not known to be split). `together`: triangles, all the commands
+    in one multi-draw call. With subroutine choices (`chosen`), each draw loads them first
+    (gl/subroutines.py)."""
     data = np.array(commands, np.uint32).tobytes()
     first = gpu_scene.commands.write(data, COMMAND_BYTES)
+    if together and chosen is None:
+        vao.render_indirect(gpu_scene.commands.buffer, mode, count=len(commands), first=first)
+        return
     for number in range(len(commands)):
         if chosen is None:
             vao.render_indirect(gpu_scene.commands.buffer, mode, count=1, first=first + number)

@@ -26,7 +26,7 @@ from tessera.errors import TesseraError
 from tessera.gl.debug import pass_group
 from tessera.gl.programs import ProgramLibrary
 from tessera.gpu_materials import TEXTURE_FILTERS, chosen_texture_filter
-from tessera.gpu_scene import GpuScene, draw_scene
+from tessera.gpu_scene import GpuScene, compile_pieces, draw_scene
 from tessera.passes import ao, lighting, lod_choice, registry
 from tessera.passes.debug_views import DebugViews
 from tessera.passes.displacement import NORMAL_PATHS, LodPolicy, parse_lod
@@ -257,6 +257,10 @@ class Renderer:
         if variant == "lit":  # a program pair per material variant the scene's parts need
             for material in self.gpu_scene.material_variants(lighting.shading_models(frame)):
                 lighting.programs_for(self.programs, frame, variant, material)
+            # and each piece's without the local lights that cannot reach it (passes/light_reach.py)
+            draw = lighting.draw_pass(self.programs, frame, variant)
+            if draw.light_reach is not None:
+                compile_pieces(self.gpu_scene, draw)
         self._each(frame, "prepare", frame)
 
     def off_reason(self, name: str, settings: RenderSettings | None = None) -> str | None:

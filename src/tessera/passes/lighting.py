@@ -307,6 +307,16 @@ def programs_for(programs, frame, variant: str, material: MaterialVariant | None
     material variant (debug views and wireframe lines draw every material alike). `fragment`
     (technique folder, role) replaces lit.frag by another fragment stage over the same geometry
     and composition (AO's depth pre-pass: ao/depth.frag)."""
+    path = frame.displaced_path(FLAT if variant == FLAT else "lit")
+    plain = lit_program(programs, frame, variant, material, fragment)
+    displaced = lit_program(programs, frame, variant, material, fragment, path) if path is not None else None
+    return plain, displaced, path
+
+
+def lit_program(programs, frame, variant: str, material: MaterialVariant | None = None,
+                fragment: tuple[str, str] = LIT_FRAGMENT, path=None, extra: dict | None = None):
+    """One program of programs_for: the plain one, or the displaced `path`'s; `extra`: more
+    `#define`s (a draw's reach of the local lights, passes/light_reach.py)."""
     if variant != "lit" or material is None:
         material = scene_material(frame)
     if by_subroutines(frame, variant, fragment):
@@ -318,16 +328,24 @@ def programs_for(programs, frame, variant: str, material: MaterialVariant | None
     else:
         defines = variant_defines(frame, variant, material)
         generated = {"techniques": _composition_for(programs, frame, variant, material.shading)}
+    defines.update(extra or {})
     frag = programs.stage_files(*fragment, stages=("frag",))
     plain_files = programs.stage_files("lighting", "mesh", stages=("vert",)) | frag
     prefix = "lighting" if fragment == LIT_FRAGMENT else "/".join(fragment)
-    plain = programs.get(f"{prefix}/mesh", plain_files, defines, generated)
-    path = frame.displaced_path(FLAT if variant == FLAT else "lit")
-    displaced = None
-    if path is not None:
-        files = plain_files if path.stages is None else path.stages | frag
-        displaced = programs.get(f"{prefix}/{path.label}", files, defines | path.defines, generated)
-    return plain, displaced, path
+    if path is None:
+        return programs.get(f"{prefix}/mesh", plain_files, defines, generated)
+    files = plain_files if path.stages is None else path.stages | frag
+    return programs.get(f"{prefix}/{path.label}", files, defines | path.defines, generated)
+
+
+def draw_reach(frame, variant: str, fragment: tuple[str, str] = LIT_FRAGMENT):
+    """The local lights' reach the lit image culls each draw by (passes/light_reach.py), or
+    None: not for lit views, other fragment stages or `--dispatch subroutines`."""
+    if variant != "lit" or fragment != LIT_FRAGMENT or by_subroutines(frame, variant, fragment):
+        return None
+    from tessera.passes.light_reach import light_reach
+
+    return light_reach(lit_techniques(frame, variant), frame)
 
 
 def draw_pass(programs, frame, variant: str = "lit", uniforms: dict | None = None,
@@ -356,6 +374,9 @@ def draw_pass(programs, frame, variant: str = "lit", uniforms: dict | None = Non
                     cull_displaced=frame.lod.kind != "seed",
                     programs_for=(lambda material: programs_for(programs, frame, variant, material, fragment)[:2])
                     if lit else None,
+                    light_reach=draw_reach(frame, variant, fragment),
+                    reach_program=lambda material, displaced, defines: lit_program(
+                        programs, frame, variant, material, fragment, path if displaced else None, defines),
                     shadings=shading_models(frame) if lit else frozenset(), blended="blend" if lit else "solid",
                     eye=camera.eye,
                     subroutines={shading: subroutine_choices(frame, variant, shading)

@@ -2,13 +2,19 @@
 pass (a uniform block), and their shadow maps when the `shadows` technique is on.
 
 Each kind supplies its GPU owner (`passes.pointlights.PointLights`, `passes.spotlights.SpotLights`:
-`compile`, `render_shadows`, `bind`, `release`), the scene list it reads, its scene-file key and
-its `#define`s.
+`compile`, `render_shadows`, `bind`, `release`), the scene list it reads, its scene-file key,
+its `#define`s and its lights' volumes (`volumes`, `volumes_reach`), by which the lit pass
+leaves a light out of the draws whose geometry it cannot reach (passes/light_reach.py).
 """
 
 from __future__ import annotations
 
+from functools import partial
+
+import numpy as np
+
 from tessera.errors import TesseraError
+from tessera.passes.light_reach import Reach
 from tessera.passes.technique import Technique
 
 
@@ -18,6 +24,8 @@ class LocalLights(Technique):
     lights_define = ""  # "POINT_LIGHTS": the lit pass' count of this kind's lights in use
     shadow_maps_define = ""  # "POINT_SHADOW_MAPS": the lit pass' count of this kind's shadow maps
     pcf_define = ""  # "POINT_SHADOW_PCF": 1 or 0, PCF on (where the lookup would choose at run time)
+    reach_define = ""  # "POINT_LIGHT_REACH": per draw, bit i: light i may reach its geometry
+    shadow_reach_define = ""  # "POINT_SHADOW_REACH": those of them with a shadow map
 
     def __init__(self, gpu):
         super().__init__(gpu)
@@ -69,6 +77,33 @@ class LocalLights(Technique):
             if self.pcf_define:
                 defines[self.pcf_define] = int(bool(frame.settings.pcf))
         return defines
+
+    def light_reach(self, frame) -> Reach | None:
+        """The lights in use as the lit pass may leave them out of a draw: their volumes, and
+        which have a shadow map. None under `--dispatch subroutines`, where the count is read
+        at run time and a light moving must compile nothing (every draw keeps every light)."""
+        from tessera.passes.lighting import by_subroutines
+
+        if by_subroutines(frame, "lit"):
+            return None
+        lights = self.lights.lights[:self.most]
+        shadowed = 0
+        if frame.technique("shadows"):
+            shadowed = sum(1 << i for i, slot in enumerate(self.lights.slots[:self.most]) if slot >= 0)
+        volumes = self.volumes(lights)
+        key = (self.reach_define, tuple(volumes.ravel().tolist()), shadowed)
+        return Reach(self.reach_define, self.shadow_reach_define, len(lights), shadowed, key,
+                     partial(self.volumes_reach, volumes))
+
+    @staticmethod
+    def volumes(lights) -> np.ndarray:
+        """(lights, n) float64: what bounds each light's reach, as its shader tests it."""
+        raise NotImplementedError
+
+    @staticmethod
+    def volumes_reach(volumes: np.ndarray, lows: np.ndarray, highs: np.ndarray) -> np.ndarray:
+        """(boxes, lights) bool: light l may light a point of world box n (conservative)."""
+        raise NotImplementedError
 
     def render_maps(self, frame) -> None:
         if frame.technique("shadows") and frame.view.main != "own":

@@ -28,6 +28,7 @@ from tessera.gl.debug import label
 from tessera.gl.targets import unbind_framebuffers
 from tessera.gl.uniforms import UniformBlock
 from tessera.passes.displacement import LodView
+from tessera.passes.light_reach import spheres_meet_boxes
 from tessera.passes.shadow import LightView, compile_depth, render_depth, shadow_slots
 from tessera.passes.local_lights import LocalLights
 from tessera.passes.technique import Setting
@@ -207,6 +208,16 @@ class PointLightsTechnique(LocalLights):
     hooks = {"light": "pointlights_light"}
     lit_constants = defines()
     lights_define, shadow_maps_define, pcf_define = "POINT_LIGHTS", "POINT_SHADOW_MAPS", "POINT_SHADOW_PCF"
+    reach_define, shadow_reach_define = "POINT_LIGHT_REACH", "POINT_SHADOW_REACH"
+
+    @staticmethod
+    def volumes(lights) -> np.ndarray:
+        """Position and range: pointlights.glsl lights a point only nearer than its range."""
+        return np.array([(*light.position, light.range) for light in lights], np.float64).reshape(-1, 4)
+
+    @staticmethod
+    def volumes_reach(volumes: np.ndarray, lows: np.ndarray, highs: np.ndarray) -> np.ndarray:
+        return spheres_meet_boxes(volumes[:, :3], volumes[:, 3], lows, highs)
 
     def make_lights(self, gpu):
         return PointLights(gpu.glcontext, gpu.programs, gpu.scene)

@@ -19,6 +19,7 @@ from tessera.gl.debug import label
 from tessera.gl.targets import unbind_framebuffers
 from tessera.gl.uniforms import UniformBlock
 from tessera.passes.displacement import LodView
+from tessera.passes.light_reach import cones_meet_boxes, spheres_meet_boxes
 from tessera.passes.local_lights import LocalLights
 from tessera.passes.shadow import LightView, compile_depth, render_depth, set_depth_filter, shadow_slots
 from tessera.passes.technique import Setting
@@ -157,6 +158,22 @@ class SpotLightsTechnique(LocalLights):
     hooks = {"light": "spotlights_light"}
     lit_constants = defines()
     lights_define, shadow_maps_define = "SPOT_LIGHTS", "SPOT_SHADOW_MAPS"
+    reach_define, shadow_reach_define = "SPOT_LIGHT_REACH", "SPOT_SHADOW_REACH"
+
+    @staticmethod
+    def volumes(lights) -> np.ndarray:
+        """Position, range, unit direction and the outer cone's half angle (radians):
+        spotlights.glsl lights a point only nearer than the range and inside the outer cone."""
+        rows = []
+        for light in lights:
+            direction = glm.normalize(glm.vec3(*light.direction))  # as pack_block sends it
+            rows.append((*light.position, light.range, *direction, math.radians(light.outer_deg)))
+        return np.array(rows, np.float64).reshape(-1, 8)
+
+    @staticmethod
+    def volumes_reach(volumes: np.ndarray, lows: np.ndarray, highs: np.ndarray) -> np.ndarray:
+        in_range = spheres_meet_boxes(volumes[:, :3], volumes[:, 3], lows, highs)
+        return in_range & cones_meet_boxes(volumes[:, :3], volumes[:, 4:7], volumes[:, 7], volumes[:, 3], lows, highs)
 
     def make_lights(self, gpu):
         return SpotLights(gpu.glcontext, gpu.programs, gpu.scene)

@@ -51,6 +51,9 @@ shown may take part while off, e.g. the shadow-map view draws the sun's map):
     begin_lit(frame, bg)    take over the lit pass' targets (a post-process); True if it did
     bind(frame) -> dict     bind its uniform blocks and textures; return the lit pass' uniforms
     bind_object(obj, part) -> dict   the same per material drawn (its maps and values)
+    light_reach(frame) -> Reach      where its lights can reach (point and spot lights), so each
+                            draw's program holds only the lights that may reach its geometry
+                            (passes/light_reach.py); None: everywhere
     finish_lit(fbo, frame)  after the lit pass, into the frame's target (the post-process' composite)
     draw_view(fbo, frame, view)   its debug view's own drawing (replacing or over the lit pass)
     overlay(fbo, frame, hud)      after everything (the text HUD); returns the rectangle it drew
@@ -357,6 +360,11 @@ class Technique:
         once with one of their objects: depend on `part.material` only. Only techniques that
         override it are asked."""
         return {}
+
+    def light_reach(self, frame):
+        """A passes.light_reach.Reach: its lights' volumes and the `#define`s that leave a light
+        out of a draw it cannot reach; None (the default) where its light reaches everywhere."""
+        return None
 
     def finish_lit(self, fbo, frame) -> None:
         pass

@@ -27,6 +27,22 @@ layout(std140, binding = POINT_LIGHT_BINDING) uniform PointLightBlock {
 #else
 #define POINT_LIGHT_COUNT min(u_point_count.x, MAX_POINT_LIGHTS)
 #endif
+// Per draw, where the count is compiled in (passes/light_reach.py): bit i of POINT_LIGHT_REACH
+// says light i may reach the draw's geometry, of POINT_SHADOW_REACH that it also has a shadow
+// map. The others' code is not in the program (llvmpipe runs whatever is, masked or not), and
+// without the bits every light is (the loops below unroll on the constant count, so the test
+// of a constant i folds away).
+#ifndef POINT_LIGHT_REACH
+#define POINT_LIGHT_REACH ((1 << MAX_POINT_LIGHTS) - 1)
+#endif
+#ifndef POINT_SHADOW_REACH
+#define POINT_SHADOW_REACH ((1 << MAX_POINT_LIGHTS) - 1)
+#endif
+#ifdef POINT_LIGHTS
+#define POINT_IN_REACH(i) (((POINT_LIGHT_REACH >> (i)) & 1) != 0)
+#else
+#define POINT_IN_REACH(i) true
+#endif
 
 // Light i's fields. llvmpipe reads a uniform block at a run-time index lane by lane, a gather
 // per component (+ pointlights 1.19x the four against 1.08x at constant indices, lookups off,
@@ -36,7 +52,7 @@ PointLightData point_light(int i) {
 #ifdef POINT_LIGHTS
     PointLightData light = u_points[0];
     for (int k = 1; k < POINT_LIGHTS; ++k) {  // a constant count: unrolled, k constant
-        if (i == k) {
+        if (POINT_IN_REACH(k) && i == k) {
             light = u_points[k];
         }
     }
@@ -107,6 +123,9 @@ float point_visibility(PointLightData light, int slot, vec3 world_position, vec3
 // Both are do-while loops: a for loop pays one more masked pass through its body after the
 // last iteration (benchmarks/README.md, "loops on llvmpipe").
 vec3 pointlights_light(Surface s) {
+#if POINT_LIGHT_REACH == 0
+    return vec3(0.0);  // no light reaches this draw's geometry
+#else
     vec3 normal = s.normal;
     vec3 world_position = s.position;
     int count = POINT_LIGHT_COUNT;
@@ -118,7 +137,7 @@ vec3 pointlights_light(Surface s) {
             vec3 offset = position_range.xyz - world_position;
             float dist = length(offset);
             vec3 to_light = offset / max(dist, 1e-6);
-            if (dot(normal, to_light) > 0.0 && dist < position_range.w) {
+            if (POINT_IN_REACH(i) && dot(normal, to_light) > 0.0 && dist < position_range.w) {
                 reaching |= 1u << uint(i);
             }
         } while (++i < count);
@@ -134,7 +153,7 @@ vec3 pointlights_light(Surface s) {
             vec3 radiance = light.radiance.rgb * distance_attenuation(dist, light.position_range.w);
             float visibility = 1.0;  // share of the light that arrives
             float shadow = 1.0;      // the factor on its diffuse light
-#if defined(SHADOWS) && POINT_SHADOW_MAPS > 0
+#if defined(SHADOWS) && POINT_SHADOW_MAPS > 0 && POINT_SHADOW_REACH != 0
             int slot = int(light.shadow.x);
             if (slot >= 0) {
                 visibility = point_visibility(light, slot, world_position, normal, to_light);
@@ -145,4 +164,5 @@ vec3 pointlights_light(Surface s) {
         } while (reaching != 0u);
     }
     return sum;
+#endif
 }

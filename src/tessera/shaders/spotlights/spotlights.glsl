@@ -28,6 +28,20 @@ layout(std140, binding = SPOT_LIGHT_BINDING) uniform SpotLightBlock {
 #else
 #define SPOT_LIGHT_COUNT min(u_spot_count.x, MAX_SPOT_LIGHTS)
 #endif
+// Per draw, where the count is compiled in: the lights that may reach its geometry and those of
+// them with a shadow map, a bit each (as pointlights.glsl's POINT_LIGHT_REACH); without the bits
+// every light is in.
+#ifndef SPOT_LIGHT_REACH
+#define SPOT_LIGHT_REACH ((1 << MAX_SPOT_LIGHTS) - 1)
+#endif
+#ifndef SPOT_SHADOW_REACH
+#define SPOT_SHADOW_REACH ((1 << MAX_SPOT_LIGHTS) - 1)
+#endif
+#ifdef SPOT_LIGHTS
+#define SPOT_IN_REACH(i) (((SPOT_LIGHT_REACH >> (i)) & 1) != 0)
+#else
+#define SPOT_IN_REACH(i) true
+#endif
 
 // Light i's fields, as pointlights.glsl's point_light reads them: at constant indices where the
 // count is compiled in (llvmpipe reads a block at a run-time index lane by lane).
@@ -35,7 +49,7 @@ SpotLightData spot_light(int i) {
 #ifdef SPOT_LIGHTS
     SpotLightData light = u_spots[0];
     for (int k = 1; k < SPOT_LIGHTS; ++k) {  // a constant count: unrolled, k constant
-        if (i == k) {
+        if (SPOT_IN_REACH(k) && i == k) {
             light = u_spots[k];
         }
     }
@@ -103,6 +117,9 @@ float spot_visibility(SpotLightData light, int slot, vec3 world_position, vec3 n
 // marking the reaching lights first, as pointlights_light has, measured no cheaper for the one
 // light of the default scene, and dearer with the count read at run time (benchmarks/README.md).
 vec3 spotlights_light(Surface s) {
+#if SPOT_LIGHT_REACH == 0
+    return vec3(0.0);  // no light reaches this draw's geometry
+#else
     vec3 normal = s.normal;
     vec3 world_position = s.position;
     vec3 sum = vec3(0.0);
@@ -110,28 +127,31 @@ vec3 spotlights_light(Surface s) {
     int i = 0;
     if (count > 0) {
         do {  // with the count compiled in: unrolled, every field read at a constant index
-            SpotLightData light = spot_light(i);
-            vec3 offset = light.position_range.xyz - world_position;
-            float dist = length(offset);
-            vec3 to_light = offset / max(dist, 1e-6);
-            float cos_angle = dot(-to_light, light.direction_cos_outer.xyz);
-            float cos_outer = light.direction_cos_outer.w, cos_inner = light.radiance_cos_inner.w;
-            // in range, inside the outer cone (where the smoothstep is not 0), facing the light
-            bool reaches = dist < light.position_range.w && cos_angle > cos_outer && dot(normal, to_light) > 0.0;
-            // inner = outer is a hard edge (smoothstep is undefined for equal edges)
-            float cone = cos_inner > cos_outer ? smoothstep(cos_outer, cos_inner, cos_angle) : 1.0;
-            vec3 radiance = light.radiance_cos_inner.rgb * (cone * distance_attenuation(dist, light.position_range.w));
-            float visibility = 1.0;  // share of the light that arrives
-            float shadow = 1.0;      // the factor on its diffuse light
-#if defined(SHADOWS) && SPOT_SHADOW_MAPS > 0
-            int slot = int(light.shadow.x);
-            visibility = spot_visibility(light, slot, world_position, normal, to_light, reaches && slot >= 0);
-            shadow = mix(u_shadow_darkening, 1.0, visibility);
+            if (SPOT_IN_REACH(i)) {  // a constant i: a light out of reach is not in the program
+                SpotLightData light = spot_light(i);
+                vec3 offset = light.position_range.xyz - world_position;
+                float dist = length(offset);
+                vec3 to_light = offset / max(dist, 1e-6);
+                float cos_angle = dot(-to_light, light.direction_cos_outer.xyz);
+                float cos_outer = light.direction_cos_outer.w, cos_inner = light.radiance_cos_inner.w;
+                // in range, inside the outer cone (where the smoothstep is not 0), facing the light
+                bool reaches = dist < light.position_range.w && cos_angle > cos_outer && dot(normal, to_light) > 0.0;
+                // inner = outer is a hard edge (smoothstep is undefined for equal edges)
+                float cone = cos_inner > cos_outer ? smoothstep(cos_outer, cos_inner, cos_angle) : 1.0;
+                vec3 radiance = light.radiance_cos_inner.rgb * (cone * distance_attenuation(dist, light.position_range.w));
+                float visibility = 1.0;  // share of the light that arrives
+                float shadow = 1.0;      // the factor on its diffuse light
+#if defined(SHADOWS) && SPOT_SHADOW_MAPS > 0 && SPOT_SHADOW_REACH != 0
+                int slot = int(light.shadow.x);
+                visibility = spot_visibility(light, slot, world_position, normal, to_light, reaches && slot >= 0);
+                shadow = mix(u_shadow_darkening, 1.0, visibility);
 #endif
-            if (reaches) {
-                add_light(sum, s, to_light, radiance, shadow, visibility);
+                if (reaches) {
+                    add_light(sum, s, to_light, radiance, shadow, visibility);
+                }
             }
         } while (++i < count);
     }
     return sum;
+#endif
 }
