@@ -6,9 +6,10 @@
 Each variant is `LOD[@LO-HI][+NAME=VALUE...]`: a `--lod` setting, optionally contour's grazing
 band (|cos| of the view angle where displacement is full .. none; default CONTOUR_GRAZING) and
 uniform overrides for the displaced draws. The ground truth (sub-pixel tessellation, as `bench
---quality` renders it) is rendered once per size and view count and kept in --truth-dir, so a
-sweep can be split over several runs against the very same truth (delete the file after a
-shader change that alters the truth). Quality is scored once per variant (the images are
+--quality` renders it) is rendered once and kept in --truth-dir, so a sweep can be split over
+several runs against the very same truth; the file's name carries the size, the view count and
+a hash of what the truth depends on (the scene, the render settings, tessera's shaders and
+Python), so a changed tree or setting renders a new one. Quality is scored once per variant (the images are
 deterministic); timing runs --rounds times over all variants, interleaved, and the table gives
 per variant the median over rounds of each round's mean frame time (wall clock around glFinish:
 the renderer's cpu-finish on llvmpipe) and of its process CPU time per frame (all of llvmpipe's
@@ -18,6 +19,7 @@ threads, less sensitive to other jobs on a shared machine than the wall clock).
 from __future__ import annotations
 
 import argparse
+import hashlib
 import os
 import statistics
 import sys
@@ -43,8 +45,25 @@ def parse_variant(text: str) -> tuple[str, tuple[float, float] | None, dict]:
     return lod, grazing, uniforms
 
 
+def truth_key(args, settings) -> str:
+    """A hash of what the truth's pixels depend on besides size and views: a truth kept from
+    another tree (a shader change, another texture filter) would score every variant against
+    the wrong image."""
+    import tessera
+
+    fields = {name: sorted(value) if isinstance(value, frozenset) else value  # a set's order varies per run
+              for name, value in vars(settings).items()}
+    digest = hashlib.sha256(repr((args.scene, sorted(fields.items()))).encode())
+    source = Path(tessera.__file__).parent
+    for path in sorted(source.rglob("*")):
+        if path.suffix in (".py", ".glsl", ".vert", ".frag", ".geom", ".tesc", ".tese", ".comp"):
+            digest.update(str(path.relative_to(source)).encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()[:12]
+
+
 def truths_for(args, scene, settings, glcontext, target, timer, times) -> list[np.ndarray]:
-    path = Path(args.truth_dir) / f"truth-{args.size}-{args.views}.npz"
+    path = Path(args.truth_dir) / f"truth-{args.size}-{args.views}-{truth_key(args, settings)}.npz"
     if path.exists():
         stored = np.load(path)
         return [stored[f"v{i}"] for i in range(len(times))]
