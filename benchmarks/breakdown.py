@@ -210,6 +210,17 @@ def ao_coarse(factor: int):
 TANGENT_SIGN_PLAIN = {"common/vertex_inputs.glsl": [
     ("(in_tangent.w < 0.0 ? -1.0 : 1.0) * (determinant(mat3(in_model)) < 0.0 ? -1.0 : 1.0)",
      "(in_tangent.w < 0.0 ? -1.0 : 1.0)")]}
+# The normal map's parts (issue 16, fifth session): its fetch replaced by a constant (the TBN
+# arithmetic kept), and the tangent frame used as interpolated (the final normalize kept).
+NORMAL_FETCH_CONSTANT = {"normalmap/normalmap.glsl": [("vec2 xy = texture(u_normal_map, image_uv(uv)).rg * 2.0 - 1.0;",
+                                                       "vec2 xy = uv * 1e-6;")]}
+TBN_NOT_NORMALIZED = {"normalmap/normalmap.glsl": [("mat3 tbn = mat3(normalize(tangent), normalize(bitangent), normal);",
+                                                    "mat3 tbn = mat3(tangent, bitangent, normal);")]}
+BITANGENT_BY_CROSS = {"normalmap/normalmap.glsl": [("mat3 tbn = mat3(normalize(tangent), normalize(bitangent), normal);",
+                                                    "mat3 tbn = mat3(normalize(tangent), cross(normal, normalize(tangent)), normal);")]}
+NORMAL_MAP_OFF_FRAME_KEPT = {"normalmap/normalmap.glsl": [(
+    "s.normal = apply_normal_map(map_uv(s, u_normal_uv, u_normal_uv_other), s.normal, s.tangent, s.bitangent);",
+    "s.normal = normalize(s.normal + 1e-6 * (s.tangent + s.bitangent));")]}
 NORMAL_MAP_AT_UV = {"normalmap/normalmap.glsl": [("apply_normal_map(map_uv(s, u_normal_uv, u_normal_uv_other), ",
                                                   "apply_normal_map(s.uv, ")]}
 
@@ -466,6 +477,19 @@ def variant_sets() -> dict[str, list[Variant]]:
             Variant("the four, trilinear (old)", FOUR, settings=TRILINEAR),
             Variant("  the four, bilinear", FOUR, ref=12),
             Variant("  bilinear, normal maps as RGBA8 (not RG8)", LSN, tweak=normal_maps_as_rgba8, ref=1),
+        ],
+        # what the normal map's lookup is made of, and what is left without shadows (bilinear maps)
+        "normal": [
+            Variant("lighting+shadows+normalmap", LSN),
+            Variant("  normal fetch -> constant (TBN arithmetic kept)", LSN, edits=NORMAL_FETCH_CONSTANT),
+            Variant("  tangent frame not normalized", LSN, edits=TBN_NOT_NORMALIZED),
+            Variant("  normal map lookup off", LSN, edits=NORMAL_MAP_OFF),
+            Variant("  sun lookup -> 1.0", LSN, edits=SUN_LOOKUP_OFF),
+            Variant("  albedo lookup off", LSN, edits=ALBEDO_OFF),
+            Variant("  MSAA off", LSN, settings={"msaa": 0}),
+            Variant("base (no technique)", ()),
+            Variant("  bitangent as cross(normal, tangent) (its varying unread; sign ignored)", LSN, edits=BITANGENT_BY_CROSS),
+            Variant("  normal map off, tangent frame still read (varyings kept)", LSN, edits=NORMAL_MAP_OFF_FRAME_KEPT),
         ],
         # the sun's 3x3 PCF, one kernel three ways (the first is shadow/lookup.glsl's: four gathers)
         "pcf": [
