@@ -92,3 +92,26 @@ def test_an_unknown_filter_is_one_line_naming_the_flag():
         RenderSettings.from_values(texture_filter="anisotropic")
     assert caught.value.one_line() == ("--texture-filter: unknown filter 'anisotropic'; "
                                        "known: auto, trilinear, bilinear")
+
+
+def test_a_files_sampler_that_blends_levels_reads_one_under_bilinear(gl, no_gl_errors):
+    """glTF samplers are sampler objects (gpu_materials.SamplerCache); they override the texture's
+    own filter, so they follow the setting too -- and keep what the file asked for otherwise."""
+    from tessera.gpu_materials import SamplerCache
+    from tessera.scene.material import Sampler
+
+    samplers = SamplerCache(gl.ctx, software=True)
+    try:
+        blended = samplers.get(Sampler(wrap_s="mirror", min_filter="linear_mipmap_linear"), mip_count=8)
+        nearest = samplers.get(Sampler(wrap_s="mirror", min_filter="nearest_mipmap_linear", mag_filter="nearest"), 8)
+        one_level = samplers.get(Sampler(wrap_s="clamp", min_filter="linear_mipmap_nearest"), 8)
+        samplers.set_mip_blend(False)
+        assert blended.filter == (moderngl.LINEAR_MIPMAP_NEAREST, moderngl.LINEAR)
+        assert nearest.filter == (moderngl.NEAREST_MIPMAP_NEAREST, moderngl.NEAREST)
+        assert one_level.filter == (moderngl.LINEAR_MIPMAP_NEAREST, moderngl.LINEAR)
+        samplers.set_mip_blend(True)
+        assert blended.filter == (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+        assert nearest.filter == (moderngl.NEAREST_MIPMAP_LINEAR, moderngl.NEAREST)
+        assert one_level.filter == (moderngl.LINEAR_MIPMAP_NEAREST, moderngl.LINEAR), "the file's own choice"
+    finally:
+        samplers.release()
