@@ -221,6 +221,9 @@ BITANGENT_BY_CROSS = {"normalmap/normalmap.glsl": [("mat3 tbn = mat3(normalize(t
 NORMAL_MAP_OFF_FRAME_KEPT = {"normalmap/normalmap.glsl": [(
     "s.normal = apply_normal_map(map_uv(s, u_normal_uv, u_normal_uv_other), s.normal, s.tangent, s.bitangent);",
     "s.normal = normalize(s.normal + 1e-6 * (s.tangent + s.bitangent));")]}
+# The sun's PCF from its four gathers where the packed copy would be read (passes/shadow.py
+# packed_pcf; the copy is still made, once, as the map is cached).
+SUN_GATHERS_NOT_PACKED = {"shadow/lookup.glsl": [("#if defined(SUN_PCF) && defined(SUN_PACKED_PCF)", "#if 0")]}
 NORMAL_MAP_AT_UV = {"normalmap/normalmap.glsl": [("apply_normal_map(map_uv(s, u_normal_uv, u_normal_uv_other), ",
                                                   "apply_normal_map(s.uv, ")]}
 
@@ -490,6 +493,14 @@ def variant_sets() -> dict[str, list[Variant]]:
             Variant("base (no technique)", ()),
             Variant("  bitangent as cross(normal, tangent) (its varying unread; sign ignored)", LSN, edits=BITANGENT_BY_CROSS),
             Variant("  normal map off, tangent frame still read (varyings kept)", LSN, edits=NORMAL_MAP_OFF_FRAME_KEPT),
+        ],
+        # the sun's 3x3 PCF from the packed copy (two fetches) against the four gathers (issue 16)
+        "packed": [
+            Variant("lighting+shadows+normalmap, four gathers (old)", LSN, edits=SUN_GATHERS_NOT_PACKED),
+            Variant("  packed copy, two fetches (new)", LSN),
+            Variant("  sun lookup -> 1.0", LSN, edits=SUN_LOOKUP_OFF),
+            Variant("the four, four gathers (old)", FOUR, edits=SUN_GATHERS_NOT_PACKED),
+            Variant("  the four, packed copy (new)", FOUR, ref=3),
         ],
         # the sun's 3x3 PCF, one kernel three ways (the first is shadow/lookup.glsl's: four gathers)
         "pcf": [

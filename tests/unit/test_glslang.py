@@ -29,7 +29,7 @@ class StubLights:
 class StubFrame:
     """What the lit-pass builder reads of a frame, for a set of techniques (no GL)."""
 
-    def __init__(self, on, view=None, lod="parallax", **settings):
+    def __init__(self, on, view=None, lod="parallax", software=False, **settings):
         from tessera.passes import registry
         from tessera.passes.displacement import parse_lod
         from tessera.renderer import RenderSettings
@@ -42,6 +42,7 @@ class StubFrame:
         self.settings = RenderSettings(**settings)  # the default dispatch (variants)
         self.lod = parse_lod(lod)
         self.shadow_lod = None
+        self.software = software  # the sun's packed PCF (passes/shadow.py packed_pcf) on software renderers
 
     def technique(self, name):
         return name in self.on
@@ -74,6 +75,7 @@ def lit_variants():
     cases.append((StubFrame(thesis, relief_shadows="on"), "lit"))  # the shadows' relief ray, with and without
     cases.append((StubFrame(thesis, relief_shadows="auto"), "lit"))  # its rule
     cases.append((StubFrame(thesis, lod="contour"), "lit"))  # the sun's map point computed per pixel
+    cases.append((StubFrame(thesis, software=True), "lit"))  # the sun's PCF from its packed copy
     everything = frozenset(registry.names())
     for view, owner in registry.views():
         if view.lit_hook:

@@ -4,7 +4,8 @@ every light's shadow shares.
 The sun: a depth-only pass from the light with an orthographic projection fitted to the scene's
 bounding sphere, then the lit pass compares each fragment's light-space depth with the map
 (shadow/lookup.glsl). Over the thesis' design: 3x3 PCF (a 3-texel box over the compares, read
-as four sampler2DShadow gathers), slope-scaled bias through polygon offset, and a fit snapped
+as four sampler2DShadow gathers, or on software renderers as two fetches of a packed copy of
+the map: PackedSunMap, packed_pcf), slope-scaled bias through polygon offset, and a fit snapped
 to whole shadow-map texels. The fit
 is a sphere, so its size does not change with the light's rotation, and snapping keeps texels
 from crawling when the light (or, with a camera-fitted variant, the camera) moves.
@@ -34,6 +35,9 @@ from tessera.passes.parallax import relief_climbs
 from tessera.passes.technique import THESIS, Setting, Technique, View
 
 SHADOW_UNIT = 3
+PACKED_UNIT = 15  # the sun's packed copy (software renderers; see packed_pcf)
+# The packed copy is 16 bytes a texel (64 MiB at 2048^2): larger maps keep the four gathers.
+PACKED_MAX_SIZE = 2048
 PCF_TAPS = 3  # the PCF grid with PCF on: 3x3 texel steps (the sun's read as four gathers, shadow/lookup.glsl)
 
 
@@ -238,7 +242,28 @@ def lookup_defines(frame) -> dict:
         defines["SUN_LIGHT_VARYING"] = True
     if frame.settings.pcf:
         defines["SUN_PCF"] = True
+    if packed_pcf(frame):
+        defines["SUN_PACKED_PCF"] = True
     return defines
+
+
+def packed_pcf(frame) -> bool:
+    """Whether the sun's 3x3 PCF reads a packed copy of its map (shadow/pack.frag: two fetches a
+    pixel instead of four gathers; llvmpipe pays per texture operation, lighting+shadows+normalmap
+    ~0.88x at 1280x720, benchmarks/README.md). On software renderers only -- a GPU's gather is
+    one instruction -- and only where the map is drawn once and kept (the shadow cache, casters
+    that do not follow the camera): the copy is made each time the map is drawn, a full pass
+    over it. Under `--dispatch subroutines` never, as toggling displacement must compile nothing."""
+    from tessera.passes.lighting import by_subroutines
+
+    if by_subroutines(frame, "lit"):
+        return False
+    settings = frame.settings
+    if not (frame.software and settings.pcf and settings.shadow_cache):
+        return False
+    if settings.shadow_map_size > PACKED_MAX_SIZE:
+        return False
+    return frame.displaced_path("depth") is None or coarse_casters(frame)  # else depth_content_key is None
 
 
 def common_lookup_uniforms(frame) -> dict:
@@ -249,6 +274,15 @@ def common_lookup_uniforms(frame) -> dict:
         "u_shadow_darkening": settings.shadow_darkening,
         "u_pcf_taps": PCF_TAPS if settings.pcf else 1,
     }
+
+
+def release_target(ctx, fbo, texture) -> None:
+    """A framebuffer and its texture released (either may be None), framebuffer 0 bound first."""
+    if fbo is not None:
+        unbind_framebuffers(ctx)
+    for obj in (fbo, texture):
+        if obj is not None:
+            obj.release()
 
 
 class ShadowPass:
@@ -262,6 +296,7 @@ class ShadowPass:
         self.light_projection = glm.mat4(1.0)
         self.light_eye = glm.vec3(0.0)
         self.empty_vao = None  # the shadow-map view's full-screen triangle
+        self.packed = None  # PackedSunMap, made the first time a frame asks for it
         self.resize(map_size)
 
     def resize(self, map_size: int) -> None:
@@ -318,11 +353,16 @@ class ShadowPass:
         self.resize(frame.settings.shadow_map_size)
         self.fit(gpu_scene, sun_direction)
         render_depth(self.ctx, self.programs, frame, gpu_scene, self.fbo, self.map_size, self.light_view())
+        if packed_pcf(frame):
+            if self.packed is None:
+                self.packed = PackedSunMap(self.ctx, self.programs)
+            self.packed.update(self.depth, self.map_size, self.fbo.extra)
 
     def lookup_uniforms(self, frame, sun_direction: glm.vec3) -> dict:
         uniforms = common_lookup_uniforms(frame)
         uniforms.update({
             "u_shadow_map": SHADOW_UNIT,
+            "u_shadow_packed": PACKED_UNIT,
             "u_light_matrix": self.light_view_proj,
             "u_shadow_light_dir": glm.normalize(sun_direction),
         })
@@ -331,6 +371,8 @@ class ShadowPass:
     def bind(self, pcf: bool) -> None:
         self.set_pcf(pcf)
         self.depth.use(SHADOW_UNIT)
+        if self.packed is not None:
+            self.packed.texture.use(PACKED_UNIT)
 
     def show(self) -> None:
         """The shadow-map view: the depth map, contrast-stretched, over the whole target. Compare
@@ -355,12 +397,64 @@ class ShadowPass:
             self.depth.compare_func = "<="
 
     def release(self) -> None:
-        if self.fbo is not None:
-            unbind_framebuffers(self.ctx)
-        for obj in (self.fbo, self.depth):
-            if obj is not None:
-                obj.release()
+        release_target(self.ctx, self.fbo, self.depth)
         self.fbo = self.depth = None
+        if self.packed is not None:
+            self.packed.release()
+            self.packed = None
+
+
+class PackedSunMap:
+    """The sun's map repacked for pcf_3x3_packed (shadow/pack.frag): per texel the 16-bit depths
+    of the 4x2 texels around it, an RGBA32UI texture of the map's size. Remade when the map was
+    redrawn (its framebuffer's content key, render_depth) or resized."""
+
+    def __init__(self, ctx, programs):
+        self.ctx, self.programs = ctx, programs
+        self.texture = self.fbo = self.vao = None
+        self.size = 0
+        self.packed_key = None  # the content key of the map it was made from
+
+    def update(self, depth, map_size: int, content_key) -> None:
+        import moderngl
+
+        from tessera.gl.uniforms import set_uniforms
+
+        if map_size != self.size:
+            self._release_targets()
+            self.texture = self.ctx.texture((map_size, map_size), 4, dtype="u4")
+            self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self.fbo = self.ctx.framebuffer(color_attachments=[self.texture])
+            self.size, self.packed_key = map_size, None
+            label(self.texture, f"sun shadow map packed {map_size}^2")
+        if content_key is not None and content_key == self.packed_key:
+            return
+        shader = self.programs.get("shadow/pack", self.programs.stage_files("debug", "fullscreen", stages=("vert",))
+                                   | self.programs.stage_files("shadow", "pack", stages=("frag",)))
+        if self.vao is None or self.vao.program is not shader.program:
+            if self.vao is not None:
+                self.vao.release()
+            self.vao = self.ctx.vertex_array(shader.program, [])
+        with pass_group(self.ctx, "shadow packed"):
+            self.fbo.use()
+            self.ctx.viewport = (0, 0, map_size, map_size)
+            self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+            depth.compare_func = ""  # read as plain depth
+            depth.use(SHADOW_UNIT)
+            set_uniforms(shader.program, {"u_depth": SHADOW_UNIT})
+            self.vao.render(moderngl.TRIANGLES, vertices=3)
+            depth.compare_func = "<="
+        self.packed_key = content_key
+
+    def _release_targets(self) -> None:
+        release_target(self.ctx, self.fbo, self.texture)
+        self.fbo = self.texture = None
+
+    def release(self) -> None:
+        self._release_targets()
+        if self.vao is not None:
+            self.vao.release()
+            self.vao = None
 
 
 class Shadows(Technique):

@@ -1,8 +1,9 @@
 // Shadow test for the sun: the fragment's light-space depth against the shadow map.
 // With PCF on (SUN_PCF, passes/shadow.py: a define, not u_pcf_taps -- llvmpipe runs both sides of
 // an `if`, so the other choice's lookup cost every pixel ~8 % of lighting+shadows+normalmap), a
-// 3x3-texel box over the compare results (pcf_3x3); off, one nearest compare (passes/shadow.py
-// sets the filter). A constant bias, scaled up at grazing angles, fights
+// 3x3-texel box over the compare results (pcf_3x3: four gathers; on software renderers with a
+// cached map SUN_PACKED_PCF reads the same kernel from a packed copy, pcf_3x3_packed: two
+// fetches); off, one nearest compare (passes/shadow.py sets the filter). A constant bias, scaled up at grazing angles, fights
 // acne; polygon offset in the depth pass does the rest.
 uniform sampler2DShadow u_shadow_map;
 uniform mat4 u_light_matrix;
@@ -36,7 +37,9 @@ float shadow_visibility(vec3 world_position, vec3 normal) {
     float cos_theta = clamp(dot(normal, -u_shadow_light_dir), 0.05, 1.0);
     float bias = u_shadow_bias * clamp(sqrt(1.0 - cos_theta * cos_theta) / cos_theta, 1.0, 4.0);
     float depth = p.z - bias;
-#ifdef SUN_PCF
+#if defined(SUN_PCF) && defined(SUN_PACKED_PCF)
+    return pcf_3x3_packed(p.xy, depth);  // the same kernel, two fetches (software renderers)
+#elif defined(SUN_PCF)
     return pcf_3x3(u_shadow_map, p.xy, depth);
 #else
     return texture(u_shadow_map, vec3(p.xy, depth));  // one nearest compare (the filter is NEAREST)

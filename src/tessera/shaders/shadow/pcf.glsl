@@ -35,6 +35,32 @@ float pcf_3x3(sampler2DShadow map, vec2 uv, float depth) {
     return pcf_3x3_weighted(low_low, high_low, low_high, high_high, f);
 }
 
+#ifdef SUN_PACKED_PCF
+// The same kernel from the sun's packed copy (shadow/pack.frag): texel i holds rows i-1, i of
+// columns i-1 .. i+2, so two texelFetch give the 4x4 block, reordered into the gathers' blocks
+// for pcf_3x3_weighted. Depths are 16-bit there (rounded up); the compare is `depth <= stored`
+// as the sampler2DShadow's "<=". Near the map's edge (within 1.5 texels) the clamped fetch reads
+// other texels than the gathers do; the fit leaves no casters there.
+uniform usampler2D u_shadow_packed;
+
+vec4 lit_low(uvec2 texels, float depth) {  // rows (r, r+1) of two columns: gather order x (0,1), y (1,1), z (1,0), w (0,0)
+    return step(vec4(depth), vec4(texels.y & 0xffffu, texels.y >> 16, texels.x >> 16, texels.x & 0xffffu));
+}
+
+float pcf_3x3_packed(vec2 uv, float depth) {
+    vec2 size = vec2(textureSize(u_shadow_packed, 0));
+    vec2 t = uv * size - 0.5;
+    vec2 i = floor(t);
+    vec2 f = t - i;
+    ivec2 last = ivec2(size) - 1;
+    uvec4 low = texelFetch(u_shadow_packed, clamp(ivec2(i), ivec2(0), last), 0);                  // rows i-1, i
+    uvec4 high = texelFetch(u_shadow_packed, clamp(ivec2(i) + ivec2(0, 2), ivec2(0), last), 0);  // rows i+1, i+2
+    float reference = clamp(depth, 0.0, 1.0) * 65535.0;  // as a fixed-point map's compare clamps it
+    return pcf_3x3_weighted(lit_low(low.xz, reference), lit_low(low.yw, reference),
+                            lit_low(high.xz, reference), lit_low(high.yw, reference), f);
+}
+#endif
+
 // The same kernel on one layer of a 2D-array map (the point lights' cube faces), as a loop over
 // the four gathers in pcf_3x3's order with pcf_3x3_weighted's weights (the same sum, bit for
 // bit). llvmpipe runs a loop until no lane of a SIMD group is left in it, and a loop inside code
