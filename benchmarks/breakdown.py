@@ -502,6 +502,16 @@ def variant_sets() -> dict[str, list[Variant]]:
             Variant("the four, four gathers (old)", FOUR, edits=SUN_GATHERS_NOT_PACKED),
             Variant("  the four, packed copy (new)", FOUR, ref=3),
         ],
+        # the fifth session's two changes together (issue 16): trilinear maps and four gathers before
+        "fifth": [
+            Variant("lighting+shadows+normalmap, before (trilinear, four gathers)", LSN, settings=TRILINEAR,
+                    edits=SUN_GATHERS_NOT_PACKED),
+            Variant("  after (bilinear, packed PCF)", LSN),
+            Variant("base, before (trilinear)", (), settings=TRILINEAR),
+            Variant("  after (bilinear)", (), ref=2),
+            Variant("the four, before", FOUR, settings=TRILINEAR, edits=SUN_GATHERS_NOT_PACKED),
+            Variant("  after", FOUR, ref=4),
+        ],
         # the sun's 3x3 PCF, one kernel three ways (the first is shadow/lookup.glsl's: four gathers)
         "pcf": [
             Variant("lighting+shadows+normalmap, 9 lookups + corner early-out (old)", LSN, edits=PCF_NINE_EARLY_OUT),
