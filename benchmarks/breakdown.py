@@ -403,6 +403,23 @@ def lights_unculled(renderer):
     renderer.render = unculled
 
 
+def grid_drawn(renderer):
+    """Every undisplaced part drawn from its mesh's own triangles, as before the coarse index
+    lists (scene/coplanar.py): the renderer's geometries answer no coarse range while it draws."""
+    import tessera.gpu_scene as gpu_scene
+
+    render, coarse_range = renderer.render, gpu_scene.GpuGeometry.coarse_range
+
+    def fine(*args, **kwargs):
+        gpu_scene.GpuGeometry.coarse_range = lambda self, first, count: (first, count)
+        try:
+            return render(*args, **kwargs)
+        finally:
+            gpu_scene.GpuGeometry.coarse_range = coarse_range
+
+    renderer.render = fine
+
+
 def dispatch_pairs() -> list[Variant]:
     """`--dispatch variants` then `subroutines`, per technique set and view; each subroutine
     variant's ratio is to its own variants twin."""
@@ -629,6 +646,15 @@ def variant_sets() -> dict[str, list[Variant]]:
             Variant("+ spotlights, culled by reach", FOUR + ("spotlights",)),
             Variant("everything, every draw every light", EVERYTHING, tweak=lights_unculled),
             Variant("everything, culled by reach", EVERYTHING),
+        ],
+        # undisplaced parts' flat regions as fans (scene/coplanar.py), against the mesh's grid
+        "coarse": [
+            Variant("lighting+shadows+normalmap, grid", LSN, tweak=grid_drawn),
+            Variant("lighting+shadows+normalmap, coarse", LSN, ref=0),
+            Variant("base, grid", (), tweak=grid_drawn),
+            Variant("base, coarse", (), ref=2),
+            Variant("+ pointlights+spotlights, grid", LSN + ("pointlights", "spotlights"), tweak=grid_drawn),
+            Variant("+ pointlights+spotlights, coarse", LSN + ("pointlights", "spotlights"), ref=4),
         ],
         "lights": [
             Variant("the four", FOUR),

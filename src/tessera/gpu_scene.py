@@ -23,6 +23,14 @@ triangles are clusters of a few consecutive ones (scene/clusters.py) with world 
 gets the code of the lights that may reach it, and a part is drawn in pieces -- runs of clusters
 of one code, in the file's order, at most MAX_PIECES -- each by the program of its code, which
 holds only those lights. Pieces sort with the part's unculled program, so parts keep their order.
+
+Draws that neither tessellate nor march (every part without displacement on, and every pass's
+undisplaced parts: lit, shadow maps, AO's pre-pass) read each part's coarse triangles, stored
+after the mesh's own indices (coarse_index_buffer, scene/coplanar.py): flat regions with affine
+attributes as fans over their corners. llvmpipe shades whole 4x4 blocks per triangle, so the
+default scene's gridded floor and walls cost 1.2-1.5 shader runs a pixel at 1280x720 against
+1.0-1.2 as fans (benchmarks/README.md). Displaced parts keep their grid for their patches and
+shells, and a part split into light-reach pieces draws the pieces from its own triangles.
 """
 
 from __future__ import annotations
@@ -42,6 +50,7 @@ from tessera.gpu_materials import (MAP_UNITS, SHADING_MODEL_TERMS, DefaultTextur
                                    TextureCache, upload_material)
 from tessera.passes.parallax import PositionTwins, SlopeMaps, open_uv_domain, uv_domain_uniforms
 from tessera.scene.clusters import Clusters, cluster_range
+from tessera.scene.coplanar import coarse_triangles
 from tessera.scene.material import SurfaceMaterial, resolve_material
 from tessera.scene.mesh import (EXTRA_VERTEX_ATTRIBUTES, EXTRA_VERTEX_FORMAT, VERTEX_ATTRIBUTES, VERTEX_FORMAT,
                                 Mesh)
@@ -102,10 +111,18 @@ class GpuGeometry:
     extra_vbo: moderngl.Buffer | None = None  # uv1 + vertex colour, for meshes that have them
     vaos: dict = field(default_factory=dict)
     clusters: dict = field(default_factory=dict)  # (first, count) -> scene.clusters.Clusters
+    # (first, count) of a sub-mesh -> the range of its coarse triangles (scene/coplanar.py),
+    # stored after the mesh's own indices in `ibo`; a range with nothing to merge is itself.
+    coarse: dict = field(default_factory=dict)
 
     @property
     def has_extras(self) -> bool:
         return self.extra_vbo is not None
+
+    def coarse_range(self, first: int, count: int) -> tuple[int, int]:
+        """Where the triangles first .. first + count are drawn from by draws that neither
+        tessellate nor march: the same surface in fewer triangles, where it has flat parts."""
+        return self.coarse.get((first, count), (first, count))
 
     def cluster_table(self, first: int, count: int) -> Clusters:
         """Indices first .. first + count (a part's) as clusters, for culling lights by them."""
@@ -252,6 +269,25 @@ def _uv_domain(mesh: Mesh, first: int, count: int, twins: dict) -> tuple:
     return open_uv_domain(mesh, first, count, twins[id(mesh)])
 
 
+def coarse_index_buffer(mesh: Mesh) -> tuple[np.ndarray, dict]:
+    """The mesh's indices followed by each sub-mesh's coarse triangles (scene.coplanar: flat,
+    affine, convex sets as fans), and where each sub-mesh's are: {(first, count): (first, count)}
+    for those with fewer triangles. Drawn where the grid is not needed (not tessellated, not
+    marched): on llvmpipe every triangle touching a 4x4 block shades all of it."""
+    attributes = [mesh.normals, mesh.uvs, mesh.tangents] + [a for a in (mesh.uvs1, mesh.colors) if a is not None]
+    values = np.hstack(attributes)
+    pieces, coarse, end = [np.ascontiguousarray(mesh.indices, dtype=np.uint32)], {}, len(mesh.indices)
+    for sub in mesh.submeshes:
+        if (sub.first, sub.count) in coarse:
+            continue
+        fewer = coarse_triangles(mesh.positions, values, mesh.indices[sub.first:sub.first + sub.count])
+        if len(fewer) < sub.count:
+            coarse[(sub.first, sub.count)] = (end, len(fewer))
+            pieces.append(fewer)
+            end += len(fewer)
+    return np.concatenate(pieces), coarse
+
+
 def world_bounds(mesh: Mesh, model: glm.mat4, margin: float) -> tuple[glm.vec3, glm.vec3]:
     lo, hi = mesh.bounds()
     corners = [glm.vec3(model * glm.vec4(x, y, z, 1.0)) for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
@@ -374,12 +410,13 @@ class GpuScene:
         if geometry is not None:
             return geometry
         vbo = ctx.buffer(mesh.interleaved().tobytes())
-        ibo = ctx.buffer(np.ascontiguousarray(mesh.indices, dtype=np.uint32).tobytes())
+        indices, coarse = coarse_index_buffer(mesh)
+        ibo = ctx.buffer(indices.tobytes())
         extra = mesh.extra_attributes()
         extra_vbo = ctx.buffer(extra.tobytes()) if extra is not None else None
         label(vbo, f"{name} vertices")
         label(ibo, f"{name} indices")
-        geometry = self._geometries[id(mesh)] = GpuGeometry(mesh, vbo, ibo, extra_vbo)
+        geometry = self._geometries[id(mesh)] = GpuGeometry(mesh, vbo, ibo, extra_vbo, coarse=coarse)
         return geometry
 
     def _materials(self, obj: SceneObject, mesh: Mesh) -> list[GpuMaterial]:
@@ -703,6 +740,8 @@ class DrawPass:
     # displaced or not, with a code's defines: (variant, displaced, defines) -> ShaderProgram.
     light_reach: object = None
     reach_program: object = None
+    # Undisplaced parts drawn whole from their coarse triangles (GpuGeometry.coarse_range).
+    coarse: bool = True
     _programs: dict = field(default_factory=dict, repr=False)
 
     @property
@@ -984,7 +1023,11 @@ class _PassState:
         if draw.subroutines:
             shading = batch.variant(draw.shadings).shading if draw.programs_for is not None else CLASSIC
             chosen = subroutines.indices(program, draw.subroutines[shading])
-        runs = item.runs or ((batch.first, batch.count),)
+        # A whole part not drawn displaced takes its coarse triangles; pieces of it (runs of its
+        # clusters that different lights reach) keep the mesh's own.
+        whole = (batch.first, batch.count) if displaced or not draw.coarse else \
+            batch.geometry.coarse_range(batch.first, batch.count)
+        runs = item.runs or (whole,)
         if displaced and draw.patches:
             commands = [c for first, count in runs for c in _patch_commands(first, count, draw.patches_per_draw, first_row)]
             _draw_commands(self.gpu_scene, vao, moderngl.PATCHES, commands, chosen)

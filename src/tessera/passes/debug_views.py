@@ -61,7 +61,8 @@ class DebugViews:
             self.tbn(fbo, frame)
 
     def wireframe(self, frame) -> None:
-        """Edges of what the lit pass drew: the same programs in line mode, flat colour."""
+        """Edges of what the lit pass drew: the same programs in line mode, flat colour (so an
+        undisplaced part shows its coarse triangles, gpu_scene.coarse_index_buffer)."""
         ctx = self.ctx
         with pass_group(ctx, "wireframe"):
             ctx.wireframe = True
