@@ -50,7 +50,7 @@ from tessera.gpu_materials import (MAP_UNITS, SHADING_MODEL_TERMS, DefaultTextur
                                    TextureCache, upload_material)
 from tessera.passes.parallax import PositionTwins, SlopeMaps, open_uv_domain, uv_domain_uniforms
 from tessera.scene.clusters import Clusters, cluster_range
-from tessera.scene.coplanar import coarse_triangles
+from tessera.scene.coplanar import coarse_ranges
 from tessera.scene.material import SurfaceMaterial, resolve_material
 from tessera.scene.mesh import (EXTRA_VERTEX_ATTRIBUTES, EXTRA_VERTEX_FORMAT, VERTEX_ATTRIBUTES, VERTEX_FORMAT,
                                 Mesh)
@@ -277,12 +277,10 @@ def coarse_index_buffer(mesh: Mesh) -> tuple[np.ndarray, dict]:
     attributes = [mesh.normals, mesh.uvs, mesh.tangents] + [a for a in (mesh.uvs1, mesh.colors) if a is not None]
     values = np.hstack(attributes)
     pieces, coarse, end = [np.ascontiguousarray(mesh.indices, dtype=np.uint32)], {}, len(mesh.indices)
-    for sub in mesh.submeshes:
-        if (sub.first, sub.count) in coarse:
-            continue
-        fewer = coarse_triangles(mesh.positions, values, mesh.indices[sub.first:sub.first + sub.count])
-        if len(fewer) < sub.count:
-            coarse[(sub.first, sub.count)] = (end, len(fewer))
+    ranges = list(dict.fromkeys((sub.first, sub.count) for sub in mesh.submeshes))
+    for (first, count), fewer in zip(ranges, coarse_ranges(mesh.positions, values, mesh.indices, ranges)):
+        if len(fewer) < count:
+            coarse[(first, count)] = (end, len(fewer))
             pieces.append(fewer)
             end += len(fewer)
     return np.concatenate(pieces), coarse

@@ -7,7 +7,7 @@ from hypothesis import given, settings, strategies as st
 
 from tessera.gpu_scene import coarse_index_buffer
 from tessera.scene import primitives
-from tessera.scene.coplanar import coarse_triangles
+from tessera.scene.coplanar import coarse_ranges, coarse_triangles
 from tessera.scene.mesh import Mesh, SubMesh
 
 
@@ -140,3 +140,42 @@ def test_the_index_buffer_keeps_the_mesh_and_appends_each_sub_mesh_s_coarse_tria
         assert length == 6 and start >= 96
         np.testing.assert_allclose(_area_normal(plane.positions, indices[start:start + length]),
                                    _area_normal(plane.positions, plane.indices[first:first + count]), rtol=1e-6)
+
+
+def _t_junctions(positions: np.ndarray, indices: np.ndarray) -> int:
+    """Corners of the triangles lying strictly inside another triangle's edge (where
+    rasterisation is not watertight)."""
+    tri = np.asarray(indices, np.int64).reshape(-1, 3)
+    corners = np.unique(positions[tri.ravel()].astype(np.float64), axis=0)
+    count = 0
+    for a, b in np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]]):
+        pa, pb = positions[a].astype(np.float64), positions[b].astype(np.float64)
+        edge = pb - pa
+        t = (corners - pa) @ edge / (edge @ edge)
+        off = np.linalg.norm(corners - (pa + t[:, None] * edge), axis=1)
+        count += int(np.sum((t > 1e-6) & (t < 1 - 1e-6) & (off < 1e-6)))
+    return count
+
+
+def test_a_set_whose_neighbour_keeps_its_grid_is_not_merged_into_a_t_junction():
+    grid = _grid(4, 2)  # cells 0.5 wide; x 0..1 flat (it would merge), x 1..2 bent up (kept as it is)
+    x = grid.positions[:, 0]
+    grid.positions[:, 1] = np.where(x > 1.0, (x - 1.0) * grid.positions[:, 2] ** 2, 0.0)  # no two cells coplanar
+    assert _t_junctions(grid.positions, grid.indices) == 0
+    coarse = coarse_triangles(grid.positions, _attributes(grid), grid.indices)
+    assert _t_junctions(grid.positions, coarse) == 0
+    left = {tuple(t) for t in grid.indices.reshape(-1, 3) if grid.positions[t, 0].max() <= 1.0 + 1e-6}
+    assert len(left) == 8 and left <= {tuple(t) for t in coarse.reshape(-1, 3)}  # kept: its edge x = 1's middle is used
+
+
+def test_neighbouring_sets_that_both_merge_meet_without_t_junctions_even_across_sub_meshes():
+    plane = primitives.plane(divisions=4)
+    halves = [(0, 48), (48, 48)]
+    one, two = coarse_ranges(plane.positions, _attributes(plane), plane.indices, halves)
+    assert len(one) == len(two) == 6
+    assert _t_junctions(plane.positions, np.concatenate([one, two])) == 0
+    # the second half kept as its grid: the first may not leave its shared edge's middle out
+    grid_two = plane.indices[48:]
+    kept_one, = coarse_ranges(plane.positions, _attributes(plane), np.concatenate([plane.indices[:48], grid_two]),
+                              [(0, 48)])
+    assert len(kept_one) == 6  # alone, it merges (nothing else is drawn with it)

@@ -16,12 +16,14 @@ attribute over the fan gives what it gave over the grid, up to rounding.
 
 Not merged on purpose: sets that are not convex (an L-shaped floor, a wall with a window) --
 splitting them into convex pieces would add T-junctions inside the surface for a small gain.
-A merged set's neighbours in the same part (another face of a box) meet it on its hull's edges;
-where they were not merged themselves their grid vertices lie on that edge (T-junctions, no
-new ones within a set).
+A merged set's neighbours in the same mesh (another face of a box, another sub-mesh) meet it
+on its hull's edges; a set is merged only where none of them keeps a vertex the fan leaves out
+(`coarse_ranges`), so no T-junction is made and the mesh stays as watertight as it was.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -35,38 +37,90 @@ def coarse_triangles(positions: np.ndarray, attributes: np.ndarray, indices: np.
     """The triangles `indices` ((3T,) of one drawn range) with every flat, affine, convex,
     hole-free connected set replaced by a fan over its hull's corners; (3T',) uint32, T' <= T.
     `attributes` (N, A): every per-vertex value the draws interpolate, positions excepted.
+    `coarse_ranges` for several ranges of one mesh at once."""
+    return coarse_ranges(positions, attributes, indices, [(0, len(indices))])[0]
 
-    A set is written where its first triangle was, its triangles' order kept otherwise, so a
+
+def coarse_ranges(positions: np.ndarray, attributes: np.ndarray, indices: np.ndarray,
+                  ranges: list[tuple[int, int]]) -> list[np.ndarray]:
+    """`coarse_triangles` of each (first, count) range of `indices` (a mesh's sub-meshes: a set
+    never spans two, they are drawn apart), crack-free across all of them: a set becomes a fan
+    only where no triangle drawn with the mesh afterwards, in any range, has a corner where the
+    fan leaves a vertex out. Such a neighbour would meet the fan's long edge at a point inside
+    it (a T-junction), and rasterisation is watertight only along edges both sides share: the
+    background would show through in single pixels along it. Where two merged sets meet, both
+    leave their shared edge's middle vertices out, so neighbouring box faces still merge; a set
+    next to one that cannot (a non-affine strip, an L) keeps its grid, and so may the sets that
+    keeping it touches in turn (repeated until nothing changes).
+
+    Each set is written where its first triangle was, its triangles' order kept otherwise, so a
     part's draw order (which decides equal-depth pixels) changes as little as it can."""
-    tri = np.asarray(indices, np.int64).reshape(-1, 3)
-    if len(tri) < 3:
-        return np.asarray(indices, np.uint32).copy()
     p = np.asarray(positions, np.float64)
     values = np.asarray(attributes, np.float64).reshape(len(p), -1)
+    # vertices at one point (split by a seam or a sub-mesh border) are one corner for cracks
+    place_of = np.unique(np.asarray(positions), axis=0, return_inverse=True)[1].reshape(-1)
+    plans = [_range_sets(p, values, np.asarray(indices[first:first + count], np.int64).reshape(-1, 3), place_of)
+             for first, count in ranges]
+    fans = [fan for plan in plans for fan in plan[1]]
+    while True:
+        in_use = np.zeros(len(p) and place_of.max() + 1, np.int64)
+        for tri, range_fans in plans:
+            merged = np.zeros(len(tri), bool)
+            for fan in range_fans:
+                if fan.merged:
+                    merged[fan.members] = True
+                    np.add.at(in_use, place_of[fan.triangles.ravel()], 1)
+            np.add.at(in_use, place_of[tri[~merged].ravel()], 1)
+        cracking = [fan for fan in fans if fan.merged and in_use[fan.left_out].any()]
+        if not cracking:
+            break
+        for fan in cracking:
+            fan.merged = False
+    return [_written(tri, [fan for fan in range_fans if fan.merged]) for tri, range_fans in plans]
+
+
+@dataclass
+class _Fan:
+    """One flat set of a range: its triangles' rows, the fan replacing them, and the points the
+    fan leaves out (indices into the mesh's distinct positions: none is a corner of the fan)."""
+
+    members: np.ndarray
+    triangles: np.ndarray
+    left_out: np.ndarray
+    merged: bool = True
+
+
+def _range_sets(p: np.ndarray, values: np.ndarray, tri: np.ndarray, place_of: np.ndarray) -> tuple[np.ndarray, list[_Fan]]:
+    """A range's triangles and the fans its flat sets could become (fewer triangles each)."""
+    if len(tri) < 3:
+        return tri, []
     scale = max(float(np.ptp(p[tri.ravel()], axis=0).max()), 1e-30)
     tolerance = _attribute_tolerance(values[tri.ravel()])
     labels = _flat_sets(p, values, tri, scale, tolerance)
     order = np.argsort(labels, kind="stable")
     starts = np.flatnonzero(np.r_[True, np.diff(labels[order]) != 0])
-    members_of = np.split(order, starts[1:])
-    replacement: dict[int, np.ndarray] = {}
-    for members in members_of:
+    fans = []
+    for members in np.split(order, starts[1:]):
         if len(members) < 3:
             continue
         fan = _fan(p, values, tri[members], scale, tolerance)
         if fan is not None and len(fan) < len(members):
-            replacement[int(members[0])] = fan
-    if not replacement:
-        return np.asarray(indices, np.uint32).copy()
+            fans.append(_Fan(members, fan, np.setdiff1d(place_of[tri[members]], place_of[fan])))
+    return tri, fans
+
+
+def _written(tri: np.ndarray, fans: list[_Fan]) -> np.ndarray:
+    """The range's indices with each merged set's triangles replaced by its fan, written where
+    the set's first triangle was."""
+    if not fans:
+        return tri.astype(np.uint32).ravel()
     merged = np.zeros(len(tri), bool)
-    for members in members_of:
-        if int(members[0]) in replacement:
-            merged[members] = True
+    for fan in fans:
+        merged[fan.members] = True
     kept = np.flatnonzero(~merged)
-    fans = list(replacement.items())
-    pieces = [tri[kept]] + [fan for _, fan in fans]
+    pieces = [tri[kept]] + [fan.triangles for fan in fans]
     # each triangle sorted by where it is written: a kept one at its own place, a fan at its set's first
-    place = np.concatenate([kept] + [np.full(len(fan), first) for first, fan in fans])
+    place = np.concatenate([kept] + [np.full(len(fan.triangles), fan.members[0]) for fan in fans])
     return np.concatenate(pieces)[np.argsort(place, kind="stable")].astype(np.uint32).ravel()
 
 
