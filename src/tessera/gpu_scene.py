@@ -338,7 +338,7 @@ class GpuScene:
         self._materials_by_content: dict = {}  # equal materials of equal sources: one GpuMaterial
         self._part_bounds: dict = {}  # (id(mesh), first, count) -> model-space corners
         self._cluster_boxes = None  # cluster_boxes(), once made
-        self._reach_codes = None  # (key, codes): reach_codes() for the last lights asked
+        self._reach_codes: dict = {}  # (lights' key, scale) -> reach_codes()' codes of the boxes no march moves
         self.piece_memo: dict = {}  # a part's cluster codes -> its pieces (gpu_scene._pieces_of)
         self.notes: list[str] = list(scene.notes)
         try:
@@ -504,7 +504,8 @@ class GpuScene:
         self.instance_centres = (np.array(lows).reshape(-1, 3) + np.array(highs).reshape(-1, 3)) * 0.5
         self.instance_extents = (np.array(highs).reshape(-1, 3) - np.array(lows).reshape(-1, 3)) * 0.5
         self.instance_casts = np.array(casts, bool)
-        commands = sum(len(b.members) if b.displaced else 1 for b in self.batches) + 64
+        # a command per batch or displaced member, times the pieces the lit pass may split each into
+        commands = sum(len(b.members) if b.displaced else 1 for b in self.batches) * MAX_PIECES + 64
         self.instances = _Ring(ctx, count * INSTANCE_FLOATS * 4, "instance matrices")
         self.commands = _Ring(ctx, commands * COMMAND_BYTES, "draw commands")
 
@@ -561,15 +562,18 @@ class GpuScene:
         that may reach it, each box grown by how far its displacement may move the surface;
         `marched_from` (the eye, where the pass marches the height field): by how far the march
         may carry a displaced box's shaded points (light_reach.marched_depth). The codes of the
-        boxes no march moves are kept until the lights or the scale change."""
+        boxes no march moves are kept per set of lights and scale (a technique toggled back
+        finds its own)."""
         from tessera.passes.light_reach import marched_depth
 
         lows, highs, margins, normals, spreads = self.cluster_boxes()
         depth = margins * max(abs(displacement_scale), 1.0)
         key = (reach.key, displacement_scale)
-        if self._reach_codes is None or self._reach_codes[0] != key:
-            self._reach_codes = (key, reach.codes(lows - depth[:, None], highs + depth[:, None]))
-        codes = self._reach_codes[1]
+        if key not in self._reach_codes:
+            if len(self._reach_codes) >= 16:  # lights that keep moving: keep the latest only
+                self._reach_codes.clear()
+            self._reach_codes[key] = reach.codes(lows - depth[:, None], highs + depth[:, None])
+        codes = self._reach_codes[key]
         displaced = np.flatnonzero(depth > 0.0)
         if marched_from is None or len(displaced) == 0:
             return codes

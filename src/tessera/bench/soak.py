@@ -48,6 +48,21 @@ def rss_mib() -> float:
     return peak_rss_mib()
 
 
+def settled_rss_mib() -> float:
+    """rss_mib after handing the allocator's free memory back to the system (glibc's
+    malloc_trim, where there is one): what the soak's start and end figures compare. Without
+    it they compare what malloc happens to keep: llvmpipe's per-frame working set (its bins,
+    more with more draws) is freed at the end of a frame but often stays resident, so two
+    identical soaks in one process read 271 -> 298 MiB and then 272 -> 298 MiB again."""
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6").malloc_trim(0)
+    except (OSError, AttributeError):
+        pass
+    return rss_mib()
+
+
 def peak_rss_mib() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # KiB on Linux
 
@@ -99,7 +114,7 @@ class Soak:
         self._settle()
         start_objects = gl_object_counts(self.glcontext.GL)
         debug_before = self.glcontext.debug.counts()
-        rss_start = rss_mib()
+        rss_start = settled_rss_mib()
         rss_max = rss_start
         self.toggles = self.resizes = 0
         frame_ms: list[float] = []
@@ -124,7 +139,7 @@ class Soak:
         self._first_state()  # end in the state the start figures were taken in
         self._settle()
         end_objects = gl_object_counts(self.glcontext.GL)
-        rss_end = rss_mib()
+        rss_end = settled_rss_mib()
         debug_after = self.glcontext.debug.counts()
         return {
             "frames": len(frame_ms), "duration_s": previous - start, "toggles": self.toggles, "resizes": self.resizes,
