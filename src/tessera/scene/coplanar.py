@@ -97,12 +97,13 @@ def _range_sets(p: np.ndarray, values: np.ndarray, tri: np.ndarray, place_of: np
     scale = max(float(np.ptp(p[tri.ravel()], axis=0).max()), 1e-30)
     tolerance = _attribute_tolerance(values[tri.ravel()])
     labels = _flat_sets(p, values, tri, scale, tolerance)
-    order = np.argsort(labels, kind="stable")
+    # sets of three or more triangles (fewer cannot get fewer), each its members in order
+    roots, sizes = np.unique(labels, return_counts=True)
+    chosen = np.flatnonzero(np.isin(labels, roots[sizes >= 3]))
+    order = chosen[np.argsort(labels[chosen], kind="stable")]
     starts = np.flatnonzero(np.r_[True, np.diff(labels[order]) != 0])
     fans = []
-    for members in np.split(order, starts[1:]):
-        if len(members) < 3:
-            continue
+    for members in (np.split(order, starts[1:]) if len(order) else []):
         fan = _fan(p, values, tri[members], scale, tolerance)
         if fan is not None and len(fan) < len(members):
             fans.append(_Fan(members, fan, np.setdiff1d(place_of[tri[members]], place_of[fan])))
@@ -143,6 +144,11 @@ def _flat_sets(p: np.ndarray, values: np.ndarray, tri: np.ndarray, scale: float,
     same = np.all(key[1:] == key[:-1], axis=1)  # consecutive half-edges of one edge (manifold pairs)
     a, b = owner[:-1][same], owner[1:][same]
     fa, fb = far[:-1][same], far[1:][same]
+    # Only edges whose two faces are parallel can join: a cheap test first (a curved mesh has few)
+    faces = np.cross(p[tri[:, 1]] - p[tri[:, 0]], p[tri[:, 2]] - p[tri[:, 0]])
+    faces /= np.maximum(np.linalg.norm(faces, axis=1, keepdims=True), 1e-300)
+    parallel = np.einsum("ij,ij->i", faces[a], faces[b]) > 1.0 - 1e-6
+    a, b, fa, fb = a[parallel], b[parallel], fa[parallel], fb[parallel]
     fits = _on_fit(p, values, tri[a], fb, scale, tolerance) & _on_fit(p, values, tri[b], fa, scale, tolerance)
     return _components(len(tri), a[fits], b[fits])
 
