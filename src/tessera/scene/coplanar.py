@@ -27,6 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tessera.scene.mesh_ops import connected_labels
+
 # How far (relative to the part's size) a vertex may lie off the plane or the affine fit.
 PLANE_TOLERANCE = 1e-5
 ATTRIBUTE_TOLERANCE = 1e-4  # absolute, on unit normals and tangents; scaled by range for UVs/colours
@@ -150,7 +152,7 @@ def _flat_sets(p: np.ndarray, values: np.ndarray, tri: np.ndarray, scale: float,
     parallel = np.einsum("ij,ij->i", faces[a], faces[b]) > 1.0 - 1e-6
     a, b, fa, fb = a[parallel], b[parallel], fa[parallel], fb[parallel]
     fits = _on_fit(p, values, tri[a], fb, scale, tolerance) & _on_fit(p, values, tri[b], fa, scale, tolerance)
-    return _components(len(tri), a[fits], b[fits])
+    return connected_labels(len(tri), a[fits], b[fits])
 
 
 def _on_fit(p: np.ndarray, values: np.ndarray, tri: np.ndarray, vertex: np.ndarray, scale: float,
@@ -172,25 +174,6 @@ def _on_fit(p: np.ndarray, values: np.ndarray, tri: np.ndarray, vertex: np.ndarr
     predicted = v0 + s[:, None] * (values[tri[:, 1]] - v0) + t[:, None] * (values[tri[:, 2]] - v0)
     close = np.all(np.abs(predicted - values[vertex]) <= tolerance, axis=1)
     return good & (off_plane <= PLANE_TOLERANCE * scale) & close
-
-
-def _components(count: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Connected components of `count` nodes joined by edges a-b: each node's smallest member."""
-    labels = np.arange(count)
-    while True:
-        low = np.minimum(labels[a], labels[b])
-        new = labels.copy()
-        np.minimum.at(new, a, low)
-        np.minimum.at(new, b, low)
-        new = new[new]  # pointer jumping: follow labels to their own label
-        while True:
-            jumped = new[new]
-            if np.array_equal(jumped, new):
-                break
-            new = jumped
-        if np.array_equal(new, labels):
-            return labels
-        labels = new
 
 
 def _fan(p: np.ndarray, values: np.ndarray, tri: np.ndarray, scale: float, tolerance: np.ndarray):

@@ -169,3 +169,21 @@ def mikktspace_tangents(positions: np.ndarray, normals: np.ndarray, uvs: np.ndar
 def _project(vectors: np.ndarray, normals: np.ndarray) -> np.ndarray:
     """`vectors` with their component along the (unit) normals removed."""
     return vectors - normals * np.einsum("ij,ij->i", vectors, normals)[:, None]
+
+
+def connected_labels(count: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Connected components of nodes 0 .. count - 1 joined by the edges a[i]-b[i]: each node's
+    label, its component's smallest node. Union-find by hooking and pointer jumping in numpy (a
+    few passes even for a million nodes); a node on no edge is its own component."""
+    parent = np.arange(count)
+    a, b = np.asarray(a, np.int64), np.asarray(b, np.int64)
+    while True:
+        root_a, root_b = parent[a], parent[b]
+        if np.array_equal(root_a, root_b):
+            return parent
+        np.minimum.at(parent, np.maximum(root_a, root_b), np.minimum(root_a, root_b))
+        while True:
+            jumped = parent[parent]
+            if np.array_equal(jumped, parent):
+                break
+            parent = jumped

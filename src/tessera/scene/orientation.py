@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tessera.scene.mesh import Mesh
+from tessera.scene.mesh_ops import connected_labels
 
 WELD_TOLERANCE = 1e-5  # of the mesh's bounding-box diagonal: seams split vertices, not positions
 FLAT_TOLERANCE = 1e-4  # a part whose thickness is below this share of its size is flat
@@ -84,21 +85,9 @@ def _diagonal(mesh: Mesh) -> float:
 
 
 def _triangle_components(corners: np.ndarray) -> np.ndarray:
-    """A component label per triangle: union-find over corner ids by hooking and pointer
-    jumping in numpy (a few passes even for a million triangles)."""
-    parent = np.arange(int(corners.max()) + 1)
+    """A component label per triangle: triangles sharing a corner id are one component."""
     edges = np.concatenate([corners[:, [0, 1]], corners[:, [1, 2]]])
-    while True:
-        a, b = parent[edges[:, 0]], parent[edges[:, 1]]
-        if np.array_equal(a, b):
-            break
-        np.minimum.at(parent, np.maximum(a, b), np.minimum(a, b))
-        while True:
-            jumped = parent[parent]
-            if np.array_equal(jumped, parent):
-                break
-            parent = jumped
-    return parent[corners[:, 0]]
+    return connected_labels(int(corners.max()) + 1, edges[:, 0], edges[:, 1])[corners[:, 0]]
 
 
 def _part(positions: np.ndarray, corners: np.ndarray) -> Part:
